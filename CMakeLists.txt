@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(phongsplat VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# No forced build type: a plain `cmake -B build` gets the RelWithDebInfo default below only when the user
+# chose none, because the fitter's tests and benchmarks are unbearably slow unoptimised.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(PHONGSPLAT_BUILD_TESTS "Build the test suite" ON)
+option(PHONGSPLAT_BUILD_BENCH "Build the benchmarks in tools/bench" ON)
+
+find_package(glm REQUIRED)
+find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+
+set(PHONGSPLAT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+# One static library per module; arrows only point down: geom <- splat <- io <- app.
+function(phongsplat_module name dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
+  add_library(${name} STATIC ${sources})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
+  target_compile_options(${name} PRIVATE ${PHONGSPLAT_WARNINGS})
+  target_compile_definitions(${name} PUBLIC GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
+endfunction()
+
+phongsplat_module(ps_geom src/geom)
+target_include_directories(ps_geom PUBLIC ${NANOFLANN_INCLUDE_DIR})
+target_link_libraries(ps_geom PUBLIC glm::glm TBB::tbb Threads::Threads)
+
+phongsplat_module(ps_splat src/splat)
+target_link_libraries(ps_splat PUBLIC ps_geom)
+
+phongsplat_module(ps_io src/io)
+target_link_libraries(ps_io PUBLIC ps_splat)
+
+file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
+add_executable(phongsplat ${app_sources})
+target_compile_options(phongsplat PRIVATE ${PHONGSPLAT_WARNINGS})
+target_link_libraries(phongsplat PRIVATE ps_io)
+
+set(PHONGSPLAT_DATA_DIR "${CMAKE_SOURCE_DIR}/data" CACHE PATH "Where tools/fetch-data.sh put the real datasets")
+
+if(PHONGSPLAT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PHONGSPLAT_BUILD_BENCH)
+  add_subdirectory(tools/bench)
+endif()

@@ -1,0 +1,106 @@
+// `phongsplat fit`: input samples -> Phong splat cover (Sec. 3 of Botsch et al. 2004) -> splat PLY.
+#include "app/commands.h"
+#include "app/progress.h"
+#include "geom/normal_estimation.h"
+#include "io/point_source.h"
+#include "io/splat_ply.h"
+#include "splat/cover.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace ps::app {
+namespace {
+
+constexpr const char* kHelp =
+    "usage: phongsplat fit INPUT -o OUT.ply [options]\n"
+    "\n"
+    "Covers every sample of INPUT with Phong splats (ellipses with linear normal fields) so that each\n"
+    "sample lies within EPSILON of some splat's plane and inside its ellipse, and writes them as a binary\n"
+    "PLY with element 'splat' (docs/FORMAT.md). Prints one JSON summary line on stdout.\n"
+    "\n"
+    "INPUT: .ply (points, or a mesh with faces), .xyz/.pwn/.xyzn (x y z [nx ny nz]), .las, .off, .obj.\n"
+    "Meshes are sampled by area; samples without normals get estimated ones (k nearest neighbours, PCA).\n"
+    "\n"
+    "options:\n"
+    "  -o, --output FILE       splat PLY to write (required); written whole or not at all\n"
+    "  --epsilon E             tolerance in the input's units (default: 0.001 x bounding-box diagonal)\n"
+    "  --crease-angle DEG      sharper normal changes between neighbours are creases (default 40)\n"
+    "  --max-radius R          largest splat radius around its seed, input units (default: none)\n"
+    "  --samples N             mesh input: number of samples (default 100000)\n"
+    "  --density D             mesh input: samples per unit area (instead of --samples)\n"
+    "  --seed S                mesh input: sampling seed (default 1)\n"
+    "  --neighbors K           neighbours for the growth graph and normal estimation (default 8 / 16)\n"
+    "  --quiet                 no progress on stderr\n"
+    "  -h, --help              this text\n";
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int cmd_fit(Args& args) {
+  if (args.flag("help") || args.flag("h")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto output = args.value("output", "-o");
+  const auto epsilon = args.number("epsilon", 0.0, 1e300);
+  CoverParams cover;
+  cover.crease_angle_deg = args.number("crease-angle", 0.0, 180.0).value_or(cover.crease_angle_deg);
+  cover.max_radius = args.number("max-radius", 0.0, 1e300).value_or(0.0);
+  MeshSampling sampling;
+  sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(0));
+  sampling.density = args.number("density", 0.0, 1e300).value_or(0.0);
+  sampling.seed = std::uint64_t(args.integer("seed", 0, 1ll << 62).value_or(1));
+  const auto k = args.integer("neighbors", 3, 64);
+  if (k) cover.neighbors = int(*k);
+  const bool quiet = args.flag("quiet");
+  const auto inputs = args.finish();
+  if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
+  if (!output) throw UsageError("-o OUT.ply is required");
+  if (sampling.samples == 0 && sampling.density == 0.0) sampling.samples = 100000;
+
+  auto source = open_point_source(inputs[0], sampling);
+  PointSet points;
+  {
+    Progress progress("reading", quiet);
+    PointSet batch;
+    const std::size_t total = source->info().declared_count;
+    while (source->read(batch, 1 << 16)) {
+      points.append(batch);
+      progress.update(points.size(), std::max<std::size_t>(total, points.size()));
+    }
+  }
+  const ReadStats read = source->stats();
+  if (points.empty()) throw std::runtime_error(inputs[0] + ": no usable samples");
+
+  NormalEstimation ne;
+  if (k) ne.k = int(*k);
+  const NormalEstimationStats nstats = estimate_normals(points, ne);
+
+  const Bounds box = bounds_of(points.positions);
+  const double diagonal = glm::length(box.extent());
+  cover.epsilon = epsilon.value_or(1e-3 * diagonal);
+
+  Cover result;
+  {
+    Progress progress("fitting", quiet);
+    result = cover_point_set(points, cover, [&](std::size_t d, std::size_t t) { progress.update(d, t); });
+  }
+  write_splat_ply(*output, result.splats);
+
+  std::printf("{\"input\":\"%s\",\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"
+              "\"normals_estimated\":%llu,\"splats_written\":%zu,\"clip_lined_splats\":%zu,\"clip_lines\":%zu,"
+              "\"splats_per_sample\":%.5f,\"epsilon\":%.9g,\"seconds\":%.3f}\n",
+              inputs[0].c_str(), (unsigned long long)read.accepted, (unsigned long long)read.skipped_nonfinite,
+              (unsigned long long)read.normals_invalid, (unsigned long long)nstats.estimated, result.splats.size(),
+              result.stats.clipped_splats, result.stats.clip_lines,
+              double(result.splats.size()) / double(points.size()), cover.epsilon, seconds_since(t0));
+  return 0;
+}
+
+}  // namespace ps::app

@@ -1,0 +1,11 @@
+// The phongsplat subcommands. Each takes its arguments (without the program and command names), returns
+// the process exit status, and may throw UsageError (status 2) or any std::exception (status 1).
+#pragma once
+
+#include "app/args.h"
+
+namespace ps::app {
+
+int cmd_fit(Args& args);
+
+}  // namespace ps::app

@@ -1,0 +1,42 @@
+// Static 3-d k-d tree over double positions (nanoflann underneath): k-nearest and radius queries.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <utility>
+#include <vector>
+
+namespace ps {
+
+/// A neighbour found by a query: index into the positions the tree was built on, squared distance.
+struct Neighbor {
+  std::uint32_t index;
+  double distance_sq;
+};
+
+/// Immutable k-d tree. The positions vector must outlive the tree and must not change.
+/// Queries are const and safe to call from many threads at once.
+class KdTree {
+ public:
+  explicit KdTree(const std::vector<glm::dvec3>& positions);
+  ~KdTree();
+  KdTree(const KdTree&) = delete;
+  KdTree& operator=(const KdTree&) = delete;
+
+  /// The min(k, size()) nearest positions to `query`, nearest first (the query point itself included
+  /// when it is one of the positions). `out` is overwritten.
+  void knn(const glm::dvec3& query, std::size_t k, std::vector<Neighbor>& out) const;
+
+  /// All positions within distance `radius` of `query` (inclusive), nearest first. `out` is overwritten.
+  void radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out) const;
+
+  std::size_t size() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ps

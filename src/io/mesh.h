@@ -1,0 +1,38 @@
+// Triangle meshes: reading (OFF, OBJ, PLY with faces), crease-aware vertex normals, area-weighted sampling.
+#pragma once
+
+#include "geom/point_set.h"
+#include "io/point_source.h"
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ps {
+
+/// An indexed triangle mesh. Polygons are fan-triangulated when read.
+struct Mesh {
+  std::vector<glm::dvec3> vertices;
+  std::vector<glm::u8vec3> colors;  ///< empty or one per vertex
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  /// One normal per triangle corner (3 per triangle): the angle-weighted average of the normals of the
+  /// faces around that vertex that meet this corner's face at less than the crease angle. On smooth
+  /// regions this is the usual interpolated vertex normal; across a crease each side keeps its own.
+  std::vector<glm::vec3> corner_normals;
+};
+
+/// Reads a mesh from .off, .obj or .ply (with a face element). Throws InputError.
+Mesh read_mesh(const std::string& path);
+
+/// Fills mesh.corner_normals (see Mesh). Degenerate (zero-area) faces contribute nothing.
+void compute_corner_normals(Mesh& mesh, double crease_angle_deg);
+
+/// Total surface area.
+double mesh_area(const Mesh& mesh);
+
+/// Streams area-weighted uniform samples of the surface, with normals interpolated from the corner
+/// normals (barycentric) and colours interpolated from vertex colours when present.
+std::unique_ptr<PointSource> sample_mesh(Mesh mesh, const MeshSampling& sampling, std::string path);
+
+}  // namespace ps

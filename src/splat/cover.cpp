@@ -1,0 +1,272 @@
+// Covering a point set with Phong splats. Botsch, Spernat, Kobbelt 2004 Sec. 3 start from "an optimized
+// set of elliptical surface splats that approximates the input data within a prescribed error tolerance"
+// (Wu & Kobbelt 2004). We build that set greedily: region growing from uncovered seeds, each region the
+// largest disk (in graph order) whose least-squares plane stays within epsilon of its samples, then the
+// Sec. 3 fit (splat_fit.h) and, at sharp features, clip lines (clip_lines.h).
+#include "splat/cover.h"
+
+#include "geom/kdtree.h"
+#include "geom/neighbor_graph.h"
+#include "geom/sym_eigen3.h"
+#include "splat/clip_lines.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <queue>
+
+namespace ps {
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+class CoverBuilder {
+ public:
+  CoverBuilder(const PointSet& points, const CoverParams& params)
+      : pts_(points), params_(params), tree_(points.positions),
+        graph_(build_neighbor_graph(points.positions, tree_, params.neighbors)),
+        cos_crease_(std::cos(params.crease_angle_deg * std::numbers::pi / 180.0)),
+        covered_(points.size(), 0), stamp_(points.size(), 0), rank_(points.size(), kNone) {
+    unit_.resize(points.size(), glm::dvec3(0.0));
+    if (points.has_normals())
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        const glm::dvec3 m(points.normals[i]);
+        const double l = glm::length(m);
+        if (l > 0.0 && std::isfinite(l)) unit_[i] = m / l;
+      }
+  }
+
+  Cover run(const std::function<void(std::size_t, std::size_t)>& progress) {
+    Cover out;
+    const std::size_t n = pts_.size();
+    std::size_t done = 0, reported = 0, cluster_total = 0;
+    for (const std::uint32_t seed : morton_order(pts_.positions)) {
+      if (covered_[seed]) continue;
+      // A splat holds two clip lines: where its footprint meets more creases (a corner, a whole face),
+      // the cluster shrinks until two suffice.
+      std::size_t m = grow(seed);
+      Splat s;
+      while (!fit_cluster(m, s) && m > 1) m = std::max<std::size_t>(1, m * 3 / 4);
+      cluster_total += m;
+      done += mark_covered(s);
+      if (!covered_[seed]) {  // cannot happen for a sound fit; a cover must never leave its seed behind
+        s = single_sample_splat(seed);
+        covered_[seed] = 1;
+        ++done;
+      }
+      if (m == 1) ++out.stats.single_sample_splats;
+      out.splats.push_back(s);
+      if (progress && done - reported >= 65536) {
+        progress(done, n);
+        reported = done;
+      }
+    }
+    out.stats.samples = n;
+    out.stats.splats = out.splats.size();
+    out.stats.mean_cluster_size = out.splats.empty() ? 0.0 : double(cluster_total) / double(out.splats.size());
+    for (const Splat& s : out.splats) {
+      out.stats.clip_lines += std::size_t(s.clip_count());
+      out.stats.clipped_splats += s.clip_count() > 0;
+    }
+    if (progress) progress(n, n);
+    return out;
+  }
+
+ private:
+  bool compatible(std::uint32_t i, std::uint32_t j) const {
+    const glm::dvec3 &a = unit_[i], &b = unit_[j];
+    if (a == glm::dvec3(0.0) || b == glm::dvec3(0.0)) return true;
+    return std::abs(glm::dot(a, b)) >= cos_crease_;
+  }
+
+  // Visits samples from `seed` over crease-free graph edges, nearest to the seed first, and returns the
+  // length of the longest visited prefix that passes prefix_ok(). visit_ holds the visit order.
+  std::size_t grow(std::uint32_t seed) {
+    ++cur_;
+    visit_.clear();
+    const glm::dvec3 s = pts_.positions[seed];
+    using Item = std::pair<double, std::uint32_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+    heap.push({0.0, seed});
+    stamp_[seed] = cur_;
+    std::size_t accepted = 1, next_check = 4;
+    bool failed = false;
+    while (!heap.empty()) {
+      const auto [d2, i] = heap.top();
+      heap.pop();
+      if (params_.max_radius > 0.0 && d2 > params_.max_radius * params_.max_radius) break;
+      rank_[i] = std::uint32_t(visit_.size());
+      visit_.push_back(i);
+      for (const std::uint32_t j : graph_.row(i)) {
+        if (j == i) continue;
+        if (!compatible(i, j) || stamp_[j] == cur_) continue;
+        stamp_[j] = cur_;
+        rank_[j] = kNone;
+        const glm::dvec3 d = pts_.positions[j] - s;
+        heap.push({glm::dot(d, d), j});
+      }
+      if (visit_.size() >= next_check) {
+        if (!prefix_ok(visit_.size())) {
+          failed = true;
+          break;
+        }
+        accepted = visit_.size();
+        next_check = accepted + std::max<std::size_t>(2, accepted / 4);
+      }
+    }
+    if (!failed && visit_.size() > accepted) {
+      if (prefix_ok(visit_.size())) return visit_.size();
+      failed = true;
+    }
+    if (!failed) return accepted;
+    std::size_t lo = accepted, hi = visit_.size();  // prefix_ok(lo) holds, prefix_ok(hi) does not
+    while (hi - lo > 1) {
+      const std::size_t mid = lo + (hi - lo) / 2;
+      (prefix_ok(mid) ? lo : hi) = mid;
+    }
+    return lo;
+  }
+
+  // The plane, normal-spread and balance tests of a candidate cluster visit_[0..m).
+  bool prefix_ok(std::size_t m) const {
+    if (m <= 2) return true;  // the splat plane contains both points; the normals choose its roll
+    const glm::dvec3 s = pts_.positions[visit_[0]];
+    glm::dvec3 mean(0.0);
+    for (std::size_t r = 0; r < m; ++r) mean += pts_.positions[visit_[r]] - s;
+    mean /= double(m);
+    glm::dmat3 cov(0.0);
+    for (std::size_t r = 0; r < m; ++r) {
+      const glm::dvec3 d = pts_.positions[visit_[r]] - s - mean;
+      cov += glm::outerProduct(d, d);
+    }
+    const SymEigen3 e = sym_eigen3(cov);
+    if (e.values[1] <= 1e-10 * e.values[0]) return true;  // collinear: the splat plane contains them all
+    const glm::dvec3 np = e.vectors[2];
+    const double eps = params_.epsilon * (1.0 - 1e-6);
+    for (std::size_t r = 0; r < m; ++r) {
+      const std::uint32_t i = visit_[r];
+      if (std::abs(glm::dot(np, pts_.positions[i] - s - mean)) > eps) return false;
+      if (unit_[i] != glm::dvec3(0.0) && std::abs(glm::dot(np, unit_[i])) < cos_crease_) return false;
+    }
+    if (m >= 16) {
+      const glm::dvec3 off = -mean - glm::dot(-mean, np) * np;  // seed minus centroid, in the plane
+      const double radius = glm::length(pts_.positions[visit_[m - 1]] - s);
+      if (glm::length(off) > params_.balance * radius) return false;
+    }
+    return true;
+  }
+
+  // Fits visit_[0..m) into `s`; false when it needs more clip lines than a splat holds.
+  bool fit_cluster(std::size_t m, Splat& s) {
+    pos_.clear();
+    nrm_.clear();
+    double spacing = 0.0;
+    glm::dvec3 color(0.0);
+    for (std::size_t r = 0; r < m; ++r) {
+      const std::uint32_t i = visit_[r];
+      pos_.push_back(pts_.positions[i]);
+      if (pts_.has_normals()) nrm_.push_back(pts_.normals[i]);
+      if (pts_.has_colors()) color += glm::dvec3(pts_.colors[i]);
+      spacing += graph_.kth_distance[i];
+    }
+    FitOptions fo = params_.fit;
+    fo.margin = params_.margin_factor * spacing / double(m);
+    fo.min_radius = 0.0;
+    s = fit_splat(pos_, nrm_, fo).splat;
+    if (pts_.has_colors()) s.color = glm::u8vec3(glm::round(color / double(m)));
+    return add_crease_clips(s, m);
+  }
+
+  // Samples of other sides of a sharp feature under the splat's footprint (inside the ellipse, normal
+  // beyond the crease angle from the plane's) are grouped by side; each group gives a plane (centroid,
+  // principal normal axis) and so a clip line. Returns false when more lines cut the ellipse than the
+  // splat can hold.
+  bool add_crease_clips(Splat& s, std::size_t m) {
+    other_.clear();
+    const glm::dvec3 np = s.plane_normal();
+    tree_.radius(s.center, std::max(s.radius_u(), s.radius_v()), found_);  // reused by mark_covered
+    if (!pts_.has_normals()) return true;
+    for (const Neighbor& nb : found_) {
+      const std::uint32_t j = nb.index;
+      if (stamp_[j] == cur_ && rank_[j] != kNone && rank_[j] < m) continue;  // in the cluster
+      if (unit_[j] == glm::dvec3(0.0) || std::abs(glm::dot(unit_[j], np)) >= cos_crease_) continue;
+      const glm::dvec2 uv = s.params(pts_.positions[j]);
+      if (glm::dot(uv, uv) <= 1.0) other_.push_back(j);
+    }
+    bool all_held = true;
+    while (!other_.empty()) {
+      // One side = similar normal (up to sign) and near the same plane: opposite faces of a thin part
+      // share the normal axis but not the plane.
+      const glm::dvec3 axis = unit_[other_[0]], origin = pts_.positions[other_[0]];
+      const double slab = params_.epsilon + 0.1 * std::max(s.radius_u(), s.radius_v());
+      glm::dvec3 centroid(0.0);
+      glm::dmat3 ncov(0.0);
+      std::size_t count = 0;
+      auto rest = std::stable_partition(other_.begin(), other_.end(), [&](std::uint32_t j) {
+        return std::abs(glm::dot(unit_[j], axis)) < cos_crease_ ||
+               std::abs(glm::dot(axis, pts_.positions[j] - origin)) > slab;
+      });
+      for (auto it = rest; it != other_.end(); ++it) {
+        centroid += pts_.positions[*it] - s.center;
+        ncov += glm::outerProduct(unit_[*it], unit_[*it]);
+        ++count;
+      }
+      other_.erase(rest, other_.end());
+      const glm::dvec3 plane_point = s.center + centroid / double(count);
+      const glm::dvec3 plane_normal = sym_eigen3(ncov).vectors[0];
+      if (auto line = crease_clip_line(s, plane_point, plane_normal, pos_)) all_held &= add_clip_line(s, *line);
+    }
+    return all_held;
+  }
+
+  // Marks every sample within the splat's reach that it covers within epsilon. Returns how many were new.
+  std::size_t mark_covered(const Splat& s) {
+    std::size_t added = 0;
+    const glm::dvec3 np = s.plane_normal();
+    auto take = [&](std::uint32_t i) {
+      if (covered_[i]) return;
+      const glm::dvec3& p = pts_.positions[i];
+      if (std::abs(glm::dot(np, p - s.center)) <= params_.epsilon && s.covers(p)) {
+        covered_[i] = 1;
+        ++added;
+      }
+    };
+    for (const Neighbor& nb : found_) take(nb.index);
+    return added;
+  }
+
+  Splat single_sample_splat(std::uint32_t i) const {
+    FitOptions fo = params_.fit;
+    fo.margin = std::max(params_.margin_factor * double(graph_.kth_distance[i]), 1e-9);
+    const glm::vec3 nrm[1] = {pts_.has_normals() ? pts_.normals[i] : glm::vec3(0.0f)};
+    Splat s = fit_splat({&pts_.positions[i], 1}, {nrm, pts_.has_normals() ? 1u : 0u}, fo).splat;
+    if (pts_.has_colors()) s.color = pts_.colors[i];
+    return s;
+  }
+
+  const PointSet& pts_;
+  const CoverParams& params_;
+  KdTree tree_;
+  NeighborGraph graph_;
+  double cos_crease_;
+  std::vector<glm::dvec3> unit_;
+  std::vector<std::uint8_t> covered_;
+  std::vector<std::uint32_t> stamp_, rank_;
+  std::uint32_t cur_ = 0;
+  std::vector<std::uint32_t> visit_, other_;
+  std::vector<Neighbor> found_;
+  std::vector<glm::dvec3> pos_;
+  std::vector<glm::vec3> nrm_;
+};
+
+}  // namespace
+
+Cover cover_point_set(const PointSet& points, const CoverParams& params,
+                      const std::function<void(std::size_t, std::size_t)>& progress) {
+  if (points.empty()) return {};
+  CoverBuilder builder(points, params);
+  return builder.run(progress);
+}
+
+}  // namespace ps

@@ -1,0 +1,61 @@
+// Splat generation for a whole point set: a cover of every sample by Phong splats within a tolerance.
+#pragma once
+
+#include "geom/point_set.h"
+#include "splat/splat.h"
+#include "splat/splat_fit.h"
+
+#include <cstddef>
+#include <functional>
+#include <vector>
+
+namespace ps {
+
+struct CoverParams {
+  /// Tolerance in object units: every sample ends up within epsilon of some splat's plane and inside its
+  /// ellipse (the covering criterion of Botsch et al. 2004 Sec. 3 / Wu & Kobbelt 2004).
+  double epsilon = 0.0;
+  /// Neighbouring samples whose normals differ by more than this (up to sign) are on two sides of a
+  /// sharp feature: clusters do not grow across it and splats get clip lines there instead.
+  double crease_angle_deg = 40.0;
+  /// Upper bound on a cluster's radius around its seed, object units; 0 = none.
+  double max_radius = 0.0;
+  /// Neighbours per sample in the graph the clusters grow over.
+  int neighbors = 8;
+  /// Each splat's radii grow by margin_factor times the mean distance of its samples to their k-th
+  /// neighbour: about the covering radius of the samples, so that neighbouring splats overlap instead of
+  /// leaving the gaps between samples open (0.5 * d_8 = h / sqrt(2) on a square grid of spacing h).
+  double margin_factor = 0.5;
+  /// Growth stops once the cluster centroid sits farther than this fraction of the cluster radius from
+  /// its seed (in the plane): the disk has run into a boundary of the data, and a truncated disk's
+  /// enclosing ellipse would overhang it.
+  double balance = 0.25;
+  FitOptions fit;  ///< min_normal_cos and curvature_anisotropy; margin and min_radius are set per splat
+};
+
+struct CoverStats {
+  std::size_t samples = 0;
+  std::size_t splats = 0;
+  std::size_t clipped_splats = 0;   ///< splats with at least one clip line
+  std::size_t clip_lines = 0;
+  std::size_t single_sample_splats = 0;
+  double mean_cluster_size = 0.0;   ///< samples per cluster the splats were fitted to
+};
+
+struct Cover {
+  std::vector<Splat> splats;
+  CoverStats stats;
+};
+
+/// Greedy region-growing cover. Seeds are taken in Morton order among the samples not yet covered; each
+/// grows a disk over the k-nearest-neighbour graph (nearest to the seed first, never across a crease edge)
+/// while the least-squares plane of the disk's samples stays within epsilon of all of them, their normals
+/// stay within the crease angle of it, and the disk is not truncated by a boundary. The disk's samples
+/// get one splat (fit_splat), clipped where samples across a crease edge show the other side's plane.
+/// Splats may overlap (the samples of neighbouring clusters are shared, as in the paper).
+/// `points.normals` may be empty (flat splats, no creases) or hold zero (unknown) normals; colours are
+/// averaged per cluster when present. Deterministic. `progress(done, total)` is called now and then.
+Cover cover_point_set(const PointSet& points, const CoverParams& params,
+                      const std::function<void(std::size_t, std::size_t)>& progress = {});
+
+}  // namespace ps

@@ -1,0 +1,37 @@
+// Eq. 1 and Eq. 2 of Botsch, Spernat, Kobbelt 2004 evaluated on the CPU (tests, fitting, cover checks).
+#include "splat/splat.h"
+
+namespace ps {
+
+glm::dvec3 Splat::plane_normal() const {
+  const glm::dvec3 n = glm::cross(glm::dvec3(axis_u), glm::dvec3(axis_v));
+  const double len = glm::length(n);
+  return len > 0.0 ? n / len : glm::dvec3(normal);
+}
+
+glm::dvec2 Splat::params(const glm::dvec3& q) const {
+  const glm::dvec3 d = q - center;
+  const glm::dvec3 au(axis_u), av(axis_v);
+  const double uu = glm::dot(au, au), vv = glm::dot(av, av);
+  return {uu > 0.0 ? glm::dot(au, d) / uu : 0.0, vv > 0.0 ? glm::dot(av, d) / vv : 0.0};
+}
+
+double Splat::plane_distance(const glm::dvec3& q) const { return glm::dot(plane_normal(), q - center); }
+
+glm::dvec3 Splat::normal_at(double u, double v) const {
+  const double ru = radius_u(), rv = radius_v();
+  glm::dvec3 n(normal);
+  if (ru > 0.0) n += u * double(alpha) * glm::dvec3(axis_u) / ru;
+  if (rv > 0.0) n += v * double(beta) * glm::dvec3(axis_v) / rv;
+  const double len = glm::length(n);
+  return len > 0.0 ? n / len : glm::dvec3(normal);
+}
+
+bool Splat::covers(const glm::dvec3& q, double tol) const {
+  if (radius_u() <= 0.0 || radius_v() <= 0.0) return false;
+  const glm::dvec2 uv = params(q);
+  if (glm::dot(uv, uv) > 1.0 + tol) return false;
+  return clip[0].keeps(uv.x, uv.y) && clip[1].keeps(uv.x, uv.y);
+}
+
+}  // namespace ps

@@ -1,0 +1,52 @@
+// The Phong splat (Botsch, Spernat, Kobbelt 2004, Sec. 3): an ellipse in object space with a linearly
+// varying normal field, a colour and up to two clip lines.
+#pragma once
+
+#include <glm/glm.hpp>
+#include <glm/gtc/type_precision.hpp>
+
+#include <array>
+
+namespace ps {
+
+/// A clip line in the splat's (u, v) parameters (Sec. 4): the point is clipped where a*u + b*v + c < 0.
+/// (0, 0, 1) is the inactive line that clips nothing.
+struct ClipLine {
+  float a = 0.0f, b = 0.0f, c = 1.0f;
+  bool active() const { return a != 0.0f || b != 0.0f; }
+  /// True where the point with parameters (u, v) is kept.
+  bool keeps(double u, double v) const { return a * u + b * v + c >= 0.0; }
+};
+
+/// One Phong splat.
+/// Geometry, Eq. 1: for a point q, u = U.(q - c) / r_u and v = V.(q - c) / r_v with U = axis_u / r_u,
+/// V = axis_v / r_v, r_u = |axis_u|, r_v = |axis_v|; q projects inside iff u^2 + v^2 <= 1.
+/// Normal field, Eq. 2: N(u, v) = normal + u * alpha * U + v * beta * V (unnormalized).
+/// `normal` (n-bar) is stored at unit length; alpha and beta are scaled to match.
+struct Splat {
+  glm::dvec3 center{0.0};    ///< c, object space
+  glm::vec3 axis_u{0.0f};    ///< U * r_u; orthogonal to axis_v; r_u >= 0
+  glm::vec3 axis_v{0.0f};    ///< V * r_v
+  glm::vec3 normal{0.0f, 0.0f, 1.0f};  ///< n-bar, the normal at the centre, unit length
+  float alpha = 0.0f;        ///< tilt of the normal along U per unit of u
+  float beta = 0.0f;         ///< tilt of the normal along V per unit of v
+  glm::u8vec3 color{200};    ///< sRGB
+  std::array<ClipLine, 2> clip{};
+
+  double radius_u() const { return glm::length(glm::dvec3(axis_u)); }
+  double radius_v() const { return glm::length(glm::dvec3(axis_v)); }
+  /// Unit normal of the supporting plane, U x V.
+  glm::dvec3 plane_normal() const;
+  /// Eq. 1 parameters (u, v) of q (orthogonal projection for points off the plane). Radii must be > 0.
+  glm::dvec2 params(const glm::dvec3& q) const;
+  /// Signed distance of q from the supporting plane, along plane_normal().
+  double plane_distance(const glm::dvec3& q) const;
+  /// Eq. 2 evaluated and normalized at (u, v).
+  glm::dvec3 normal_at(double u, double v) const;
+  /// True where q projects inside the ellipse (with relative slack `tol` on u^2+v^2) and no clip line
+  /// removes it.
+  bool covers(const glm::dvec3& q, double tol = 0.0) const;
+  int clip_count() const { return int(clip[0].active()) + int(clip[1].active()); }
+};
+
+}  // namespace ps

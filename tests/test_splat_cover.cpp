@@ -1,0 +1,111 @@
+// Covering whole point sets with splats: every sample within epsilon, creases clipped, determinism.
+#include "geom/analytic_surfaces.h"
+#include "geom/random.h"
+#include "splat/cover.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+namespace ps {
+namespace {
+
+// Brute force over all splats: is sample p inside some splat's (clipped) ellipse within eps of its plane?
+std::size_t uncovered(const PointSet& pts, const std::vector<Splat>& splats, double eps) {
+  std::size_t missing = 0;
+  for (const auto& p : pts.positions) {
+    bool ok = false;
+    for (const Splat& s : splats) {
+      if (glm::length(p - s.center) > std::max(s.radius_u(), s.radius_v()) + eps) continue;
+      if (std::abs(s.plane_distance(p)) <= eps * (1 + 1e-9) && s.covers(p)) {
+        ok = true;
+        break;
+      }
+    }
+    missing += !ok;
+  }
+  return missing;
+}
+
+TEST(Cover, SphereEverySampleWithinEpsilon) {
+  const PointSet pts = sample_analytic(AnalyticSurface::sphere, 8000, 21);
+  for (const double eps : {1e-3, 1e-2}) {
+    CoverParams params;
+    params.epsilon = eps;
+    const Cover c = cover_point_set(pts, params);
+    std::cout << "sphere eps " << eps << ": " << c.splats.size() << " splats, "
+              << c.stats.mean_cluster_size << " samples per cluster\n";
+    EXPECT_EQ(uncovered(pts, c.splats, eps), 0u) << eps;
+    EXPECT_LT(c.splats.size(), pts.size() / 4) << eps;
+    EXPECT_EQ(c.stats.clipped_splats, 0u) << "a smooth sphere has no creases";
+  }
+}
+
+TEST(Cover, FlatSquareNeedsFewSplats) {
+  PointSet pts;
+  SplitMix64 rng(4);
+  for (int i = 0; i < 10000; ++i) {
+    pts.positions.push_back({rng.uniform(-1, 1), rng.uniform(-1, 1), 0.0});
+    pts.normals.push_back({0, 0, 1});
+  }
+  CoverParams params;
+  params.epsilon = 1e-4;
+  const Cover c = cover_point_set(pts, params);
+  std::cout << "flat square: " << c.splats.size() << " splats for 10000 samples\n";
+  EXPECT_EQ(uncovered(pts, c.splats, 1e-4), 0u);
+  EXPECT_LT(c.splats.size(), 200u);
+}
+
+TEST(Cover, CubeCreasesAreClippedAndNothingPokesPastAnEdge) {
+  const PointSet pts = sample_analytic(AnalyticSurface::cube, 24000, 8);
+  CoverParams params;
+  params.epsilon = 1e-3;
+  const Cover c = cover_point_set(pts, params);
+  std::cout << "cube: " << c.splats.size() << " splats, " << c.stats.clipped_splats << " clipped, "
+            << c.stats.clip_lines << " clip lines\n";
+  EXPECT_EQ(uncovered(pts, c.splats, 1e-3), 0u);
+  EXPECT_GT(c.stats.clipped_splats, 0u);
+  // Sample each splat's kept area densely: what survives the clip lines must stay on its face, up to a
+  // fraction of the sample spacing (~0.004 here).
+  std::size_t poking = 0;
+  for (const Splat& s : c.splats) {
+    bool pokes = false;
+    for (int a = -20; a <= 20 && !pokes; ++a)
+      for (int b = -20; b <= 20 && !pokes; ++b) {
+        const double u = a / 20.0, v = b / 20.0;
+        if (u * u + v * v > 1.0 || !s.clip[0].keeps(u, v) || !s.clip[1].keeps(u, v)) continue;
+        const glm::dvec3 q = s.center + u * glm::dvec3(s.axis_u) + v * glm::dvec3(s.axis_v);
+        const glm::dvec3 aq = glm::abs(q);
+        pokes = std::max({aq.x, aq.y, aq.z}) > 0.5 + 2e-3;
+      }
+    poking += pokes;
+  }
+  EXPECT_EQ(poking, 0u) << "splats whose kept part crosses a cube edge";
+}
+
+TEST(Cover, DeterministicAndWorksWithoutNormals) {
+  PointSet pts = sample_analytic(AnalyticSurface::torus, 5000, 3);
+  CoverParams params;
+  params.epsilon = 2e-3;
+  const Cover a = cover_point_set(pts, params), b = cover_point_set(pts, params);
+  ASSERT_EQ(a.splats.size(), b.splats.size());
+  for (std::size_t i = 0; i < a.splats.size(); ++i) {
+    EXPECT_EQ(a.splats[i].center, b.splats[i].center);
+    EXPECT_EQ(a.splats[i].axis_u, b.splats[i].axis_u);
+  }
+  pts.normals.clear();
+  const Cover n = cover_point_set(pts, params);
+  EXPECT_EQ(uncovered(pts, n.splats, 2e-3), 0u);
+}
+
+TEST(Cover, EpsilonZeroStillCoversEverything) {
+  const PointSet pts = sample_analytic(AnalyticSurface::sphere, 500, 5);
+  CoverParams params;
+  params.epsilon = 0.0;
+  const Cover c = cover_point_set(pts, params);
+  EXPECT_EQ(uncovered(pts, c.splats, 1e-12), 0u);
+}
+
+}  // namespace
+}  // namespace ps

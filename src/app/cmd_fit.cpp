@@ -1,5 +1,6 @@
 // `phongsplat fit`: input samples -> Phong splat cover (Sec. 3 of Botsch et al. 2004) -> splat PLY.
 #include "app/commands.h"
+#include "app/json.h"
 #include "app/progress.h"
 #include "geom/normal_estimation.h"
 #include "io/point_source.h"
@@ -93,10 +94,10 @@ int cmd_fit(Args& args) {
   }
   write_splat_ply(*output, result.splats);
 
-  std::printf("{\"input\":\"%s\",\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"
+  std::printf("{\"input\":%s,\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"
               "\"normals_estimated\":%llu,\"splats_written\":%zu,\"clip_lined_splats\":%zu,\"clip_lines\":%zu,"
               "\"splats_per_sample\":%.5f,\"epsilon\":%.9g,\"seconds\":%.3f}\n",
-              inputs[0].c_str(), (unsigned long long)read.accepted, (unsigned long long)read.skipped_nonfinite,
+              json_string(inputs[0]).c_str(), (unsigned long long)read.accepted, (unsigned long long)read.skipped_nonfinite,
               (unsigned long long)read.normals_invalid, (unsigned long long)nstats.estimated, result.splats.size(),
               result.stats.clipped_splats, result.stats.clip_lines,
               double(result.splats.size()) / double(points.size()), cover.epsilon, seconds_since(t0));

@@ -57,7 +57,7 @@ void write_splat_ply(const std::string& path, const std::vector<Splat>& splats) 
     for (int k = 0; k < 3; ++k) put(s.normal[k]);
     put(s.alpha);
     put(s.beta);
-    buf.insert(buf.end(), {s.color.r, s.color.g, s.color.b});
+    buf.insert(buf.end(), {s.color.x, s.color.y, s.color.z});
     for (const ClipLine& l : s.clip) put(l.a), put(l.b), put(l.c);
     for (int k = 0; k < 3; ++k) put(float(s.center[k] - double(c[k])));
     if (buf.size() >= kRecordBytes * 4096 || i + 1 == splats.size()) {

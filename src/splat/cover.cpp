@@ -10,6 +10,8 @@
 #include "geom/sym_eigen3.h"
 #include "splat/clip_lines.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -28,13 +30,18 @@ class CoverBuilder {
         graph_(build_neighbor_graph(points.positions, tree_, params.neighbors)),
         cos_crease_(std::cos(params.crease_angle_deg * std::numbers::pi / 180.0)),
         covered_(points.size(), 0), stamp_(points.size(), 0), rank_(points.size(), kNone) {
-    unit_.resize(points.size(), glm::dvec3(0.0));
-    if (points.has_normals())
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        const glm::dvec3 m(points.normals[i]);
-        const double l = glm::length(m);
-        if (l > 0.0 && std::isfinite(l)) unit_[i] = m / l;
-      }
+    if (points.has_normals()) unit_ = feature_normals();
+    else unit_.assign(points.size(), glm::dvec3(0.0));
+    // A sample can witness another side of a crease only if its normal agrees with at least a quarter of
+    // its neighbours (a sample at a cube corner agrees with about a third): in noisy scans the odd normal
+    // out is noise, not a sharp feature.
+    witness_.assign(points.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (unit_[i] == glm::dvec3(0.0)) continue;
+      int agree = 0;
+      for (const std::uint32_t j : graph_.row(i)) agree += j != i && compatible(std::uint32_t(i), j);
+      witness_[i] = 4 * agree >= graph_.k;
+    }
   }
 
   Cover run(const std::function<void(std::size_t, std::size_t)>& progress) {
@@ -74,6 +81,32 @@ class CoverBuilder {
   }
 
  private:
+  // The normals that decide where the sharp features are: each sample's normal averaged (sign-aligned)
+  // with those of its graph neighbours that lie within the crease angle of it. One-sided, like a
+  // bilateral filter: noise between neighbours averages out, while a sample next to a crease averages
+  // only its own side, so the crease stays sharp. (The normal field itself is fitted to the raw normals.)
+  std::vector<glm::dvec3> feature_normals() const {
+    const std::size_t n = pts_.size();
+    std::vector<glm::dvec3> raw(n, glm::dvec3(0.0)), out(n, glm::dvec3(0.0));
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::dvec3 m(pts_.normals[i]);
+      const double l = glm::length(m);
+      if (l > 0.0 && std::isfinite(l)) raw[i] = m / l;
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        if (raw[i] == glm::dvec3(0.0)) continue;
+        glm::dvec3 sum = raw[i];
+        for (const std::uint32_t j : graph_.row(i)) {
+          const double c = glm::dot(raw[i], raw[j]);
+          if (j != i && std::abs(c) >= cos_crease_) sum += c >= 0.0 ? raw[j] : -raw[j];
+        }
+        out[i] = glm::normalize(sum);
+      }
+    });
+    return out;
+  }
+
   bool compatible(std::uint32_t i, std::uint32_t j) const {
     const glm::dvec3 &a = unit_[i], &b = unit_[j];
     if (a == glm::dvec3(0.0) || b == glm::dvec3(0.0)) return true;
@@ -190,7 +223,7 @@ class CoverBuilder {
     for (const Neighbor& nb : found_) {
       const std::uint32_t j = nb.index;
       if (stamp_[j] == cur_ && rank_[j] != kNone && rank_[j] < m) continue;  // in the cluster
-      if (unit_[j] == glm::dvec3(0.0) || std::abs(glm::dot(unit_[j], np)) >= cos_crease_) continue;
+      if (!witness_[j] || std::abs(glm::dot(unit_[j], np)) >= cos_crease_) continue;
       const glm::dvec2 uv = s.params(pts_.positions[j]);
       if (glm::dot(uv, uv) <= 1.0) other_.push_back(j);
     }
@@ -251,7 +284,7 @@ class CoverBuilder {
   NeighborGraph graph_;
   double cos_crease_;
   std::vector<glm::dvec3> unit_;
-  std::vector<std::uint8_t> covered_;
+  std::vector<std::uint8_t> covered_, witness_;
   std::vector<std::uint32_t> stamp_, rank_;
   std::uint32_t cur_ = 0;
   std::vector<std::uint32_t> visit_, other_;

@@ -136,7 +136,7 @@ AxisEllipse min_enclosing_axis_ellipse(std::span<const glm::dvec2> points, doubl
   double a = t0 - std::log(2.0) - 1e-3, b = t0 + std::log(2.0) + 1e-3;
   double x1 = b - g * (b - a), x2 = a + g * (b - a);
   double f1 = fit(x1, nullptr), f2 = fit(x2, nullptr);
-  while (b - a > 1e-7) {
+  while (b - a > 1e-4) {  // area is quadratic in t near the optimum: ~1e-8 relative
     if (f1 < f2) {
       b = x2, x2 = x1, f2 = f1;
       x1 = b - g * (b - a), f1 = fit(x1, nullptr);

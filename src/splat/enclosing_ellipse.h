@@ -20,7 +20,7 @@ struct AxisEllipse {
 /// The axis-aligned ellipse of (near) minimum area that contains every point of `points`, found as
 /// min over the aspect ratio k of (minimum enclosing circle of (x, k*y)), with Welzl's algorithm for the
 /// circle and golden-section search over log k. The area is convex in log k (the feasible set of
-/// (log 1/rx, log 1/ry) is convex), so the search finds the optimum; the result is within 1e-6 relative
+/// (log 1/rx, log 1/ry) is convex), so the search finds the optimum; the result is within 1e-7 relative
 /// area of it, then inflated by 2e-6 so that the containment survives rounding to float.
 /// Every input point satisfies level(p) <= 1. Both radii are at least `min_radius` (>= 0): clusters of
 /// one point or of collinear points would otherwise get zero radii. Empty input gives a zero ellipse.

@@ -1,0 +1,204 @@
+// `phongsplat fit` end to end on real data from Debian's libcgal-demo: the written splat PLY covers
+// every input sample within epsilon, fandisk's creases are clip-lined, bad input fails cleanly.
+#include "geom/kdtree.h"
+#include "io/mesh.h"
+#include "io/point_source.h"
+#include "io/splat_ply.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+namespace ps {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string data(const std::string& rel) {
+  const std::string p = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/" + rel;
+  if (!fs::exists(p)) ADD_FAILURE() << p << " is missing: run tools/fetch-data.sh";
+  return p;
+}
+
+std::string tmp(const std::string& name) {
+  fs::create_directories(PHONGSPLAT_TEST_TMP);
+  return std::string(PHONGSPLAT_TEST_TMP) + "/app_fit_" + name;
+}
+
+struct CommandResult {
+  int status;
+  std::string out, err;
+};
+
+CommandResult run(const std::string& args) {
+  const std::string o = tmp("stdout.txt"), e = tmp("stderr.txt");
+  const int rc = std::system((std::string(PHONGSPLAT_BINARY) + " " + args + " >" + o + " 2>" + e).c_str());
+  auto slurp = [](const std::string& f) {
+    std::ifstream in(f);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  const auto at = json.find("\"" + key + "\":");
+  if (at == std::string::npos) return NAN;
+  return std::stod(json.substr(at + key.size() + 3));
+}
+
+// For every sample: some splat within eps of it (plane distance) whose clipped ellipse contains it.
+std::size_t uncovered(const PointSet& pts, const std::vector<Splat>& splats, double eps) {
+  std::vector<glm::dvec3> centers;
+  double reach = 0.0;
+  for (const Splat& s : splats) centers.push_back(s.center), reach = std::max({reach, s.radius_u(), s.radius_v()});
+  const KdTree tree(centers);
+  std::vector<Neighbor> nb;
+  std::size_t missing = 0;
+  for (const auto& p : pts.positions) {
+    tree.radius(p, reach * 1.001, nb);
+    bool ok = false;
+    for (const Neighbor& n : nb) {
+      const Splat& s = splats[n.index];
+      // float storage of the axes: allow 1e-6 of the splat's size on top of epsilon
+      if (std::abs(s.plane_distance(p)) <= eps + 1e-6 * s.radius_u() && s.covers(p, 1e-5)) {
+        ok = true;
+        break;
+      }
+    }
+    missing += !ok;
+  }
+  return missing;
+}
+
+TEST(FitCommand, FandiskEverySampleCoveredAndCreasesClipLined) {
+  const std::string in = data("data/meshes/fandisk.off"), out = tmp("fandisk.ply");
+  const CommandResult r = run("fit " + in + " -o " + out + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::cout << r.out;
+  const double eps = json_number(r.out, "epsilon");
+  ASSERT_GT(eps, 0.0);
+  const std::vector<Splat> splats = read_splat_ply(out);
+  EXPECT_EQ(double(splats.size()), json_number(r.out, "splats_written"));
+
+  // The same samples the command drew (default sampling: 100000 samples, seed 1).
+  auto source = open_point_source(in, MeshSampling{});
+  const PointSet pts = read_all(*source);
+  ASSERT_EQ(pts.size(), 100000u);
+  EXPECT_EQ(uncovered(pts, splats, eps), 0u);
+
+  // Sharp edges of the mesh (dihedral angle above the 40-degree crease angle): points along them.
+  const Mesh mesh = read_mesh(in);
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<glm::dvec3>> edge_faces;
+  for (const auto& t : mesh.triangles) {
+    const glm::dvec3 n = glm::normalize(glm::cross(mesh.vertices[t[1]] - mesh.vertices[t[0]],
+                                                   mesh.vertices[t[2]] - mesh.vertices[t[0]]));
+    for (int k = 0; k < 3; ++k) {
+      const auto a = t[k], b = t[(k + 1) % 3];
+      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(n);
+    }
+  }
+  std::vector<glm::dvec3> edge_points;
+  for (const auto& [e, normals] : edge_faces)
+    if (normals.size() == 2 && glm::dot(normals[0], normals[1]) < std::cos(40.0 * std::numbers::pi / 180.0))
+      for (int k = 1; k < 4; ++k)
+        edge_points.push_back(mesh.vertices[e.first] + (k / 4.0) * (mesh.vertices[e.second] - mesh.vertices[e.first]));
+  ASSERT_GT(edge_points.size(), 100u);
+
+  // Splats whose footprint reaches over a sharp edge must be clipped there.
+  std::vector<bool> at_edge(splats.size(), false);
+  std::vector<glm::dvec3> centers;
+  double reach = 0.0;
+  for (const Splat& s : splats) centers.push_back(s.center), reach = std::max(reach, s.radius_u());
+  const KdTree tree(centers);
+  std::vector<Neighbor> nb;
+  for (const auto& p : edge_points) {
+    tree.radius(p, reach, nb);
+    for (const Neighbor& n : nb) {
+      const Splat& s = splats[n.index];
+      const glm::dvec2 uv = s.params(p);
+      if (std::abs(s.plane_distance(p)) <= eps && glm::dot(uv, uv) < 0.8) at_edge[n.index] = true;
+    }
+  }
+  std::size_t edge_splats = 0, clipped = 0;
+  for (std::size_t i = 0; i < splats.size(); ++i)
+    if (at_edge[i]) ++edge_splats, clipped += splats[i].clip_count() > 0;
+  std::cout << "fandisk: " << edge_splats << " splats reach over a sharp edge, " << clipped << " of them clipped\n";
+  ASSERT_GT(edge_splats, 50u);
+  EXPECT_GE(double(clipped), 0.9 * double(edge_splats));
+}
+
+TEST(FitCommand, BuildingPointSetEverySampleCovered) {
+  const std::string in = data("data/points_3/building.ply"), out = tmp("building.ply");
+  const CommandResult r = run("fit " + in + " -o " + out + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::cout << r.out;
+  const double eps = json_number(r.out, "epsilon");
+  const std::vector<Splat> splats = read_splat_ply(out);
+  auto source = open_point_source(in);
+  const PointSet pts = read_all(*source);
+  ASSERT_EQ(pts.size(), 100000u);
+  EXPECT_EQ(uncovered(pts, splats, eps), 0u);
+  EXPECT_LT(splats.size(), pts.size() / 2);  // clusters of more than two samples on average
+}
+
+TEST(FitCommand, BadInputFailsWithFileAndOffsetAndLeavesNoOutput) {
+  const std::string bad = tmp("truncated.ply"), out = tmp("never.ply");
+  {
+    std::ofstream f(bad, std::ios::binary);
+    f << "ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty float x\nproperty float y\n"
+         "property float z\nend_header\n";
+    const float xyz[6] = {0, 0, 0, 1, 1, 1};
+    f.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  }
+  fs::remove(out);
+  const CommandResult r = run("fit " + bad + " -o " + out);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("byte"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(out + ".partial"));
+
+  const CommandResult usage = run("fit");
+  EXPECT_EQ(usage.status, 2);
+  EXPECT_NE(usage.err.find("--help"), std::string::npos);
+  const CommandResult help = run("fit --help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("--epsilon"), std::string::npos);
+  const CommandResult unknown = run("fit " + bad + " -o " + out + " --bogus 3");
+  EXPECT_EQ(unknown.status, 2);
+}
+
+TEST(SplatPly, RoundTripKeepsDoublePrecisionCentresFarFromTheOrigin) {
+  std::vector<Splat> splats(3);
+  splats[0].center = {6378137.123456, -1234567.654321, 3000000.5};
+  splats[0].axis_u = {0.5f, 0, 0};
+  splats[0].axis_v = {0, 0.25f, 0};
+  splats[0].alpha = 0.125f;
+  splats[0].color = {1, 2, 3};
+  splats[0].clip[0] = {0.6f, 0.8f, 0.1f};
+  splats[1].center = {1, 2, 3};
+  splats[2].center = {-1e-3, 5e-4, 0};
+  const std::string path = tmp("roundtrip.ply");
+  write_splat_ply(path, splats);
+  const std::vector<Splat> back = read_splat_ply(path);
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_LT(glm::length(back[0].center - splats[0].center), 1e-6);  // float alone would be ~0.25 m off
+  EXPECT_EQ(back[0].axis_u, splats[0].axis_u);
+  EXPECT_EQ(back[0].alpha, 0.125f);
+  EXPECT_EQ(back[0].color, glm::u8vec3(1, 2, 3));
+  EXPECT_EQ(back[0].clip[0].c, 0.1f);
+  EXPECT_FALSE(back[0].clip[1].active());
+  EXPECT_LT(glm::length(back[2].center - splats[2].center), 1e-15);
+}
+
+}  // namespace
+}  // namespace ps

@@ -1,0 +1,61 @@
+// Fitting throughput: samples per second and splats per input sample of the whole Sec. 3 cover
+// (neighbour graph, region growing, per-splat fit, clip lines) for a few epsilons on a 1M-sample input.
+// Prints one JSON line per run. usage: bench_fit [--samples N] [--input FILE] [--threads N]
+//   default input: N samples of the analytic torus (exact normals); --input: any file phongsplat reads
+//   (meshes sampled to N samples).
+#include "geom/analytic_surfaces.h"
+#include "io/point_source.h"
+#include "splat/cover.h"
+
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <thread>
+
+int main(int argc, char** argv) {
+  std::size_t samples = 1000000;
+  std::string input;
+  std::size_t threads = std::thread::hardware_concurrency();
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--samples")) samples = std::strtoull(argv[i + 1], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--input")) input = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--threads")) threads = std::strtoull(argv[i + 1], nullptr, 10);
+    else {
+      std::fprintf(stderr, "usage: bench_fit [--samples N] [--input FILE] [--threads N]\n");
+      return 2;
+    }
+  }
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  ps::PointSet points;
+  std::string name = "torus";
+  if (input.empty()) {
+    points = ps::sample_analytic(ps::AnalyticSurface::torus, samples, 1);
+  } else {
+    ps::MeshSampling sampling;
+    sampling.samples = samples;
+    auto source = ps::open_point_source(input, sampling);
+    points = ps::read_all(*source);
+    name = input;
+  }
+  const ps::Bounds box = ps::bounds_of(points.positions);
+  const double diagonal = glm::length(box.extent());
+  for (const double rel : {1e-4, 3e-4, 1e-3, 3e-3}) {
+    ps::CoverParams params;
+    params.epsilon = rel * diagonal;
+    const auto t0 = std::chrono::steady_clock::now();
+    const ps::Cover cover = ps::cover_point_set(points, params);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("{\"bench\":\"fit\",\"input\":\"%s\",\"samples\":%zu,\"threads\":%zu,\"epsilon_rel_diagonal\":%g,"
+                "\"epsilon\":%.6g,\"splats\":%zu,\"splats_per_sample\":%.5f,\"clipped_splats\":%zu,\"seconds\":%.3f,"
+                "\"samples_per_second\":%.0f}\n",
+                name.c_str(), points.size(), threads, rel, params.epsilon, cover.splats.size(),
+                double(cover.splats.size()) / double(points.size()), cover.stats.clipped_splats, s,
+                double(points.size()) / s);
+    std::fflush(stdout);
+  }
+  return 0;
+}

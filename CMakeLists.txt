@@ -19,10 +19,15 @@ find_package(glm REQUIRED)
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(glfw3 REQUIRED)
 
 set(PHONGSPLAT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
-# One static library per module; arrows only point down: geom <- splat <- io <- app.
+# One static library per module; arrows only point down: geom <- splat <- io <- render <- app.
 function(phongsplat_module name dir)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
   add_library(${name} STATIC ${sources})
@@ -41,10 +46,23 @@ target_link_libraries(ps_splat PUBLIC ps_geom)
 phongsplat_module(ps_io src/io)
 target_link_libraries(ps_io PUBLIC ps_splat)
 
+# Shaders are embedded into the binary (cmake/embed_shaders.cmake); the render module owns them.
+file(GLOB shader_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.glsl ${CMAKE_SOURCE_DIR}/shaders/*.h)
+set(embedded_shaders ${CMAKE_BINARY_DIR}/generated/shader_sources.cpp)
+string(REPLACE ";" "|" shader_list "${shader_files}")
+add_custom_command(OUTPUT ${embedded_shaders}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${embedded_shaders} "-DSOURCES=${shader_list}" -P ${CMAKE_SOURCE_DIR}/cmake/embed_shaders.cmake
+  DEPENDS ${shader_files} ${CMAKE_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding shaders" VERBATIM)
+phongsplat_module(ps_render src/render)
+target_sources(ps_render PRIVATE ${embedded_shaders})
+target_include_directories(ps_render PUBLIC ${CMAKE_SOURCE_DIR}/shaders)
+target_link_libraries(ps_render PUBLIC ps_io PkgConfig::EPOXY PkgConfig::EGL glfw PRIVATE PkgConfig::STB)
+
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
 add_executable(phongsplat ${app_sources})
 target_compile_options(phongsplat PRIVATE ${PHONGSPLAT_WARNINGS})
-target_link_libraries(phongsplat PRIVATE ps_io)
+target_link_libraries(phongsplat PRIVATE ps_render)
 
 set(PHONGSPLAT_DATA_DIR "${CMAKE_SOURCE_DIR}/data" CACHE PATH "Where tools/fetch-data.sh put the real datasets")
 

@@ -1,11 +1,8 @@
 // `phongsplat fit`: input samples -> Phong splat cover (Sec. 3 of Botsch et al. 2004) -> splat PLY.
 #include "app/commands.h"
 #include "app/json.h"
-#include "app/progress.h"
-#include "geom/normal_estimation.h"
-#include "io/point_source.h"
+#include "app/fit_pipeline.h"
 #include "io/splat_ply.h"
-#include "splat/cover.h"
 
 #include <chrono>
 #include <cmath>
@@ -65,33 +62,11 @@ int cmd_fit(Args& args) {
   if (!output) throw UsageError("-o OUT.ply is required");
   if (sampling.samples == 0 && sampling.density == 0.0) sampling.samples = 100000;
 
-  auto source = open_point_source(inputs[0], sampling);
-  PointSet points;
-  {
-    Progress progress("reading", quiet);
-    PointSet batch;
-    const std::size_t total = source->info().declared_count;
-    while (source->read(batch, 1 << 16)) {
-      points.append(batch);
-      progress.update(points.size(), std::max<std::size_t>(total, points.size()));
-    }
-  }
-  const ReadStats read = source->stats();
-  if (points.empty()) throw std::runtime_error(inputs[0] + ": no usable samples");
-
-  NormalEstimation ne;
-  if (k) ne.k = int(*k);
-  const NormalEstimationStats nstats = estimate_normals(points, ne);
-
-  const Bounds box = bounds_of(points.positions);
-  const double diagonal = glm::length(box.extent());
-  cover.epsilon = epsilon.value_or(1e-3 * diagonal);
-
-  Cover result;
-  {
-    Progress progress("fitting", quiet);
-    result = cover_point_set(points, cover, [&](std::size_t d, std::size_t t) { progress.update(d, t); });
-  }
+  const LoadedSamples in = load_samples(inputs[0], sampling, k ? int(*k) : 0, quiet);
+  const ReadStats& read = in.read;
+  const NormalEstimationStats& nstats = in.normals;
+  const PointSet& points = in.points;
+  const Cover result = fit_samples(points, cover, epsilon, quiet);
   write_splat_ply(*output, result.splats);
 
   std::printf("{\"input\":%s,\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"

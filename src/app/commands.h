@@ -7,5 +7,6 @@
 namespace ps::app {
 
 int cmd_fit(Args& args);
+int cmd_render(Args& args);
 
 }  // namespace ps::app

@@ -18,4 +18,8 @@ void write_splat_ply(const std::string& path, const std::vector<Splat>& splats);
 /// Throws InputError for anything that is not such a file.
 std::vector<Splat> read_splat_ply(const std::string& path);
 
+/// True when `path` is a PLY whose header declares an element `splat` (false for anything else,
+/// including unreadable files: the caller's reader then reports the problem).
+bool is_splat_ply(const std::string& path);
+
 }  // namespace ps

@@ -72,4 +72,14 @@ std::vector<Splat> read_splat_ply(const std::string& path) {
   return out;
 }
 
+bool is_splat_ply(const std::string& path) {
+  if (path.size() < 4 || detail::lower_extension(path) != ".ply") return false;
+  try {
+    detail::ByteStream in(path);
+    return detail::read_ply_header(in).find("splat") >= 0;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
 }  // namespace ps

@@ -1,0 +1,45 @@
+// One source of truth for what the CPU hands the GPU: attribute locations, binding points, fragment
+// outputs, and the std140 frame block. Included by GLSL (through the embedder's #include) and by C++
+// (src/render/gpu_layout.h, which static_asserts the C++ mirror of every block against these offsets).
+#ifndef PHONGSPLAT_SHARED_LAYOUT_H
+#define PHONGSPLAT_SHARED_LAYOUT_H
+
+// Per-splat vertex attributes (one vertex per splat, see GpuSplat).
+#define PS_ATTR_CENTER 0  // vec3: centre relative to the batch origin, object axes
+#define PS_ATTR_AXIS_U 1  // vec3: U * r_u
+#define PS_ATTR_AXIS_V 2  // vec3: V * r_v
+#define PS_ATTR_NORMAL 3  // vec3: n-bar (unit)
+#define PS_ATTR_TILT 4    // vec2: alpha, beta (Eq. 2)
+#define PS_ATTR_COLOR 5   // vec4 from normalized RGBA8, sRGB
+#define PS_ATTR_CLIP0 6   // vec3: clip line (a, b, c)
+#define PS_ATTR_CLIP1 7   // vec3
+
+// Mesh vertex attributes.
+#define PS_ATTR_MESH_POSITION 0  // vec3 relative to the batch origin
+#define PS_ATTR_MESH_NORMAL 1    // vec3
+#define PS_ATTR_MESH_COLOR 2     // vec4 from normalized RGBA8, sRGB
+
+#define PS_UBO_FRAME 0  // uniform block Frame
+
+// Accumulation targets.
+#define PS_OUT_COLOR 0   // rgb = sum w * lit colour (linear), a = sum w
+#define PS_OUT_NORMAL 1  // rgb = sum w * eye-space normal, a = sum w * eye distance along -z
+
+#define PS_TEX_COLOR 0   // normalization pass inputs
+#define PS_TEX_NORMAL 1
+
+#define PS_MAX_LIGHTS 4
+
+// Offsets (bytes) of the Frame block members under std140, asserted on the C++ side.
+#define PS_FRAME_PROJ 0
+#define PS_FRAME_INV_PROJ 64
+#define PS_FRAME_VIEW_ROT 128
+#define PS_FRAME_VIEWPORT 192
+#define PS_FRAME_MATERIAL 208
+#define PS_FRAME_PARAMS 224
+#define PS_FRAME_BACKGROUND 240
+#define PS_FRAME_LIGHT_DIR 256
+#define PS_FRAME_LIGHT_COLOR (256 + 16 * PS_MAX_LIGHTS)
+#define PS_FRAME_SIZE (256 + 32 * PS_MAX_LIGHTS)
+
+#endif

@@ -1,0 +1,130 @@
+// `phongsplat render`: splats (or samples fitted on the fly, or a mesh as ground truth) -> PNG, headless.
+#include "app/commands.h"
+#include "app/fit_pipeline.h"
+#include "app/json.h"
+#include "app/render_options.h"
+#include "io/mesh.h"
+#include "io/splat_ply.h"
+#include "render/gl_context.h"
+#include "render/image_io.h"
+#include "render/mesh_renderer.h"
+#include "render/splat_renderer.h"
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+namespace ps::app {
+namespace {
+
+constexpr const char* kHelp =
+    "usage: phongsplat render INPUT -o OUT.png [options]\n"
+    "\n"
+    "Renders INPUT headless (EGL, no display needed) with the Phong splatting passes of Botsch et al. 2004.\n"
+    "INPUT is a splat PLY (from `phongsplat fit`), or a point set / mesh that is fitted on the fly, or with\n"
+    "--mode mesh a mesh drawn by the ground-truth renderer (per-pixel Phong shading of its triangles).\n"
+    "\n"
+    "options:\n"
+    "  -o, --output FILE.png   image to write (required)\n"
+    "  --mode M                flat | gouraud | phong (default) | mesh\n"
+    RENDER_OPTIONS_HELP
+    "  --stats FILE.json       write splats submitted/drawn/culled and milliseconds per pass\n"
+    "  --depth FILE.pfm        eye-space depth per pixel (PFM, 0 = background)\n"
+    "  --normals FILE.png      eye-space normals as colours (n * 0.5 + 0.5)\n"
+    "  --epsilon E             fitting tolerance for point/mesh input (default 0.001 x diagonal)\n"
+    "  --samples N             mesh input: samples to fit (default 100000)\n"
+    "  --quiet                 no progress on stderr\n"
+    "  -h, --help              this text\n";
+
+void write_stats(const std::string& path, const render::FrameStats& st, const std::string& mode, int w, int h,
+                 const std::string& renderer) {
+  std::ofstream f(path + ".partial");
+  f << "{\"mode\":" << json_string(mode) << ",\"width\":" << w << ",\"height\":" << h
+    << ",\"submitted\":" << st.submitted << ",\"drawn\":" << st.drawn << ",\"culled\":" << st.submitted - st.drawn
+    << ",\"ms_visibility\":" << st.ms_visibility << ",\"ms_accumulate\":" << st.ms_accumulate
+    << ",\"ms_normalize\":" << st.ms_normalize << ",\"ms_total\":" << st.ms_total()
+    << ",\"gl_renderer\":" << json_string(renderer) << "}\n";
+  f.close();
+  if (!f || std::rename((path + ".partial").c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot write " + path);
+}
+
+void write_surface_outputs(const render::RenderTarget& target, const std::optional<std::string>& depth,
+                           const std::optional<std::string>& normals) {
+  if (!depth && !normals) return;
+  const std::vector<float> surface = target.read_surface();
+  const std::size_t n = std::size_t(target.width()) * std::size_t(target.height());
+  if (depth) {
+    std::vector<float> d(n);
+    for (std::size_t i = 0; i < n; ++i) d[i] = surface[4 * i + 3];
+    render::write_pfm(*depth, d, target.width(), target.height());
+  }
+  if (normals) {
+    std::vector<std::uint8_t> rgba(4 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int c = 0; c < 3; ++c)
+        rgba[4 * i + std::size_t(c)] = std::uint8_t(std::lround(std::clamp(surface[4 * i + std::size_t(c)] * 0.5f + 0.5f, 0.0f, 1.0f) * 255.0f));
+      rgba[4 * i + 3] = 255;
+    }
+    render::write_png(*normals, render::image_from_gl(rgba, target.width(), target.height()));
+  }
+}
+
+}  // namespace
+
+int cmd_render(Args& args) {
+  if (args.flag("help") || args.flag("h")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  const auto output = args.value("output", "-o");
+  const std::string mode = args.value_or("mode", "phong");
+  RenderOptions view = parse_render_options(args);
+  const auto stats_path = args.value("stats");
+  const auto depth_path = args.value("depth");
+  const auto normals_path = args.value("normals");
+  const auto epsilon = args.number("epsilon", 0.0, 1e300);
+  MeshSampling sampling;
+  sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));
+  const bool quiet = args.flag("quiet");
+  const auto inputs = args.finish();
+  if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
+  if (!output) throw UsageError("-o OUT.png is required");
+  if (depth_path && depth_path->size() > 4 && depth_path->substr(depth_path->size() - 4) == ".exr")
+    throw UsageError("--depth: EXR is not supported, write .pfm");
+  if (mode != "mesh") view.settings.mode = render::parse_shading_mode(mode);
+
+  auto context = render::create_headless_context();
+  render::RenderTarget target(view.width, view.height);
+  render::FrameStats st;
+  if (mode == "mesh") {
+    Mesh mesh = read_mesh(inputs[0]);
+    compute_corner_normals(mesh, 45.0);
+    const render::Camera camera = make_camera(view, bounds_of(mesh.vertices));
+    render::MeshRenderer renderer;
+    render::MeshBatch batch(mesh);
+    st = renderer.render(camera, batch, target, view.settings);
+  } else {
+    std::vector<Splat> splats;
+    if (is_splat_ply(inputs[0])) {
+      splats = read_splat_ply(inputs[0]);
+    } else {
+      const LoadedSamples in = load_samples(inputs[0], sampling, 0, quiet);
+      CoverParams params;
+      splats = fit_samples(in.points, params, epsilon, quiet).splats;
+    }
+    Bounds box;
+    for (const Splat& s : splats) box.extend(s.center);
+    const render::Camera camera = make_camera(view, box);
+    render::SplatRenderer renderer;
+    render::SplatBatch batch(splats);
+    const render::SplatBatch* batches[] = {&batch};
+    st = renderer.render(camera, batches, target, view.settings);
+  }
+  render::write_png(*output, render::image_from_gl(target.read_color(), target.width(), target.height()));
+  write_surface_outputs(target, depth_path, normals_path);
+  if (stats_path) write_stats(*stats_path, st, mode, view.width, view.height, context->description());
+  return 0;
+}
+
+}  // namespace ps::app

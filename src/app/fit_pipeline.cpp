@@ -1,0 +1,37 @@
+#include "app/fit_pipeline.h"
+
+#include "app/progress.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace ps::app {
+
+LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling, int k, bool quiet) {
+  LoadedSamples out;
+  auto source = open_point_source(path, sampling);
+  {
+    Progress progress("reading", quiet);
+    PointSet batch;
+    const std::size_t total = source->info().declared_count;
+    while (source->read(batch, 1 << 16)) {
+      out.points.append(batch);
+      progress.update(out.points.size(), std::max<std::size_t>(total, out.points.size()));
+    }
+  }
+  out.read = source->stats();
+  if (out.points.empty()) throw std::runtime_error(path + ": no usable samples");
+  NormalEstimation ne;
+  if (k > 0) ne.k = k;
+  out.normals = estimate_normals(out.points, ne);
+  return out;
+}
+
+Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet) {
+  const double diagonal = glm::length(bounds_of(points.positions).extent());
+  params.epsilon = epsilon.value_or(1e-3 * diagonal);
+  Progress progress("fitting", quiet);
+  return cover_point_set(points, params, [&](std::size_t d, std::size_t t) { progress.update(d, t); });
+}
+
+}  // namespace ps::app

@@ -1,0 +1,26 @@
+// The steps `fit` and `render` share: read samples (meshes sampled), estimate missing normals, cover.
+#pragma once
+
+#include "geom/normal_estimation.h"
+#include "io/point_source.h"
+#include "splat/cover.h"
+
+#include <optional>
+#include <string>
+
+namespace ps::app {
+
+struct LoadedSamples {
+  PointSet points;
+  ReadStats read;
+  NormalEstimationStats normals;
+};
+
+/// Reads every sample of `path` (progress on a terminal unless quiet), then estimates the normals that
+/// are missing (k neighbours; 0 = default). Throws InputError, or runtime_error when nothing is usable.
+LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling, int k, bool quiet);
+
+/// Covers the samples; epsilon defaults to 1e-3 of the bounding-box diagonal and is written back.
+Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet);
+
+}  // namespace ps::app

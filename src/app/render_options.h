@@ -1,0 +1,39 @@
+// Camera, size and look options shared by `render` and `view`.
+#pragma once
+
+#include "app/args.h"
+#include "render/camera.h"
+#include "render/frame.h"
+
+#include <optional>
+#include <string>
+
+namespace ps::app {
+
+#define RENDER_OPTIONS_HELP                                                                                  \
+  "  --size WxH              image size in pixels (default 800x600)\n"                                     \
+  "  --view AZ,EL            orbit the bounding sphere: azimuth, elevation in degrees (default 30,20)\n"     \
+  "  --up AXIS               the up axis for --view: x, y, z, -x, -y or -z (default y)\n"                  \
+  "  --fov DEG               vertical field of view for --view (default 40)\n"                              \
+  "  --camera FILE.json      {\"eye\":[x,y,z],\"target\":[x,y,z],\"up\":[x,y,z],\"fov_y\":deg,\"near\":n}\n" \
+  "                          in the input's own coordinates (overrides --view)\n"                          \
+  "  --background R,G,B      sRGB in [0,1] (default 1,1,1)\n"                                              \
+  "  --cull                  back-face culling of splats (closed models)\n"                                \
+  "  --blend-depth F         splats blend where their depths differ by less than F radii (default 0.1)\n"   \
+  "  --sigma S               Gaussian blending kernel width, in radii (default 0.4)\n"
+
+struct RenderOptions {
+  int width = 800, height = 600;
+  double azimuth = 30.0, elevation = 20.0, fov = 40.0;
+  glm::dvec3 up{0.0, 1.0, 0.0};
+  std::optional<render::Camera> camera;  ///< from --camera
+  render::RenderSettings settings;
+};
+
+/// Consumes the options above from `args` (UsageError on bad values; InputError for a bad camera file).
+RenderOptions parse_render_options(Args& args);
+
+/// The camera file's camera, or the orbit camera around `bounds`.
+render::Camera make_camera(const RenderOptions& options, const Bounds& bounds);
+
+}  // namespace ps::app

@@ -1,0 +1,69 @@
+#include "render/render_target.h"
+
+#include "render/gl_context.h"
+
+namespace ps::render {
+namespace {
+
+GLuint make_texture(GLenum format, int w, int h) {
+  GLuint t = 0;
+  glCreateTextures(GL_TEXTURE_2D, 1, &t);
+  glTextureStorage2D(t, 1, format, w, h);
+  glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  return t;
+}
+
+void require_complete(GLuint fbo, const char* what) {
+  if (glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw GlError(std::string("incomplete framebuffer: ") + what);
+}
+
+}  // namespace
+
+RenderTarget::RenderTarget(int width, int height) : width_(width), height_(height) {
+  tex_[0] = make_texture(GL_RGBA32F, width, height);
+  tex_[1] = make_texture(GL_RGBA32F, width, height);
+  tex_[2] = make_texture(GL_DEPTH_COMPONENT32F, width, height);
+  tex_[3] = make_texture(GL_RGBA8, width, height);
+  tex_[4] = make_texture(GL_RGBA32F, width, height);
+  glCreateFramebuffers(2, fbo_);
+  glNamedFramebufferTexture(fbo_[0], GL_COLOR_ATTACHMENT0, tex_[0], 0);
+  glNamedFramebufferTexture(fbo_[0], GL_COLOR_ATTACHMENT1, tex_[1], 0);
+  glNamedFramebufferTexture(fbo_[0], GL_DEPTH_ATTACHMENT, tex_[2], 0);
+  const GLenum both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glNamedFramebufferDrawBuffers(fbo_[0], 2, both);
+  glNamedFramebufferTexture(fbo_[1], GL_COLOR_ATTACHMENT0, tex_[3], 0);
+  glNamedFramebufferTexture(fbo_[1], GL_COLOR_ATTACHMENT1, tex_[4], 0);
+  glNamedFramebufferDrawBuffers(fbo_[1], 2, both);
+  require_complete(fbo_[0], "accumulation");
+  require_complete(fbo_[1], "resolve");
+  check_gl("RenderTarget");
+}
+
+RenderTarget::~RenderTarget() {
+  glDeleteFramebuffers(2, fbo_);
+  glDeleteTextures(5, tex_);
+}
+
+void RenderTarget::clear_accumulation() {
+  const float zero[4] = {0, 0, 0, 0};
+  glClearNamedFramebufferfv(fbo_[0], GL_COLOR, 0, zero);
+  glClearNamedFramebufferfv(fbo_[0], GL_COLOR, 1, zero);
+  const float far_depth = 0.0f;  // reversed Z
+  glClearNamedFramebufferfv(fbo_[0], GL_DEPTH, 0, &far_depth);
+}
+
+std::vector<std::uint8_t> RenderTarget::read_color() const {
+  std::vector<std::uint8_t> px(std::size_t(width_) * std::size_t(height_) * 4);
+  glGetTextureImage(tex_[3], 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(px.size()), px.data());
+  return px;
+}
+
+std::vector<float> RenderTarget::read_surface() const {
+  std::vector<float> px(std::size_t(width_) * std::size_t(height_) * 4);
+  glGetTextureImage(tex_[4], 0, GL_RGBA, GL_FLOAT, GLsizei(px.size() * sizeof(float)), px.data());
+  return px;
+}
+
+}  // namespace ps::render

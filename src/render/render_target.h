@@ -1,0 +1,41 @@
+// The offscreen framebuffers one frame is rendered into, and read-back of the results.
+#pragma once
+
+#include <epoxy/gl.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace ps::render {
+
+/// Accumulation targets (two RGBA32F colour attachments + 32-bit float depth, reversed Z), and the
+/// resolved targets the normalization pass writes (RGBA8 sRGB-encoded colour + RGBA32F normal/depth).
+class RenderTarget {
+ public:
+  RenderTarget(int width, int height);
+  ~RenderTarget();
+  RenderTarget(const RenderTarget&) = delete;
+  RenderTarget& operator=(const RenderTarget&) = delete;
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  GLuint accum_fbo() const { return fbo_[0]; }
+  GLuint resolve_fbo() const { return fbo_[1]; }
+  GLuint accum_color() const { return tex_[0]; }
+  GLuint accum_normal() const { return tex_[1]; }
+  GLuint resolved_color() const { return tex_[3]; }
+
+  /// Clears the accumulation targets (colour and weights 0, depth 0 = infinitely far).
+  void clear_accumulation();
+  /// RGBA8 pixels, rows bottom-up as OpenGL stores them.
+  std::vector<std::uint8_t> read_color() const;
+  /// Per pixel (nx, ny, nz, eye depth) in eye space; depth 0 where nothing was drawn. Bottom-up rows.
+  std::vector<float> read_surface() const;
+
+ private:
+  int width_, height_;
+  GLuint fbo_[2] = {0, 0};
+  GLuint tex_[5] = {0, 0, 0, 0, 0};  // accum colour, accum normal, depth, resolved colour, resolved surface
+};
+
+}  // namespace ps::render

@@ -1,0 +1,179 @@
+// The paper's passes (Sec. 4 and 4.1, after Botsch & Kobbelt 2003):
+//   1. visibility splatting: depth only, every splat's depth pushed back along the view ray;
+//   2. accumulation: depth test against pass 1 without depth writes, additive blending of
+//      (w * lit colour, w) with the Gaussian weight w into float targets;
+//   3. normalization: divide by the sum of weights (FrameContext::resolve).
+// Flat mode is a single opaque pass with ordinary depth testing. Shaders: shaders/splat_*.glsl.
+#include "render/splat_renderer.h"
+
+#include "render/gl_context.h"
+#include "render/gpu_layout.h"
+
+#include <epoxy/gl.h>
+
+#include <vector>
+
+namespace ps::render {
+namespace {
+
+GpuSplat to_gpu(const Splat& s, const glm::dvec3& origin) {
+  GpuSplat g{};
+  const glm::vec3 c(s.center - origin);
+  for (int k = 0; k < 3; ++k) {
+    g.center[k] = c[k];
+    g.axis_u[k] = s.axis_u[k];
+    g.axis_v[k] = s.axis_v[k];
+    g.normal[k] = s.normal[k];
+  }
+  g.tilt[0] = s.alpha;
+  g.tilt[1] = s.beta;
+  g.color[0] = s.color.x, g.color[1] = s.color.y, g.color[2] = s.color.z, g.color[3] = 255;
+  g.clip0[0] = s.clip[0].a, g.clip0[1] = s.clip[0].b, g.clip0[2] = s.clip[0].c;
+  g.clip1[0] = s.clip[1].a, g.clip1[1] = s.clip[1].b, g.clip1[2] = s.clip[1].c;
+  return g;
+}
+
+glm::dvec3 center_of(std::span<const Splat> splats) {
+  Bounds b;
+  for (const Splat& s : splats) b.extend(s.center);
+  return b.empty() ? glm::dvec3(0.0) : b.center();
+}
+
+}  // namespace
+
+SplatBatch::SplatBatch(std::span<const Splat> splats) : origin_(center_of(splats)) { upload(splats); }
+
+SplatBatch::SplatBatch(std::span<const Splat> splats, const glm::dvec3& origin) : origin_(origin) { upload(splats); }
+
+void SplatBatch::upload(std::span<const Splat> splats) {
+  count_ = splats.size();
+  std::vector<GpuSplat> data;
+  data.reserve(count_);
+  for (const Splat& s : splats) data.push_back(to_gpu(s, origin_));
+  glCreateBuffers(1, &vbo_);
+  glNamedBufferStorage(vbo_, GLsizeiptr(std::max<std::size_t>(1, data.size()) * sizeof(GpuSplat)),
+                       data.empty() ? nullptr : data.data(), 0);
+  glCreateVertexArrays(1, &vao_);
+  glVertexArrayVertexBuffer(vao_, 0, vbo_, 0, sizeof(GpuSplat));
+  auto attr = [&](GLuint loc, GLint n, GLenum type, GLboolean normalized, std::size_t offset) {
+    glEnableVertexArrayAttrib(vao_, loc);
+    glVertexArrayAttribFormat(vao_, loc, n, type, normalized, GLuint(offset));
+    glVertexArrayAttribBinding(vao_, loc, 0);
+  };
+  attr(PS_ATTR_CENTER, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, center));
+  attr(PS_ATTR_AXIS_U, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, axis_u));
+  attr(PS_ATTR_AXIS_V, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, axis_v));
+  attr(PS_ATTR_NORMAL, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, normal));
+  attr(PS_ATTR_TILT, 2, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, tilt));
+  attr(PS_ATTR_COLOR, 4, GL_UNSIGNED_BYTE, GL_TRUE, offsetof(GpuSplat, color));
+  attr(PS_ATTR_CLIP0, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, clip0));
+  attr(PS_ATTR_CLIP1, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, clip1));
+  check_gl("SplatBatch upload");
+}
+
+SplatBatch::~SplatBatch() {
+  glDeleteVertexArrays(1, &vao_);
+  glDeleteBuffers(1, &vbo_);
+}
+
+std::size_t SplatBatch::gpu_bytes() const { return count_ * sizeof(GpuSplat); }
+
+SplatRenderer::SplatRenderer()
+    : visibility_("splat_vs.glsl", "splat_gs.glsl", "splat_fs.glsl", {"PASS_VISIBILITY"}),
+      accumulate_flat_("splat_vs.glsl", "splat_gs.glsl", "splat_fs.glsl", {"PASS_ACCUMULATE"}),
+      accumulate_phong_("splat_vs.glsl", "splat_gs.glsl", "splat_fs.glsl", {"PASS_ACCUMULATE", "MODE_PHONG"}),
+      opaque_flat_("splat_vs.glsl", "splat_gs.glsl", "splat_fs.glsl", {"PASS_OPAQUE"}),
+      points_("points_vs.glsl", "", "points_fs.glsl") {
+  glGenQueries(1, &primitives_query_);
+}
+
+SplatRenderer::~SplatRenderer() { glDeleteQueries(1, &primitives_query_); }
+
+void SplatRenderer::draw(const Program& program, std::span<const SplatBatch* const> batches, bool cull,
+                         GLenum primitive) {
+  program.use();
+  const GLint origin_loc = glGetUniformLocation(program.id(), "origin_eye");
+  const GLint cull_loc = glGetUniformLocation(program.id(), "cull_backfaces");
+  if (cull_loc >= 0) glUniform1i(cull_loc, cull ? 1 : 0);
+  for (const SplatBatch* b : batches) {
+    if (!b->size()) continue;
+    const glm::vec3 o = frame_.origin_eye(b->origin());
+    glUniform3f(origin_loc, o.x, o.y, o.z);
+    glBindVertexArray(b->vao());
+    glDrawArrays(primitive, 0, GLsizei(b->size()));
+  }
+}
+
+FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatch* const> batches,
+                                 RenderTarget& target, const RenderSettings& s) {
+  FrameStats stats;
+  for (const SplatBatch* b : batches) stats.submitted += b->size();
+  frame_.begin(camera, target, s);
+  target.clear_accumulation();
+  glBindFramebuffer(GL_FRAMEBUFFER, target.accum_fbo());
+  glEnable(GL_DEPTH_TEST);
+
+  if (s.mode != ShadingMode::flat) {
+    timer_.begin();
+    glDepthFunc(GL_GREATER);
+    glDepthMask(GL_TRUE);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glDisable(GL_BLEND);
+    draw(visibility_, batches, s.cull_backfaces, GL_POINTS);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    timer_.end();
+    stats.ms_visibility = timer_.result_ms();
+  }
+
+  timer_.begin();
+  glBeginQuery(GL_PRIMITIVES_GENERATED, primitives_query_);
+  if (s.mode == ShadingMode::flat) {
+    glDepthFunc(GL_GREATER);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    draw(opaque_flat_, batches, s.cull_backfaces, GL_POINTS);
+  } else {
+    glDepthFunc(GL_GEQUAL);
+    glDepthMask(GL_FALSE);
+    glEnable(GL_BLEND);
+    glBlendEquation(GL_FUNC_ADD);
+    glBlendFunc(GL_ONE, GL_ONE);
+    draw(s.mode == ShadingMode::phong ? accumulate_phong_ : accumulate_flat_, batches, s.cull_backfaces, GL_POINTS);
+    glDisable(GL_BLEND);
+    glDepthMask(GL_TRUE);
+  }
+  glEndQuery(GL_PRIMITIVES_GENERATED);
+  timer_.end();
+  stats.ms_accumulate = timer_.result_ms();
+  GLuint primitives = 0;
+  glGetQueryObjectuiv(primitives_query_, GL_QUERY_RESULT, &primitives);
+  stats.drawn = primitives / 2;  // each drawn splat emits one quad: a two-triangle strip
+  check_gl("splat passes");
+
+  stats.ms_normalize = frame_.resolve(target);
+  return stats;
+}
+
+FrameStats SplatRenderer::render_points(const Camera& camera, std::span<const SplatBatch* const> batches,
+                                        RenderTarget& target, const RenderSettings& s) {
+  FrameStats stats;
+  for (const SplatBatch* b : batches) stats.submitted += b->size();
+  frame_.begin(camera, target, s);
+  target.clear_accumulation();
+  glBindFramebuffer(GL_FRAMEBUFFER, target.accum_fbo());
+  glEnable(GL_DEPTH_TEST);
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  timer_.begin();
+  draw(points_, batches, false, GL_POINTS);
+  timer_.end();
+  stats.ms_accumulate = timer_.result_ms();
+  stats.drawn = stats.submitted;
+  stats.ms_normalize = frame_.resolve(target);
+  check_gl("points pass");
+  return stats;
+}
+
+}  // namespace ps::render

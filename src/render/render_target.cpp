@@ -66,4 +66,10 @@ std::vector<float> RenderTarget::read_surface() const {
   return px;
 }
 
+std::vector<float> RenderTarget::read_depth() const {
+  std::vector<float> px(std::size_t(width_) * std::size_t(height_));
+  glGetTextureImage(tex_[2], 0, GL_DEPTH_COMPONENT, GL_FLOAT, GLsizei(px.size() * sizeof(float)), px.data());
+  return px;
+}
+
 }  // namespace ps::render

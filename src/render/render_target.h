@@ -31,6 +31,9 @@ class RenderTarget {
   std::vector<std::uint8_t> read_color() const;
   /// Per pixel (nx, ny, nz, eye depth) in eye space; depth 0 where nothing was drawn. Bottom-up rows.
   std::vector<float> read_surface() const;
+  /// The accumulation depth buffer (reversed Z: near / eye depth; 0 = nothing), bottom-up rows. After a
+  /// blended frame it holds the visibility pass's offset depths; after flat or mesh frames the exact ones.
+  std::vector<float> read_depth() const;
 
  private:
   int width_, height_;

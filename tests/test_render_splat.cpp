@@ -1,0 +1,196 @@
+// Image tests of the Phong splat passes on llvmpipe (Sec. 4): coverage and depth of single splats against
+// CPU ray casting, clip lines, viewport-filling splats, far-from-origin scenes.
+#include "render/splat_renderer.h"
+#include "render_test_util.h"
+
+#include "geom/analytic_surfaces.h"
+#include "render/image_io.h"
+#include "splat/cover.h"
+
+#include <cmath>
+#include <iostream>
+
+namespace ps {
+namespace {
+
+using test::gl;
+
+constexpr int kW = 512, kH = 512;
+
+struct Frame {
+  std::vector<float> surface;  // nx, ny, nz, eye depth
+  std::vector<float> depth;    // reversed-Z depth buffer
+  render::Image color;
+  render::FrameStats stats;
+};
+
+Frame draw(const std::vector<Splat>& splats, const render::Camera& cam, render::ShadingMode mode,
+           int w = kW, int h = kH, const glm::dvec3* origin = nullptr) {
+  gl();
+  static render::SplatRenderer* renderer = new render::SplatRenderer();  // lives as long as the context
+  render::RenderTarget target(w, h);
+  const render::SplatBatch batch = origin ? render::SplatBatch(splats, *origin) : render::SplatBatch(splats);
+  const render::SplatBatch* batches[] = {&batch};
+  render::RenderSettings settings;
+  settings.mode = mode;
+  Frame f;
+  f.stats = renderer->render(cam, batches, target, settings);
+  f.surface = target.read_surface();
+  f.depth = target.read_depth();
+  f.color = render::image_from_gl(target.read_color(), w, h);
+  return f;
+}
+
+render::Camera front_camera(double distance) {
+  render::Camera cam;
+  cam.eye = {0, 0, distance};
+  cam.target = {0, 0, 0};
+  cam.up = {0, 1, 0};
+  cam.fov_y_deg = 40.0;
+  cam.near = 0.1;
+  return cam;
+}
+
+Splat make_splat(const glm::dvec3& c, const glm::dvec3& u, const glm::dvec3& v) {
+  Splat s;
+  s.center = c;
+  s.axis_u = glm::vec3(u);
+  s.axis_v = glm::vec3(v);
+  s.normal = glm::vec3(glm::normalize(glm::cross(u, v)));
+  return s;
+}
+
+// Compares the rendered mask and depth buffer with CPU ray casting through every pixel centre.
+struct MaskComparison {
+  std::size_t analytic = 0, rendered = 0, mismatched = 0, mismatched_far_from_edge = 0;
+  double worst_depth_rel = 0.0;
+};
+
+MaskComparison compare(const Splat& s, const render::Camera& cam, const Frame& f) {
+  MaskComparison m;
+  const glm::dvec3 np = s.plane_normal();
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      const test::Ray r = test::pixel_ray(cam, kW, kH, x, y);
+      const double denom = glm::dot(r.dir, np);
+      bool inside = false;
+      double edge = 1.0, depth = 0.0;
+      if (denom != 0.0) {
+        const double t = glm::dot(s.center - r.origin, np) / denom;
+        const glm::dvec3 q = r.origin + t * r.dir;
+        const glm::dvec2 uv = s.params(q);
+        const double r2 = glm::dot(uv, uv);
+        edge = std::abs(r2 - 1.0);
+        for (const ClipLine& l : s.clip)
+          if (l.active()) edge = std::min(edge, std::abs(l.a * uv.x + l.b * uv.y + l.c));
+        inside = t > 0.0 && r2 <= 1.0 && s.clip[0].keeps(uv.x, uv.y) && s.clip[1].keeps(uv.x, uv.y);
+        depth = test::eye_depth(cam, q);
+      }
+      const std::size_t i = std::size_t(y) * kW + std::size_t(x);
+      const bool drawn = f.depth[i] > 0.0f;
+      m.analytic += inside;
+      m.rendered += drawn;
+      if (inside != drawn) {
+        ++m.mismatched;
+        m.mismatched_far_from_edge += edge > 2e-3;
+      }
+      if (inside && drawn) {
+        const double rendered_depth = cam.near / double(f.depth[i]);  // reversed Z: d = near / z_eye
+        m.worst_depth_rel = std::max(m.worst_depth_rel, std::abs(rendered_depth - depth) / depth);
+      }
+    }
+  return m;
+}
+
+TEST(SplatPass, HeadOnSplatCoversTheAnalyticArea) {
+  const render::Camera cam = front_camera(5.0);
+  const Splat s = make_splat({0, 0, 0}, {0.6, 0, 0}, {0, 0.3, 0});
+  const Frame f = draw({s}, cam, render::ShadingMode::flat);
+  const double px_per_unit = (kH / 2.0) / (5.0 * std::tan(20.0 * std::numbers::pi / 180.0));
+  const double expected = std::numbers::pi * 0.6 * 0.3 * px_per_unit * px_per_unit;
+  const MaskComparison m = compare(s, cam, f);
+  std::cout << "head-on: " << m.rendered << " pixels, expected " << expected << "\n";
+  EXPECT_NEAR(double(m.rendered), expected, 0.01 * expected);
+  EXPECT_EQ(f.stats.drawn, 1u);
+  EXPECT_EQ(m.mismatched_far_from_edge, 0u);
+  EXPECT_LT(m.worst_depth_rel, 1e-5);
+}
+
+TEST(SplatPass, SplatAtEightyDegreesMatchesTheProjectedEllipse) {
+  const render::Camera cam = front_camera(3.0);
+  const double a = 80.0 * std::numbers::pi / 180.0;
+  // Normal tilted 80 degrees away from the view axis, about the vertical: a thin, perspective ellipse.
+  const glm::dvec3 u(std::cos(a), 0.0, -std::sin(a)), v(0.0, 1.0, 0.0);
+  const Splat s = make_splat({0.2, -0.1, 0.0}, 1.0 * u, 0.5 * v);
+  const Frame f = draw({s}, cam, render::ShadingMode::flat);
+  const MaskComparison m = compare(s, cam, f);
+  std::cout << "80 degrees: " << m.rendered << " pixels drawn, " << m.analytic << " analytic, " << m.mismatched
+            << " differ (all within 2e-3 of the boundary: " << (m.mismatched_far_from_edge == 0) << "), worst depth "
+            << m.worst_depth_rel << "\n";
+  ASSERT_GT(m.analytic, 1000u);
+  EXPECT_NEAR(double(m.rendered), double(m.analytic), 0.01 * double(m.analytic));
+  EXPECT_EQ(m.mismatched_far_from_edge, 0u);
+  EXPECT_LT(m.worst_depth_rel, 1e-5);
+}
+
+TEST(SplatPass, ClipLineCutsAlongTheProjectedLine) {
+  const render::Camera cam = front_camera(4.0);
+  const double a = 50.0 * std::numbers::pi / 180.0;
+  const glm::dvec3 u(std::cos(a), 0.0, -std::sin(a)), v(0.0, 1.0, 0.0);
+  Splat s = make_splat({0, 0, 0}, 0.8 * u, 0.8 * v);
+  const glm::vec2 dir = glm::normalize(glm::vec2(0.6f, 0.8f));
+  s.clip[0] = {dir.x, dir.y, 0.2f};  // keeps 0.6u + 0.8v >= -0.2
+  const Frame f = draw({s}, cam, render::ShadingMode::flat);
+  const MaskComparison m = compare(s, cam, f);
+  std::cout << "clip line: " << m.rendered << " drawn, " << m.analytic << " analytic, " << m.mismatched << " differ\n";
+  ASSERT_GT(m.analytic, 5000u);
+  EXPECT_EQ(m.mismatched_far_from_edge, 0u);
+  EXPECT_LT(double(m.mismatched), 0.01 * double(m.analytic));
+  // Without the line the splat covers clearly more: the cut is really there.
+  Splat whole = s;
+  whole.clip[0] = ClipLine{};
+  EXPECT_GT(double(compare(whole, cam, draw({whole}, cam, render::ShadingMode::flat)).rendered), 1.2 * double(m.rendered));
+}
+
+TEST(SplatPass, SplatFillingTheWholeViewportRendersCorrectly) {
+  // A splat far larger than the view, seen from close by at an angle: every pixel is on it (point sprites
+  // would be capped at 255 px here), with exact depth everywhere.
+  const render::Camera cam = front_camera(0.5);
+  const glm::dvec3 u = glm::normalize(glm::dvec3(1.0, 0.0, -0.3)), v(0.0, 1.0, 0.0);
+  const Splat s = make_splat({0, 0, -0.2}, 50.0 * u, 50.0 * v);
+  const Frame f = draw({s}, cam, render::ShadingMode::phong);
+  const MaskComparison m = compare(s, cam, draw({s}, cam, render::ShadingMode::flat));
+  EXPECT_EQ(m.analytic, std::size_t(kW) * kH);
+  EXPECT_EQ(m.rendered, std::size_t(kW) * kH);
+  EXPECT_LT(m.worst_depth_rel, 1e-5);
+  std::size_t lit = 0;
+  for (std::size_t i = 0; i < f.color.rgba.size(); i += 4) lit += f.color.rgba[i] < 250;  // not background
+  EXPECT_EQ(lit, std::size_t(kW) * kH);
+}
+
+TEST(SplatPass, ModelFarFromTheOriginRendersLikeAtTheOrigin) {
+  const PointSet pts = sample_analytic(AnalyticSurface::torus, 20000, 2);
+  CoverParams params;
+  params.epsilon = 2e-3;
+  const std::vector<Splat> near_splats = cover_point_set(pts, params).splats;
+  const glm::dvec3 shift(6.4e6, 0.0, 3e6);
+  std::vector<Splat> far_splats = near_splats;
+  for (Splat& s : far_splats) s.center += shift;
+  render::Camera cam = front_camera(4.0);
+  cam.eye = {1.5, 2.5, 3.0};
+  const Frame a = draw(near_splats, cam, render::ShadingMode::phong);
+  cam.eye += shift;
+  cam.target += shift;
+  const glm::dvec3 far_origin = shift;  // the batch origin, kept in double
+  const Frame b = draw(far_splats, cam, render::ShadingMode::phong, kW, kH, &far_origin);
+  const double p = render::psnr(a.color, b.color);
+  std::cout << "far from origin: PSNR " << p << " dB\n";
+  EXPECT_GT(p, 50.0);
+  // Naive float positions (origin at 0) would be off by ~0.25 m at 6.4e6 m: visibly broken.
+  const glm::dvec3 zero(0.0);
+  const Frame naive = draw(far_splats, cam, render::ShadingMode::phong, kW, kH, &zero);
+  EXPECT_LT(render::psnr(a.color, naive.color), 30.0);
+}
+
+}  // namespace
+}  // namespace ps

@@ -20,6 +20,7 @@
 #define PS_ATTR_MESH_COLOR 2     // vec4 from normalized RGBA8, sRGB
 
 #define PS_UBO_FRAME 0  // uniform block Frame
+#define PS_SSBO_COUNTERS 0  // buffer Counters { uint drawn; }: splats that produced a quad
 
 // Accumulation targets.
 #define PS_OUT_COLOR 0   // rgb = sum w * lit colour (linear), a = sum w

@@ -1,7 +1,14 @@
 #version 450 core
-// Phong splat passes, vertex stage (Botsch, Spernat, Kobbelt 2004, Sec. 4.1): one vertex per splat;
-// moves the splat into eye space. Positions arrive relative to their batch origin; the origin's offset
-// from the eye was computed in double on the CPU, so scans at 1e7 m lose nothing here.
+// Phong splat passes, vertex stage (Botsch, Spernat, Kobbelt 2004, Sec. 4.1): one instance per splat, drawn
+// as a 4-vertex strip that covers the exact screen bounding box of the splat's projected ellipse. No point
+// size is involved, so a splat covering the whole viewport is fine (the paper sized point sprites by
+// Eq. 5, an estimate; llvmpipe caps sprites at 255 px).
+// Eye space: positions arrive relative to their batch origin; the origin's offset from the eye was
+// computed in double on the CPU (origin_eye), so scans at 1e7 m lose nothing here.
+// Box: with T = P [U V c] (columns: the axes as directions, the centre as a point), the ellipse is
+// T (u, v, 1) with u^2 + v^2 = 1, a conic with matrix D = diag(1, 1, -1). A screen line x = X is tangent
+// to it iff (X t_w - t_x) D (X t_w - t_x)^T = 0, a quadratic in X (Sigg et al. 2006, Weyrich et al. 2007).
+// Every vertex of the instance computes the same box (cheaper on llvmpipe than a geometry shader).
 #include "frame.glsl"
 
 layout(location = PS_ATTR_CENTER) in vec3 a_center;
@@ -13,27 +20,76 @@ layout(location = PS_ATTR_COLOR) in vec4 a_color;
 layout(location = PS_ATTR_CLIP0) in vec3 a_clip0;
 layout(location = PS_ATTR_CLIP1) in vec3 a_clip1;
 
-uniform vec3 origin_eye;  // batch origin - camera eye, rotated into eye space
+uniform vec3 origin_eye;       // batch origin - camera eye, rotated into eye space
+uniform bool cull_backfaces;
 
-out SplatVertex {
-  vec3 center;
-  vec3 axis_u;
-  vec3 axis_v;
-  vec3 normal;
-  vec2 tilt;
-  vec4 color;
-  vec3 clip0;
-  vec3 clip1;
-} vs_out;
+flat out vec3 f_center;
+flat out vec3 f_plane;    // unit plane normal U x V
+flat out vec3 f_u;        // U / r_u^2, so that u = dot(q - c, f_u) (Eq. 1 with pre-scaled tangents)
+flat out vec3 f_v;        // V / r_v^2
+flat out vec3 f_unit_u;   // unit U, unit V for Eq. 2
+flat out vec3 f_unit_v;
+flat out vec3 f_normal;
+flat out vec2 f_tilt;
+flat out vec4 f_color;
+flat out vec3 f_clip0;
+flat out vec3 f_clip1;
+flat out float f_radius;  // larger radius, for the visibility offset
+
+#ifdef COUNT_DRAWN
+layout(std430, binding = PS_SSBO_COUNTERS) buffer Counters { uint drawn; } counters;
+#endif
+
+// Interval of screen coordinate s (x or y in NDC) covered by the conic; false when it is unbounded.
+bool extent(vec3 ts, vec3 tw, out vec2 range) {
+  const vec3 D = vec3(1.0, 1.0, -1.0);
+  float ww = dot(tw, D * tw), sw = dot(ts, D * tw), ss = dot(ts, D * ts);
+  float disc = sw * sw - ww * ss;
+  if (ww >= 0.0 || disc < 0.0) return false;
+  float root = sqrt(disc);
+  float a = (sw + root) / ww, b = (sw - root) / ww;
+  range = vec2(min(a, b), max(a, b));
+  return true;
+}
 
 void main() {
   mat3 r = mat3(frame.view_rot);
-  vs_out.center = r * a_center + origin_eye;
-  vs_out.axis_u = r * a_axis_u;
-  vs_out.axis_v = r * a_axis_v;
-  vs_out.normal = r * a_normal;
-  vs_out.tilt = a_tilt;
-  vs_out.color = a_color;
-  vs_out.clip0 = a_clip0;
-  vs_out.clip1 = a_clip1;
+  vec3 c = r * a_center + origin_eye, U = r * a_axis_u, V = r * a_axis_v;
+  vec3 nrm = r * a_normal;
+  float ru = length(U), rv = length(V);
+  gl_Position = vec4(2.0, 2.0, 0.0, 1.0);  // all four corners off screen: the splat is culled
+  if (ru <= 0.0 || rv <= 0.0) return;
+  vec3 plane = cross(U, V) / (ru * rv);
+  if (cull_backfaces && dot(nrm, c) > 0.0 && dot(plane, c) > 0.0) return;
+  vec4 tu = frame.proj * vec4(U, 0.0), tv = frame.proj * vec4(V, 0.0), tc = frame.proj * vec4(c, 1.0);
+  vec3 tw = vec3(tu.w, tv.w, tc.w);
+  if (tc.w + length(tw.xy) <= 0.0) return;  // the whole ellipse is behind the eye
+  vec2 lo = vec2(-1.0), hi = vec2(1.0);
+  vec2 rx, ry;
+  // In front of the eye plane entirely (t_w D t_w < 0, centre in front): the projection is an ellipse;
+  // otherwise the conservative box is the whole viewport.
+  if (tc.w > 0.0 && extent(vec3(tu.x, tv.x, tc.x), tw, rx) && extent(vec3(tu.y, tv.y, tc.y), tw, ry)) {
+    vec2 pad = 2.0 * frame.viewport.zw;  // one pixel, so boundary pixels are never lost to rounding
+    lo = max(lo, vec2(rx.x, ry.x) - pad);
+    hi = min(hi, vec2(rx.y, ry.y) + pad);
+  }
+  if (lo.x >= hi.x || lo.y >= hi.y) return;
+#ifdef COUNT_DRAWN
+  if (gl_VertexID == 0) atomicAdd(counters.drawn, 1u);
+#endif
+  f_center = c;
+  f_plane = plane;
+  f_u = U / (ru * ru);
+  f_v = V / (rv * rv);
+  f_unit_u = U / ru;
+  f_unit_v = V / rv;
+  f_normal = nrm;
+  f_tilt = a_tilt;
+  f_color = a_color;
+  f_clip0 = a_clip0;
+  f_clip1 = a_clip1;
+  f_radius = max(ru, rv);
+  // z = 0 is infinitely far in reversed Z: the quad itself is never clipped; fragments write their depth.
+  vec2 corner = vec2(gl_VertexID & 1, gl_VertexID >> 1);
+  gl_Position = vec4(mix(lo, hi, corner), 0.0, 1.0);
 }

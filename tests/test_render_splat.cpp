@@ -194,3 +194,29 @@ TEST(SplatPass, ModelFarFromTheOriginRendersLikeAtTheOrigin) {
 
 }  // namespace
 }  // namespace ps
+
+namespace ps {
+namespace {
+
+TEST(SplatPass, StatsCountCulledSplats) {
+  const render::Camera cam = front_camera(5.0);
+  const Splat visible = make_splat({0, 0, 0}, {0.3, 0, 0}, {0, 0.3, 0});
+  const Splat behind = make_splat({0, 0, 8}, {0.3, 0, 0}, {0, 0.3, 0});        // behind the eye
+  const Splat aside = make_splat({40, 0, 0}, {0.3, 0, 0}, {0, 0.3, 0});        // far outside the frustum
+  Splat back = make_splat({0.5, 0.5, 0}, {0, 0.3, 0}, {0.3, 0, 0});            // normal facing away
+  const Frame f = draw({visible, behind, aside, back}, cam, render::ShadingMode::phong);
+  EXPECT_EQ(f.stats.submitted, 4u);
+  EXPECT_EQ(f.stats.drawn, 2u);  // culling is off: the back-facing splat is drawn
+  gl();
+  render::SplatRenderer renderer;
+  render::RenderTarget target(64, 64);
+  const std::vector<Splat> all = {visible, behind, aside, back};
+  const render::SplatBatch batch(all);
+  const render::SplatBatch* batches[] = {&batch};
+  render::RenderSettings settings;
+  settings.cull_backfaces = true;
+  EXPECT_EQ(renderer.render(cam, batches, target, settings).drawn, 1u);
+}
+
+}  // namespace
+}  // namespace ps

@@ -3,7 +3,8 @@
 //   2. accumulation: depth test against pass 1 without depth writes, additive blending of
 //      (w * lit colour, w) with the Gaussian weight w into float targets;
 //   3. normalization: divide by the sum of weights (FrameContext::resolve).
-// Flat mode is a single opaque pass with ordinary depth testing. Shaders: shaders/splat_*.glsl.
+// Flat mode is a single opaque pass with ordinary depth testing. Shaders: shaders/splat_*.glsl; each
+// splat is one instance of a 4-vertex strip (its screen bounding box).
 #include "render/splat_renderer.h"
 
 #include "render/gl_context.h"
@@ -60,6 +61,7 @@ void SplatBatch::upload(std::span<const Splat> splats) {
     glVertexArrayAttribFormat(vao_, loc, n, type, normalized, GLuint(offset));
     glVertexArrayAttribBinding(vao_, loc, 0);
   };
+  glVertexArrayBindingDivisor(vao_, 0, 1);  // per-instance for the quads; GL_POINTS ignores instancing
   attr(PS_ATTR_CENTER, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, center));
   attr(PS_ATTR_AXIS_U, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, axis_u));
   attr(PS_ATTR_AXIS_V, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, axis_v));
@@ -79,15 +81,16 @@ SplatBatch::~SplatBatch() {
 std::size_t SplatBatch::gpu_bytes() const { return count_ * sizeof(GpuSplat); }
 
 SplatRenderer::SplatRenderer()
-    : visibility_("splat_vs.glsl", "splat_gs.glsl", "splat_fs.glsl", {"PASS_VISIBILITY"}),
-      accumulate_flat_("splat_vs.glsl", "splat_gs.glsl", "splat_fs.glsl", {"PASS_ACCUMULATE"}),
-      accumulate_phong_("splat_vs.glsl", "splat_gs.glsl", "splat_fs.glsl", {"PASS_ACCUMULATE", "MODE_PHONG"}),
-      opaque_flat_("splat_vs.glsl", "splat_gs.glsl", "splat_fs.glsl", {"PASS_OPAQUE"}),
+    : visibility_("splat_vs.glsl", "", "splat_fs.glsl", {"PASS_VISIBILITY"}),
+      accumulate_flat_("splat_vs.glsl", "", "splat_fs.glsl", {"PASS_ACCUMULATE", "COUNT_DRAWN"}),
+      accumulate_phong_("splat_vs.glsl", "", "splat_fs.glsl", {"PASS_ACCUMULATE", "MODE_PHONG", "COUNT_DRAWN"}),
+      opaque_flat_("splat_vs.glsl", "", "splat_fs.glsl", {"PASS_OPAQUE", "COUNT_DRAWN"}),
       points_("points_vs.glsl", "", "points_fs.glsl") {
-  glGenQueries(1, &primitives_query_);
+  glCreateBuffers(1, &counters_);
+  glNamedBufferStorage(counters_, sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT | GL_MAP_READ_BIT);
 }
 
-SplatRenderer::~SplatRenderer() { glDeleteQueries(1, &primitives_query_); }
+SplatRenderer::~SplatRenderer() { glDeleteBuffers(1, &counters_); }
 
 void SplatRenderer::draw(const Program& program, std::span<const SplatBatch* const> batches, bool cull,
                          GLenum primitive) {
@@ -100,7 +103,8 @@ void SplatRenderer::draw(const Program& program, std::span<const SplatBatch* con
     const glm::vec3 o = frame_.origin_eye(b->origin());
     glUniform3f(origin_loc, o.x, o.y, o.z);
     glBindVertexArray(b->vao());
-    glDrawArrays(primitive, 0, GLsizei(b->size()));
+    if (primitive == GL_POINTS) glDrawArrays(GL_POINTS, 0, GLsizei(b->size()));
+    else glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(b->size()));  // one instance per splat
   }
 }
 
@@ -119,35 +123,38 @@ FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatc
     glDepthMask(GL_TRUE);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glDisable(GL_BLEND);
-    draw(visibility_, batches, s.cull_backfaces, GL_POINTS);
+    draw(visibility_, batches, s.cull_backfaces, GL_TRIANGLE_STRIP);
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     timer_.end();
     stats.ms_visibility = timer_.result_ms();
   }
 
   timer_.begin();
-  glBeginQuery(GL_PRIMITIVES_GENERATED, primitives_query_);
+  const GLuint zero = 0;
+  glNamedBufferSubData(counters_, 0, sizeof zero, &zero);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PS_SSBO_COUNTERS, counters_);
   if (s.mode == ShadingMode::flat) {
     glDepthFunc(GL_GREATER);
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
-    draw(opaque_flat_, batches, s.cull_backfaces, GL_POINTS);
+    draw(opaque_flat_, batches, s.cull_backfaces, GL_TRIANGLE_STRIP);
   } else {
     glDepthFunc(GL_GEQUAL);
     glDepthMask(GL_FALSE);
     glEnable(GL_BLEND);
     glBlendEquation(GL_FUNC_ADD);
     glBlendFunc(GL_ONE, GL_ONE);
-    draw(s.mode == ShadingMode::phong ? accumulate_phong_ : accumulate_flat_, batches, s.cull_backfaces, GL_POINTS);
+    draw(s.mode == ShadingMode::phong ? accumulate_phong_ : accumulate_flat_, batches, s.cull_backfaces,
+         GL_TRIANGLE_STRIP);
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
   }
-  glEndQuery(GL_PRIMITIVES_GENERATED);
   timer_.end();
   stats.ms_accumulate = timer_.result_ms();
-  GLuint primitives = 0;
-  glGetQueryObjectuiv(primitives_query_, GL_QUERY_RESULT, &primitives);
-  stats.drawn = primitives / 2;  // each drawn splat emits one quad: a two-triangle strip
+  GLuint drawn = 0;
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glGetNamedBufferSubData(counters_, 0, sizeof drawn, &drawn);
+  stats.drawn = drawn;
   check_gl("splat passes");
 
   stats.ms_normalize = frame_.resolve(target);

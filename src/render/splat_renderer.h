@@ -55,7 +55,7 @@ class SplatRenderer {
   FrameContext frame_;
   Program visibility_, accumulate_flat_, accumulate_phong_, opaque_flat_, points_;
   PassTimer timer_;
-  unsigned primitives_query_ = 0;
+  unsigned counters_ = 0;  // SSBO: splats that produced a quad in the last accumulation pass
 };
 
 }  // namespace ps::render

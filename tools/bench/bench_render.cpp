@@ -1,0 +1,101 @@
+// Rendering throughput: splats per second for each shading mode at 512x512 and 1920x1080, for 100k and
+// 1M splats, next to one-pixel GL_POINTS of the same count in the same run. One JSON line per case.
+// usage: bench_render [--frames N] [--counts 100000,1000000]
+// Scene: splats tangent to a torus (one per uniform sample, radius 1.5x the sample spacing), seen whole,
+// so every splat lands on screen; the camera orbits a little between frames.
+#include "geom/analytic_surfaces.h"
+#include "render/gl_context.h"
+#include "render/splat_renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <epoxy/gl.h>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace {
+
+std::vector<ps::Splat> torus_splats(std::size_t n) {
+  const ps::PointSet pts = ps::sample_analytic(ps::AnalyticSurface::torus, n, 5);
+  const double area = 4.0 * std::numbers::pi * std::numbers::pi * 1.0 * 0.35;
+  const double r = 1.5 * std::sqrt(area / double(n));
+  std::vector<ps::Splat> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::dvec3 nrm(pts.normals[i]);
+    const glm::dvec3 a = std::abs(nrm.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0);
+    const glm::dvec3 u = glm::normalize(glm::cross(nrm, a)), v = glm::cross(nrm, u);
+    ps::Splat s;
+    s.center = pts.positions[i];
+    s.axis_u = glm::vec3(u * r);
+    s.axis_v = glm::vec3(v * r);
+    s.normal = glm::vec3(nrm);
+    s.alpha = 0.05f;
+    s.beta = -0.02f;
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 5;
+  std::vector<std::size_t> counts = {100000, 1000000};
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--frames")) {
+      frames = std::max(1, std::atoi(argv[i + 1]));
+    } else if (!std::strcmp(argv[i], "--counts")) {
+      counts.clear();
+      for (char* p = argv[i + 1]; *p;) {
+        counts.push_back(std::strtoull(p, &p, 10));
+        if (*p == ',') ++p;
+      }
+    } else {
+      std::fprintf(stderr, "usage: bench_render [--frames N] [--counts 100000,1000000]\n");
+      return 2;
+    }
+  }
+  auto context = ps::render::create_headless_context();
+  const std::string gl = context->description();
+  ps::render::SplatRenderer renderer;
+  const std::pair<int, int> sizes[] = {{512, 512}, {1920, 1080}};
+  for (const std::size_t n : counts) {
+    const std::vector<ps::Splat> splats = torus_splats(n);
+    const ps::render::SplatBatch batch(splats);
+    const ps::render::SplatBatch* batches[] = {&batch};
+    ps::Bounds box;
+    for (const auto& s : splats) box.extend(s.center);
+    for (const auto& [w, h] : sizes) {
+      ps::render::RenderTarget target(w, h);
+      for (const char* mode : {"points", "flat", "gouraud", "phong"}) {
+        ps::render::RenderSettings settings;
+        if (std::strcmp(mode, "points")) settings.mode = ps::render::parse_shading_mode(mode);
+        std::vector<double> wall, gpu;
+        for (int f = -1; f < frames; ++f) {  // frame -1 warms up (shader compilation, first upload)
+          const ps::render::Camera cam = ps::render::orbit_camera(box, 30.0 + 5.0 * f, 25.0, {0, 0, 1}, double(w) / h);
+          glFinish();
+          const auto t0 = std::chrono::steady_clock::now();
+          const ps::render::FrameStats st = std::strcmp(mode, "points") ? renderer.render(cam, batches, target, settings)
+                                                                        : renderer.render_points(cam, batches, target, settings);
+          glFinish();
+          const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+          if (f >= 0) wall.push_back(ms), gpu.push_back(st.ms_total());
+        }
+        std::sort(wall.begin(), wall.end());
+        std::sort(gpu.begin(), gpu.end());
+        const double med = wall[wall.size() / 2], med_gpu = gpu[gpu.size() / 2];
+        std::printf("{\"bench\":\"render\",\"mode\":\"%s\",\"splats\":%zu,\"width\":%d,\"height\":%d,\"frames\":%d,"
+                    "\"median_ms\":%.2f,\"median_gpu_ms\":%.2f,\"splats_per_second\":%.0f,\"gl\":\"%s\"}\n",
+                    mode, n, w, h, frames, med, med_gpu, double(n) / (med * 1e-3), gl.c_str());
+        std::fflush(stdout);
+      }
+    }
+  }
+  return 0;
+}

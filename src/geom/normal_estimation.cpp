@@ -1,0 +1,272 @@
+// Normal estimation after H. Hoppe, T. DeRose, T. Duchamp, J. McDonald, W. Stuetzle, "Surface
+// reconstruction from unorganized points", SIGGRAPH 1992, Sec. 3.2-3.3: the tangent plane of a sample is
+// the least-squares plane of its k nearest neighbours (PCA: the eigenvector of the smallest eigenvalue
+// of their covariance), and the signs are made consistent by propagation along a minimum spanning tree
+// of the k-NN graph with weights 1 - |n_i . n_j| (normal_orientation.cpp).
+//
+// Crease sharpening (an addition, not in Hoppe et al.): a neighbourhood that straddles a crease fits a
+// plane badly, so its PCA normal is a blend of the two sides. Such a sample instead takes the normal of
+// the neighbour j minimising rms_j + |n_j . (p - c_j)| (j's plane fits j's neighbourhood well and passes
+// through the sample), when that score beats the sample's own by a wide margin. Orientation is still
+// propagated over the unsharpened normals, which turn smoothly around creases; a sharpened normal then
+// takes the sign that agrees with its own sample's oriented PCA normal.
+//
+// Internally the samples are visited in Morton (Z-curve) order, so that neighbours in space are mostly
+// neighbours in memory: that makes the k-NN queries about 3x faster on unordered input.
+//
+// Parallel passes only write their own sample's slots and read the previous pass's results, so the
+// output does not depend on the number of threads.
+#include "geom/normal_estimation.h"
+
+#include "geom/kdtree.h"
+#include "geom/sym_eigen3.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
+namespace ps {
+namespace {
+
+constexpr std::uint32_t kNone = detail::NormalGraph::kNone;
+
+/// A sharpened normal replaces the sample's own only when its score is below this fraction of the
+/// sample's own score: on smooth surfaces the scores are close and the sample keeps its own normal.
+constexpr double kSharpenMargin = 0.25;
+
+enum class Fit : std::uint8_t { plane, collinear, coincident };
+
+bool is_known(const glm::vec3& n) {
+  const float len2 = glm::dot(n, n);
+  return len2 > 0.0f && std::isfinite(len2);
+}
+
+template <class Body>
+void parallel_over(std::size_t count, const Body& body) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 256),
+                    [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
+}
+
+/// The unit vector perpendicular to the unit `dir` closest to `ref` (any unit vector).
+glm::dvec3 perpendicular_towards(const glm::dvec3& dir, const glm::dvec3& ref) {
+  glm::dvec3 v = ref - glm::dot(ref, dir) * dir;
+  if (glm::dot(v, v) < 1e-6) {  // ref along the line: use the axis least aligned with it
+    const glm::dvec3 a = glm::abs(dir);
+    const glm::dvec3 axis = a.x <= a.y && a.x <= a.z ? glm::dvec3(1, 0, 0)
+                            : a.y <= a.z             ? glm::dvec3(0, 1, 0)
+                                                     : glm::dvec3(0, 0, 1);
+    v = axis - glm::dot(axis, dir) * dir;
+  }
+  return glm::normalize(v);
+}
+
+/// Bits 0, 3, 6, ... of the result are bits 0, 1, 2, ... of the low 21 bits of x.
+std::uint64_t spread_bits(std::uint64_t x) {
+  x &= 0x1fffffu;
+  x = (x | x << 32) & 0x1f00000000ffffull;
+  x = (x | x << 16) & 0x1f0000ff0000ffull;
+  x = (x | x << 8) & 0x100f00f00f00f00full;
+  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
+  x = (x | x << 2) & 0x1249249249249249ull;
+  return x;
+}
+
+/// The sample indices sorted along a Morton curve over the bounding box (ties by index: deterministic).
+std::vector<std::uint32_t> morton_order(const std::vector<glm::dvec3>& positions) {
+  const Bounds box = bounds_of(positions);
+  const glm::dvec3 extent = box.extent();
+  const double longest = std::max({extent.x, extent.y, extent.z});
+  const double scale = longest > 0.0 ? double(0x1fffff) / longest : 0.0;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(positions.size());
+  parallel_over(positions.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const glm::dvec3 q = glm::clamp((positions[i] - box.min) * scale, 0.0, double(0x1fffff));
+      keyed[i] = {spread_bits(std::uint64_t(q.x)) | spread_bits(std::uint64_t(q.y)) << 1 |
+                      spread_bits(std::uint64_t(q.z)) << 2,
+                  std::uint32_t(i)};
+    }
+  });
+  tbb::parallel_sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order(positions.size());
+  for (std::size_t r = 0; r < order.size(); ++r) order[r] = keyed[r].second;
+  return order;
+}
+
+/// Per estimated sample: the PCA fit of its neighbourhood.
+struct Fits {
+  std::vector<std::uint32_t> neighbors;  // m per sample, nearest first, indices into positions
+  std::vector<glm::dvec3> centroid;
+  std::vector<glm::dvec3> normal;  // unit; for a collinear fit the line's direction until resolved
+  std::vector<double> rms;         // RMS distance of the neighbours to the fitted plane
+  std::vector<double> reach;       // squared distance of the farthest neighbour
+  std::vector<Fit> fit;
+};
+
+void fit_planes(const std::vector<glm::dvec3>& positions, const std::vector<std::uint32_t>& samples,
+                std::size_t m, Fits& f) {
+  const KdTree tree(positions);
+  const std::size_t count = samples.size();
+  f.neighbors.resize(count * m);
+  f.centroid.resize(count);
+  f.normal.resize(count);
+  f.rms.resize(count);
+  f.reach.resize(count);
+  f.fit.resize(count);
+  parallel_over(count, [&](std::size_t begin, std::size_t end) {
+    std::vector<Neighbor> found;
+    for (std::size_t a = begin; a < end; ++a) {
+      const std::uint32_t s = samples[a];
+      const glm::dvec3 p = positions[s];
+      tree.knn(p, m, found);
+      std::uint32_t* row = &f.neighbors[a * m];
+      for (std::size_t j = 0; j < m; ++j) row[j] = j < found.size() ? found[j].index : s;
+      f.reach[a] = found.back().distance_sq;
+
+      // Centred on the sample first, so that large coordinates (scans at 1e6 m) lose no precision.
+      glm::dvec3 mean(0.0);
+      for (const Neighbor& q : found) mean += positions[q.index] - p;
+      const double inv = 1.0 / double(found.size());
+      mean *= inv;
+      glm::dmat3 cov(0.0);
+      for (const Neighbor& q : found) {
+        const glm::dvec3 d = positions[q.index] - p - mean;
+        cov += glm::outerProduct(d, d);
+      }
+      cov *= inv;
+      const SymEigen3 e = sym_eigen3(cov);
+      const double scale = 1e-13 * std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+      f.centroid[a] = p + mean;
+      f.rms[a] = std::sqrt(std::max(e.values[2], 0.0));
+      if (!(e.values[0] > scale * scale)) {
+        f.fit[a] = Fit::coincident;
+        f.normal[a] = glm::dvec3(0, 0, 1);
+      } else if (!(e.values[1] > 1e-10 * e.values[0])) {
+        f.fit[a] = Fit::collinear;
+        f.normal[a] = e.vectors[0];
+      } else {
+        f.fit[a] = Fit::plane;
+        f.normal[a] = e.vectors[2];
+      }
+    }
+  });
+}
+
+/// Degenerate fits borrow the normal of their nearest neighbour with a plane fit or a given normal
+/// (a collinear one keeps only the part perpendicular to its line), else +z.
+void resolve_degenerate(const detail::NormalGraph& g, Fits& f) {
+  const std::size_t m = g.m;
+  parallel_over(g.samples.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t a = begin; a < end; ++a) {
+      if (f.fit[a] == Fit::plane) continue;
+      glm::dvec3 ref(0, 0, 1);
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::uint32_t q = f.neighbors[a * m + j];
+        const std::uint32_t b = g.local[q];
+        if (b == kNone) {  // not estimated, so it has a given normal
+          ref = glm::normalize(glm::dvec3(g.given[q]));
+          break;
+        }
+        if (f.fit[b] == Fit::plane) {
+          ref = f.normal[b];
+          break;
+        }
+      }
+      f.normal[a] = f.fit[a] == Fit::collinear ? perpendicular_towards(f.normal[a], ref) : ref;
+    }
+  });
+}
+
+/// For each sample, the sample (index into `samples`) whose normal it takes: itself unless sharpened.
+std::vector<std::uint32_t> sharpen(const detail::NormalGraph& g, const Fits& f, bool enabled) {
+  const std::size_t m = g.m;
+  std::vector<std::uint32_t> donor(g.samples.size());
+  parallel_over(g.samples.size(), [&](std::size_t begin, std::size_t end) {
+    for (std::size_t a = begin; a < end; ++a) {
+      donor[a] = std::uint32_t(a);
+      if (!enabled || f.fit[a] != Fit::plane) continue;
+      const glm::dvec3 p = g.positions[g.samples[a]];
+      double best = kSharpenMargin * (f.rms[a] + std::abs(glm::dot(f.normal[a], p - f.centroid[a])));
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::uint32_t b = g.local[f.neighbors[a * m + j]];
+        if (b == kNone || b == a || f.fit[b] != Fit::plane) continue;
+        const double score = f.rms[b] + std::abs(glm::dot(f.normal[b], p - f.centroid[b]));
+        if (score < best) {
+          best = score;
+          donor[a] = b;
+        }
+      }
+    }
+  });
+  return donor;
+}
+
+}  // namespace
+
+NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation& params) {
+  if (params.k < 3) throw std::invalid_argument("estimate_normals: k must be at least 3");
+  const std::size_t n = points.size();
+  if (points.has_normals() && points.normals.size() != n)
+    throw std::invalid_argument("estimate_normals: normals must be empty or one per position");
+  if (n >= std::size_t(kNone)) throw std::invalid_argument("estimate_normals: too many samples");
+
+  NormalEstimationStats stats;
+  if (n == 0) return stats;
+  if (!points.has_normals()) points.normals.assign(n, glm::vec3(0.0f));
+
+  // Everything below works on the samples permuted into Morton order ("ranks").
+  const std::vector<std::uint32_t> order = morton_order(points.positions);
+  std::vector<glm::dvec3> positions(n);
+  std::vector<glm::vec3> given(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    positions[r] = points.positions[order[r]];
+    given[r] = points.normals[order[r]];
+  }
+  std::vector<std::uint32_t> samples;  // ranks of the samples to estimate
+  std::vector<std::uint32_t> local(n, kNone);
+  for (std::size_t r = 0; r < n; ++r) {
+    if (params.only_missing && is_known(given[r])) continue;
+    local[r] = std::uint32_t(samples.size());
+    samples.push_back(std::uint32_t(r));
+  }
+  if (samples.empty()) return stats;
+
+  const std::size_t m = std::min(std::size_t(params.k), n);
+  Fits f;
+  fit_planes(positions, samples, m, f);
+  const detail::NormalGraph graph{positions, given, samples, local, f.neighbors, f.reach, m};
+  resolve_degenerate(graph, f);
+  const std::vector<std::uint32_t> donor = sharpen(graph, f, params.refine_creases);
+
+  switch (params.orientation) {
+    case NormalOrientation::none:
+      break;
+    case NormalOrientation::outward:
+    case NormalOrientation::upward:
+      detail::orient_along_spanning_tree(graph, params.orientation, f.normal, stats);
+      break;
+    case NormalOrientation::toward_viewpoint:
+      for (std::size_t a = 0; a < samples.size(); ++a) {
+        if (glm::dot(f.normal[a], params.viewpoint - positions[samples[a]]) < 0.0) {
+          f.normal[a] = -f.normal[a];
+          ++stats.flipped;
+        }
+      }
+      break;
+  }
+
+  for (std::size_t a = 0; a < samples.size(); ++a) {
+    glm::dvec3 normal = f.normal[donor[a]];
+    if (glm::dot(normal, f.normal[a]) < 0.0) normal = -normal;
+    points.normals[order[samples[a]]] = glm::vec3(glm::normalize(normal));
+    if (f.fit[a] != Fit::plane) ++stats.unreliable;
+  }
+  stats.estimated = samples.size();
+  return stats;
+}
+
+}  // namespace ps

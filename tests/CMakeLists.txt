@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One executable per test file, tests/test_<module>_<topic>.cpp, linked to its module only
-# (test_app_* and test_integration_* drive the phongsplat binary).
+# (test_app_* drive the phongsplat binary and may use everything below it).
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
@@ -10,16 +10,17 @@ foreach(src ${test_sources})
   set(module ${CMAKE_MATCH_1})
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${PHONGSPLAT_WARNINGS})
-  if(module STREQUAL "geom" OR module STREQUAL "splat" OR module STREQUAL "render")
+  if(module MATCHES "^(geom|splat|io|render)$")
     target_link_libraries(${name} PRIVATE ps_${module})
   else()
-    target_link_libraries(${name} PRIVATE ps_io)
+    target_link_libraries(${name} PRIVATE ps_render)
     add_dependencies(${name} phongsplat)
   endif()
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     PHONGSPLAT_DATA_DIR="${PHONGSPLAT_DATA_DIR}"
     PHONGSPLAT_BINARY="$<TARGET_FILE:phongsplat>"
-    PHONGSPLAT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+    PHONGSPLAT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+    PHONGSPLAT_ARTIFACTS="${CMAKE_BINARY_DIR}/artifacts")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()

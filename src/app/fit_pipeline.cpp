@@ -21,6 +21,13 @@ LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling
   }
   out.read = source->stats();
   if (out.points.empty()) throw std::runtime_error(path + ": no usable samples");
+  // Formats with mandatory colour fields (LAS 2/3/7/8) hold zeros when nothing was recorded: all-black
+  // colour is "no colour", which gets the neutral material instead.
+  if (out.points.has_colors() &&
+      std::all_of(out.points.colors.begin(), out.points.colors.end(), [](const glm::u8vec3& c) { return c == glm::u8vec3(0); })) {
+    out.points.colors.clear();
+    out.colors_ignored = true;
+  }
   NormalEstimation ne;
   if (k > 0) ne.k = k;
   out.normals = estimate_normals(out.points, ne);

@@ -14,10 +14,12 @@ struct LoadedSamples {
   PointSet points;
   ReadStats read;
   NormalEstimationStats normals;
+  bool colors_ignored = false;  ///< every colour was (0,0,0): treated as absent
 };
 
 /// Reads every sample of `path` (progress on a terminal unless quiet), then estimates the normals that
-/// are missing (k neighbours; 0 = default). Throws InputError, or runtime_error when nothing is usable.
+/// are missing (k neighbours; 0 = default). All-black colours count as none. Throws InputError, or
+/// runtime_error when nothing is usable.
 LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling, int k, bool quiet);
 
 /// Covers the samples; epsilon defaults to 1e-3 of the bounding-box diagonal and is written back.

@@ -37,8 +37,10 @@ std::size_t KdTree::size() const { return impl_->adaptor.points->size(); }
 
 void KdTree::knn(const glm::dvec3& query, std::size_t k, std::vector<Neighbor>& out) const {
   k = std::min(k, size());
-  std::vector<std::uint32_t> idx(k);
-  std::vector<double> d2(k);
+  thread_local std::vector<std::uint32_t> idx;  // reused: knn runs millions of times per build
+  thread_local std::vector<double> d2;
+  idx.resize(k);
+  d2.resize(k);
   const double q[3] = {query.x, query.y, query.z};
   const std::size_t found = k ? impl_->tree.knnSearch(q, k, idx.data(), d2.data()) : 0;
   out.resize(found);

@@ -1,0 +1,153 @@
+// ASPRS LAS specification 1.4 R15 (and 1.0-1.3, whose public header is a prefix of 1.4's): public
+// header block fields used, all little-endian: signature "LASF" @0, version major/minor @24/25, header
+// size @94 (u16), offset to point data @96 (u32), point data format @104 (u8), record length @105
+// (u16), legacy point count @107 (u32), scale @131 and offset @155 (3 doubles each), and in 1.4 the
+// 64-bit point count @247. Point records start with X, Y, Z as i32; RGB is 3 x u16 at byte 20 (format
+// 2), 28 (formats 3, 5) or 30 (formats 7, 8, 10). VLRs and EVLRs are skipped.
+#include "io/las_reader.h"
+
+#include "io/byte_stream.h"
+#include "io/point_emit.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cmath>
+
+namespace ps::detail {
+namespace {
+
+template <class T>
+T le(const char* p) {
+  std::array<char, sizeof(T)> b;
+  std::memcpy(b.data(), p, sizeof(T));
+  if constexpr (std::endian::native == std::endian::big) std::reverse(b.begin(), b.end());
+  T v;
+  std::memcpy(&v, b.data(), sizeof(T));
+  return v;
+}
+
+constexpr std::array<std::uint16_t, 11> kMinRecordLength{20, 28, 26, 34, 57, 63, 30, 36, 38, 59, 67};
+constexpr std::array<int, 11> kRgbOffset{-1, -1, 20, 28, -1, 28, -1, 30, 30, -1, 30};
+constexpr std::uint64_t kColorProbes = 4096;
+
+class LasReader final : public PointSource {
+ public:
+  explicit LasReader(const std::string& path) : in_(path) {
+    const char* h = in_.peek(227);
+    if (!h) {
+      const std::size_t have = in_.available();
+      if (have >= 4 && std::memcmp(in_.peek(have), "LASF", 4) == 0)
+        in_.fail_at(have, 0, "file ends inside the 227-byte LAS public header");
+      in_.fail_at(0, 0, "expected the signature 'LASF' (not a LAS file)");
+    }
+    if (std::memcmp(h, "LASF", 4) != 0) in_.fail_at(0, 0, "expected the signature 'LASF' (not a LAS file)");
+    const int major = static_cast<unsigned char>(h[24]);
+    const int minor = static_cast<unsigned char>(h[25]);
+    if (major != 1 || minor > 4)
+      in_.fail_at(24, 0, "expected LAS version 1.0 to 1.4, found " + std::to_string(major) + "." + std::to_string(minor));
+    const std::uint16_t header_size = le<std::uint16_t>(h + 94);
+    const std::uint32_t data_offset = le<std::uint32_t>(h + 96);
+    const unsigned format_byte = static_cast<unsigned char>(h[104]);
+    record_length_ = le<std::uint16_t>(h + 105);
+    count_ = le<std::uint32_t>(h + 107);
+    for (int k = 0; k < 3; ++k) {
+      scale_[k] = le<double>(h + 131 + 8 * k);
+      offset_[k] = le<double>(h + 155 + 8 * k);
+    }
+    const std::size_t needed = minor >= 4 ? 375 : minor == 3 ? 235 : 227;
+    if (header_size < needed)
+      in_.fail_at(94, 0, "expected a header size of at least " + std::to_string(needed) + " for LAS 1." +
+                             std::to_string(minor) + ", found " + std::to_string(header_size));
+    if (minor >= 4) {
+      h = in_.peek(375);
+      if (!h) in_.fail_at(in_.available(), 0, "file ends inside the 375-byte LAS 1.4 public header");
+      const std::uint64_t count64 = le<std::uint64_t>(h + 247);
+      if (count64 != 0) count_ = count64;
+    }
+    if (format_byte & 0xC0)
+      in_.fail_at(104, 0, "LAZ (compressed LAS, point format byte " + std::to_string(format_byte) +
+                              ") is not supported; decompress it first, e.g. with laszip");
+    if (format_byte > 10)
+      in_.fail_at(104, 0, "expected a point data record format 0 to 10, found " + std::to_string(format_byte));
+    if (record_length_ < kMinRecordLength[format_byte])
+      in_.fail_at(105, 0, "expected a record length of at least " + std::to_string(kMinRecordLength[format_byte]) +
+                              " for point format " + std::to_string(format_byte) + ", found " +
+                              std::to_string(record_length_));
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(scale_[k]) || scale_[k] == 0.0 || !std::isfinite(offset_[k]))
+        in_.fail_at(std::uint64_t(131 + 8 * k), 0, "expected finite, non-zero scale factors and finite offsets");
+    if (data_offset < header_size)
+      in_.fail_at(96, 0, "expected the offset to point data (" + std::to_string(data_offset) +
+                             ") to be at least the header size (" + std::to_string(header_size) + ")");
+    rgb_offset_ = kRgbOffset[format_byte];
+    data_offset_ = data_offset;
+
+    info_.path = path;
+    info_.format = "las";
+    info_.declared_count = count_;
+    info_.has_colors = rgb_offset_ >= 0;
+    if (info_.has_colors) color_shift_ = probe_color_depth() ? 0 : 8;
+    if (!in_.skip(data_offset))
+      in_.fail_at(in_.offset(), 0, "file ends before the point data, which starts at byte " + std::to_string(data_offset));
+  }
+
+  const SourceInfo& info() const override { return info_; }
+  const ReadStats& stats() const override { return stats_; }
+
+  std::size_t read(PointSet& batch, std::size_t max_points) override {
+    batch.clear();
+    const std::size_t expect = std::size_t(std::min<std::uint64_t>({count_ - done_, max_points, 1u << 20}));
+    batch.positions.reserve(expect);
+    if (info_.has_colors) batch.colors.reserve(expect);
+    while (batch.size() < max_points && done_ < count_) {
+      const char* r = in_.take(record_length_);
+      if (!r)
+        in_.fail_at(in_.offset() + in_.available(), 0,
+                    "file ends after " + std::to_string(done_) + " of " + std::to_string(count_) + " points");
+      ++done_;
+      const glm::dvec3 p(double(le<std::int32_t>(r)) * scale_[0] + offset_[0],
+                         double(le<std::int32_t>(r + 4)) * scale_[1] + offset_[1],
+                         double(le<std::int32_t>(r + 8)) * scale_[2] + offset_[2]);
+      glm::u8vec3 c(0);
+      if (rgb_offset_ >= 0)
+        for (int k = 0; k < 3; ++k)
+          c[k] = static_cast<std::uint8_t>(std::min(le<std::uint16_t>(r + rgb_offset_ + 2 * k) >> color_shift_, 255));
+      emit_point(batch, stats_, false, info_.has_colors, p, glm::dvec3(0.0), c);
+    }
+    return batch.size();
+  }
+
+ private:
+  // True when every probed colour channel fits in 8 bits (see las_reader.h).
+  bool probe_color_depth() {
+    const std::uint64_t probes = std::min(count_, kColorProbes);
+    if (probes == 0) return false;
+    const std::uint64_t step = count_ / probes;
+    for (std::uint64_t i = 0; i < probes; ++i) {
+      std::array<char, 6> rgb;
+      if (!in_.read_at(data_offset_ + i * step * record_length_ + std::uint64_t(rgb_offset_), rgb.data(), 6)) break;
+      for (int k = 0; k < 3; ++k)
+        if (le<std::uint16_t>(rgb.data() + 2 * k) > 255) return false;
+    }
+    return true;
+  }
+
+  ByteStream in_;
+  std::uint64_t count_ = 0;
+  std::uint64_t done_ = 0;
+  std::uint16_t record_length_ = 0;
+  std::uint64_t data_offset_ = 0;
+  int rgb_offset_ = -1;
+  int color_shift_ = 8;
+  std::array<double, 3> scale_{};
+  std::array<double, 3> offset_{};
+  SourceInfo info_;
+  ReadStats stats_;
+};
+
+}  // namespace
+
+std::unique_ptr<PointSource> open_las(const std::string& path) { return std::make_unique<LasReader>(path); }
+
+}  // namespace ps::detail

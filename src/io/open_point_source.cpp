@@ -1,0 +1,45 @@
+// Input dispatch: the reader is chosen by the file name's extension, and each reader checks the
+// file's magic/header itself (PLY "ply", LAS "LASF", OFF "[C][N]OFF"; XYZ and OBJ have none).
+// PLY files whose header has a non-empty face element with a vertex index list are meshes.
+#include "io/byte_stream.h"
+#include "io/las_reader.h"
+#include "io/mesh.h"
+#include "io/ply_format.h"
+#include "io/ply_reader.h"
+#include "io/point_source.h"
+#include "io/xyz_reader.h"
+
+#include <algorithm>
+
+namespace ps {
+
+std::unique_ptr<PointSource> open_point_source(const std::string& path, const MeshSampling& mesh) {
+  const std::string ext = detail::lower_extension(path);
+  if (ext == ".ply") {
+    detail::ByteStream in(path);
+    detail::PlyHeader header = detail::read_ply_header(in);
+    if (detail::ply_is_mesh(header)) return sample_mesh(read_mesh(path), mesh, path);
+    return detail::open_ply_points(std::move(in), std::move(header));
+  }
+  if (ext == ".xyz" || ext == ".pwn" || ext == ".xyzn") return detail::open_xyz(path);
+  if (ext == ".las") return detail::open_las(path);
+  if (ext == ".laz")
+    throw InputError(path, 0, 0, "LAZ (compressed LAS) is not supported; decompress it first, e.g. with laszip");
+  if (ext == ".off" || ext == ".obj") return sample_mesh(read_mesh(path), mesh, path);
+  throw InputError(path, 0, 0,
+                   "unknown input format '" + ext + "' (expected .ply, .xyz, .pwn, .xyzn, .las, .off or .obj)");
+}
+
+PointSet read_all(PointSource& source) {
+  constexpr std::size_t kBatch = std::size_t(1) << 16;
+  constexpr std::uint64_t kMaxReserve = std::uint64_t(1) << 24;  // a lying header must not allocate
+  PointSet all, batch;
+  const auto expect = std::size_t(std::min(source.info().declared_count, kMaxReserve));
+  all.positions.reserve(expect);
+  if (source.info().has_normals) all.normals.reserve(expect);
+  if (source.info().has_colors) all.colors.reserve(expect);
+  while (source.read(batch, kBatch) > 0) all.append(batch);
+  return all;
+}
+
+}  // namespace ps

@@ -1,0 +1,92 @@
+// `phongsplat render` end to end on fandisk from libcgal-demo: every mode writes a PNG (kept in
+// <build>/artifacts for CI), Phong splats come closest to the mesh ground truth, options and errors.
+#include "render/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace ps {
+namespace {
+
+namespace fs = std::filesystem;
+
+int run(const std::string& args, std::string* err = nullptr) {
+  fs::create_directories(PHONGSPLAT_TEST_TMP);
+  const std::string e = std::string(PHONGSPLAT_TEST_TMP) + "/app_render_stderr.txt";
+  const int rc = std::system((std::string(PHONGSPLAT_BINARY) + " " + args + " >/dev/null 2>" + e).c_str());
+  if (err) {
+    std::ifstream in(e);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    *err = ss.str();
+  }
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::size_t foreground(const render::Image& img) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < img.rgba.size(); i += 4) n += img.rgba[i] != 255 || img.rgba[i + 1] != 255;
+  return n;
+}
+
+TEST(RenderCommand, FandiskInEveryModeWritesPngsAndPhongIsClosestToTheMesh) {
+  const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/fandisk.off";
+  ASSERT_TRUE(fs::exists(mesh)) << mesh << " is missing: run tools/fetch-data.sh";
+  const std::string dir = PHONGSPLAT_ARTIFACTS;
+  fs::create_directories(dir);
+  const std::string splats = dir + "/fandisk_splats.ply";
+  ASSERT_EQ(run("fit " + mesh + " -o " + splats + " --quiet"), 0);
+  const std::string view = " --size 480x360 --view 60,30";
+  ASSERT_EQ(run("render " + mesh + " --mode mesh -o " + dir + "/fandisk_mesh.png" + view), 0);
+  const render::Image reference = render::read_png(dir + "/fandisk_mesh.png");
+  double psnr[3];
+  const char* modes[3] = {"flat", "gouraud", "phong"};
+  for (int m = 0; m < 3; ++m) {
+    const std::string png = dir + "/fandisk_" + modes[m] + ".png";
+    const std::string stats = dir + "/fandisk_" + modes[m] + "_stats.json";
+    ASSERT_EQ(run("render " + splats + " --mode " + modes[m] + " -o " + png + view + " --stats " + stats), 0);
+    const render::Image img = render::read_png(png);
+    ASSERT_EQ(img.width, 480);
+    ASSERT_EQ(img.height, 360);
+    EXPECT_GT(foreground(img), 0.9 * double(foreground(reference)));
+    psnr[m] = render::psnr(img, reference);
+    std::cout << modes[m] << ": PSNR against the mesh " << psnr[m] << " dB\n";
+    EXPECT_TRUE(fs::exists(stats));
+  }
+  EXPECT_GT(psnr[2], psnr[0]);
+  EXPECT_GT(psnr[2], 30.0);
+}
+
+TEST(RenderCommand, DepthNormalsAndCameraFile) {
+  const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/fandisk.off";
+  const std::string tmp = PHONGSPLAT_TEST_TMP;
+  fs::create_directories(tmp);
+  {
+    std::ofstream cam(tmp + "/camera.json");
+    cam << R"({"eye": [2.5, 1.5, 2.0], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y": 35})";
+  }
+  ASSERT_EQ(run("render " + mesh + " --samples 20000 --quiet --size 200x150 --camera " + tmp + "/camera.json -o " + tmp +
+                "/cam.png --depth " + tmp + "/cam.pfm --normals " + tmp + "/cam_normals.png"),
+            0);
+  EXPECT_EQ(render::read_png(tmp + "/cam_normals.png").width, 200);
+  EXPECT_EQ(fs::file_size(tmp + "/cam.pfm"), std::string("Pf\n200 150\n-1.0\n").size() + 200 * 150 * 4);
+  std::string err;
+  EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/x.png --mode bogus", &err), 1);
+  EXPECT_NE(err.find("bogus"), std::string::npos);
+  EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/x.png --size 0x10", &err), 2);
+  {
+    std::ofstream cam(tmp + "/bad_camera.json");
+    cam << R"({"eye": [1, 2], "target": [0, 0, 0]})";
+  }
+  EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/x.png --camera " + tmp + "/bad_camera.json", &err), 1);
+  EXPECT_NE(err.find("bad_camera.json"), std::string::npos);
+  EXPECT_NE(err.find("eye"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ps

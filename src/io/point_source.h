@@ -32,7 +32,7 @@ class PointSource {
  public:
   virtual ~PointSource() = default;
   virtual const SourceInfo& info() const = 0;
-  /// Clears `batch`, then fills it with up to `max_points` samples (attributes as in info()).
+  /// Clears `batch`, then fills it with up to `max_points` (> 0) samples (attributes as in info()).
   /// Returns the number of samples written; 0 means the end of the input.
   /// Throws InputError on malformed input (truncation, bad tokens, counts that lie).
   virtual std::size_t read(PointSet& batch, std::size_t max_points) = 0;
@@ -48,7 +48,8 @@ struct MeshSampling {
 };
 
 /// Opens `path`, choosing the reader by extension (.ply .xyz .pwn .xyzn .las .off .obj; case-insensitive)
-/// and checking the file's magic. A PLY with a face element is treated as a mesh and sampled.
+/// and checking the file's magic. A PLY whose face element holds at least one face (with a vertex index
+/// list) is treated as a mesh and sampled.
 /// Throws InputError when the file cannot be opened or is not what its name says.
 std::unique_ptr<PointSource> open_point_source(const std::string& path, const MeshSampling& mesh = {});
 

@@ -1,0 +1,35 @@
+#!/bin/bash
+# The main job on the default dataset, from nothing: installs the Debian packages, fetches libcgal-demo's
+# data, builds phongsplat, fits Phong splats to fandisk (mesh, sharp creases), building.ply (point set
+# with normals) and urban.las (aerial lidar without normals, normals estimated), and renders them.
+# usage: tools/demo.sh [OUT_DIR]   (default out/; as root on a fresh machine)
+set -euo pipefail
+repo=$(cd "$(dirname "$0")/.." && pwd)
+out=${1:-$repo/out}
+build=$repo/build-demo
+bash "$repo/tools/setup.sh"
+bash "$repo/tools/fetch-data.sh"
+cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPHONGSPLAT_BUILD_TESTS=OFF >/dev/null
+cmake --build "$build" -j "$(nproc)" --target phongsplat
+ps=$build/phongsplat
+data=$repo/data/cgal
+mkdir -p "$out"
+
+echo "== fandisk: mesh -> splats -> flat, gouraud, phong, and the mesh itself (ground truth)"
+"$ps" fit "$data/data/meshes/fandisk.off" -o "$out/fandisk.ply"
+for mode in flat gouraud phong; do
+  "$ps" render "$out/fandisk.ply" --mode $mode --size 640x480 --view 60,30 -o "$out/fandisk_$mode.png" \
+    --stats "$out/fandisk_${mode}_stats.json"
+done
+"$ps" render "$data/data/meshes/fandisk.off" --mode mesh --size 640x480 --view 60,30 -o "$out/fandisk_mesh.png"
+
+echo "== building.ply: point set with normals"
+"$ps" fit "$data/data/points_3/building.ply" -o "$out/building.ply"
+"$ps" render "$out/building.ply" --size 640x480 --view 40,25 --up z -o "$out/building_phong.png"
+
+echo "== urban.las: LAS lidar, normals estimated"
+"$ps" fit "$data/examples/Point_set_processing_3/data/urban.las" -o "$out/urban.ply"
+"$ps" render "$out/urban.ply" --size 640x480 --view 30,50 --up z -o "$out/urban_phong.png"
+
+echo "demo: pictures in $out:"
+ls "$out"/*.png

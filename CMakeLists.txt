@@ -28,8 +28,10 @@ find_package(glfw3 REQUIRED)
 set(PHONGSPLAT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 # One static library per module; arrows only point down: geom <- splat <- io <- render <- app.
+# (src/app is a library too, so that its tests link the code itself; main.cpp is the executable.)
 function(phongsplat_module name dir)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
+  list(FILTER sources EXCLUDE REGEX "/src/app/main\\.cpp$")  # the executable's entry point
   add_library(${name} STATIC ${sources})
   target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(${name} PRIVATE ${PHONGSPLAT_WARNINGS})
@@ -59,10 +61,11 @@ target_sources(ps_render PRIVATE ${embedded_shaders})
 target_include_directories(ps_render PUBLIC ${CMAKE_SOURCE_DIR}/shaders)
 target_link_libraries(ps_render PUBLIC ps_io PkgConfig::EPOXY PkgConfig::EGL glfw PRIVATE PkgConfig::STB)
 
-file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
-add_executable(phongsplat ${app_sources})
+phongsplat_module(ps_app src/app)
+target_link_libraries(ps_app PUBLIC ps_render)
+add_executable(phongsplat ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
 target_compile_options(phongsplat PRIVATE ${PHONGSPLAT_WARNINGS})
-target_link_libraries(phongsplat PRIVATE ps_render)
+target_link_libraries(phongsplat PRIVATE ps_app)
 
 set(PHONGSPLAT_DATA_DIR "${CMAKE_SOURCE_DIR}/data" CACHE PATH "Where tools/fetch-data.sh put the real datasets")
 

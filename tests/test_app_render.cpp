@@ -76,7 +76,7 @@ TEST(RenderCommand, DepthNormalsAndCameraFile) {
   EXPECT_EQ(render::read_png(tmp + "/cam_normals.png").width, 200);
   EXPECT_EQ(fs::file_size(tmp + "/cam.pfm"), std::string("Pf\n200 150\n-1.0\n").size() + 200 * 150 * 4);
   std::string err;
-  EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/x.png --mode bogus", &err), 1);
+  EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/x.png --mode bogus", &err), 2);
   EXPECT_NE(err.find("bogus"), std::string::npos);
   EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/x.png --size 0x10", &err), 2);
   {

@@ -14,6 +14,13 @@ bool Args::flag(const std::string& name) {
   return found;
 }
 
+bool Args::help() {
+  bool found = flag("help");
+  for (std::size_t i = 0; i < argv_.size(); ++i)
+    if (!used_[i] && argv_[i] == "-h") used_[i] = true, found = true;
+  return found;
+}
+
 std::optional<std::string> Args::value(const std::string& name, const std::string& alias) {
   std::optional<std::string> out;
   const std::string key = "--" + name;

@@ -19,8 +19,10 @@ class Args {
  public:
   Args(std::vector<std::string> argv);
 
-  /// True when `--name` (or one of `aliases`, e.g. "-o") was given as a flag.
+  /// True when `--name` was given as a flag.
   bool flag(const std::string& name);
+  /// True when `--help` or `-h` was given.
+  bool help();
   /// The value of `--name VALUE` / `--name=VALUE`, or nothing.
   std::optional<std::string> value(const std::string& name, const std::string& alias = "");
   std::string value_or(const std::string& name, const std::string& fallback, const std::string& alias = "");

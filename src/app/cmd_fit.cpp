@@ -40,7 +40,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 int cmd_fit(Args& args) {
-  if (args.flag("help") || args.flag("h")) {
+  if (args.help()) {
     std::fputs(kHelp, stdout);
     return 0;
   }

@@ -10,7 +10,10 @@
 #include "render/mesh_renderer.h"
 #include "render/splat_renderer.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <fstream>
 #include <memory>
 
@@ -73,7 +76,7 @@ void write_surface_outputs(const render::RenderTarget& target, const std::option
 }  // namespace
 
 int cmd_render(Args& args) {
-  if (args.flag("help") || args.flag("h")) {
+  if (args.help()) {
     std::fputs(kHelp, stdout);
     return 0;
   }
@@ -92,7 +95,13 @@ int cmd_render(Args& args) {
   if (!output) throw UsageError("-o OUT.png is required");
   if (depth_path && depth_path->size() > 4 && depth_path->substr(depth_path->size() - 4) == ".exr")
     throw UsageError("--depth: EXR is not supported, write .pfm");
-  if (mode != "mesh") view.settings.mode = render::parse_shading_mode(mode);
+  if (mode != "mesh") {
+    try {
+      view.settings.mode = render::parse_shading_mode(mode);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--mode: ") + e.what() + " or mesh");
+    }
+  }
 
   auto context = render::create_headless_context();
   render::RenderTarget target(view.width, view.height);
@@ -113,6 +122,7 @@ int cmd_render(Args& args) {
       CoverParams params;
       splats = fit_samples(in.points, params, epsilon, quiet).splats;
     }
+    if (splats.empty()) throw std::runtime_error(inputs[0] + ": no splats to render");
     Bounds box;
     for (const Splat& s : splats) box.extend(s.center);
     const render::Camera camera = make_camera(view, box);

@@ -8,5 +8,6 @@ namespace ps::app {
 
 int cmd_fit(Args& args);
 int cmd_render(Args& args);
+int cmd_view(Args& args);
 
 }  // namespace ps::app

@@ -17,6 +17,7 @@ constexpr const char* kUsage =
     "commands:\n"
     "  fit     fit Phong splats to a point set or mesh and write a splat PLY\n"
     "  render  render splats (or a point set / mesh, or a mesh as ground truth) to a PNG, headless\n"
+    "  view    the same renderer in a window with an orbit camera (needs a display, e.g. xvfb-run)\n"
     "  help    show this text, or `phongsplat help COMMAND` for a command's options\n"
     "\n"
     "Every command takes --help. Exit status: 0 success, 1 failure (bad input, I/O), 2 usage error.\n";
@@ -24,7 +25,8 @@ constexpr const char* kUsage =
 using Command = int (*)(ps::app::Args&);
 
 const std::map<std::string, Command>& commands() {
-  static const std::map<std::string, Command> table = {{"fit", ps::app::cmd_fit}, {"render", ps::app::cmd_render}};
+  static const std::map<std::string, Command> table = {
+      {"fit", ps::app::cmd_fit}, {"render", ps::app::cmd_render}, {"view", ps::app::cmd_view}};
   return table;
 }
 

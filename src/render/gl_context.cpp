@@ -12,6 +12,9 @@
 namespace ps::render {
 namespace {
 
+// GLFW reports why something failed only through its error callback.
+thread_local std::string glfw_last_error;
+
 std::string egl_error_text() {
   char buf[32];
   std::snprintf(buf, sizeof buf, "EGL error 0x%04x", unsigned(eglGetError()));
@@ -99,7 +102,8 @@ std::string GlContext::description() const {
 std::unique_ptr<GlContext> create_headless_context() { return std::make_unique<EglContext>(); }
 
 WindowContext::WindowContext(int width, int height, const std::string& title) {
-  if (!glfwInit()) throw GlError("glfwInit failed (no display? run under xvfb-run)");
+  glfwSetErrorCallback([](int, const char* description) { glfw_last_error = description ? description : "?"; });
+  if (!glfwInit()) throw GlError("glfwInit failed (no display? run under xvfb-run): " + glfw_last_error);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
@@ -107,7 +111,7 @@ WindowContext::WindowContext(int width, int height, const std::string& title) {
   window_ = glfwCreateWindow(width, height, title.c_str(), nullptr, nullptr);
   if (!window_) {
     glfwTerminate();
-    throw GlError("cannot open a window with an OpenGL 4.5 core context");
+    throw GlError("cannot open a window with an OpenGL 4.5 core context: " + glfw_last_error);
   }
   glfwMakeContextCurrent(window_);
   glfwSwapInterval(1);

@@ -59,6 +59,7 @@ FrameStats MeshRenderer::render(const Camera& camera, const MeshBatch& mesh, Ren
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
   glDisable(GL_BLEND);
+  if (s.cull_backfaces) glEnable(GL_CULL_FACE);  // counter-clockwise front faces, as OFF/OBJ/PLY store them
   timer_.begin();
   program_.use();
   const glm::vec3 o = frame_.origin_eye(mesh.origin());
@@ -66,6 +67,7 @@ FrameStats MeshRenderer::render(const Camera& camera, const MeshBatch& mesh, Ren
   glBindVertexArray(mesh.vao());
   glDrawArrays(GL_TRIANGLES, 0, GLsizei(mesh.triangles() * 3));
   timer_.end();
+  glDisable(GL_CULL_FACE);
   stats.ms_accumulate = timer_.result_ms();
   check_gl("mesh pass");
   stats.ms_normalize = frame_.resolve(target);

@@ -1,0 +1,206 @@
+// The viewer's camera state machine without a window: orbit keeps the distance and the view upright,
+// zoom never reaches the target, pan moves eye and target together, reset restores the home camera, and
+// the eye-frame lights map to world space with the camera's rotation.
+//
+// src/app is compiled into the phongsplat executable only, and test_app_* link ps_io, so the (GL-free)
+// implementation is compiled into this test directly.
+#include "app/viewer_controls.h"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+namespace ps::app {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Bounds unit_box() {
+  Bounds b;
+  b.extend({-1, -1, -1});
+  b.extend({1, 1, 1});
+  return b;
+}
+
+render::Camera home_camera() {
+  render::Camera c;
+  c.eye = {0, 1, 5};
+  c.target = {0, 0, 0};
+  c.up = {0, 1, 0};
+  c.near = 0.5;
+  return c;
+}
+
+double elevation_deg(const render::Camera& c) {
+  return std::asin(glm::normalize(c.eye - c.target).y) * 180.0 / kPi;
+}
+
+void expect_near(const glm::dvec3& a, const glm::dvec3& b, double tol = 1e-9) {
+  EXPECT_NEAR(a.x, b.x, tol);
+  EXPECT_NEAR(a.y, b.y, tol);
+  EXPECT_NEAR(a.z, b.z, tol);
+}
+
+TEST(ViewerControls, HomeCameraIsReturnedUnchanged) {
+  const ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  const render::Camera c = v.camera();
+  expect_near(c.eye, home_camera().eye, 0.0);
+  EXPECT_EQ(c.near, 0.5);
+}
+
+TEST(ViewerControls, OrbitKeepsDistanceAndTarget) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  const double d = v.distance();
+  for (int i = 0; i < 50; ++i) v.orbit(0.3, 0.07 * (i % 7 - 3));
+  EXPECT_NEAR(v.distance(), d, 1e-9 * d);
+  expect_near(v.camera().target, {0, 0, 0});
+}
+
+TEST(ViewerControls, PositiveYawMovesTheEyeRight) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  v.orbit(0.1, 0.0);
+  EXPECT_GT(v.camera().eye.x, 0.0);
+  EXPECT_NEAR(elevation_deg(v.camera()), elevation_deg(home_camera()), 1e-9);
+}
+
+TEST(ViewerControls, PitchStopsShortOfThePoles) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  for (int i = 0; i < 20; ++i) v.orbit(0.0, 0.5);
+  EXPECT_LE(elevation_deg(v.camera()), 89.0 + 1e-6);
+  EXPECT_GT(elevation_deg(v.camera()), 88.9);
+  EXPECT_GT(v.camera().up.y, 0.0) << "upside down";
+  for (int i = 0; i < 40; ++i) v.orbit(0.0, -0.5);
+  EXPECT_GE(elevation_deg(v.camera()), -89.0 - 1e-6);
+  EXPECT_GT(v.camera().up.y, 0.0);
+}
+
+TEST(ViewerControls, StraightDownHomeCanStillTurnAndTilt) {
+  render::Camera top;  // as orbit_camera builds it for elevation 90: up is the azimuth-0 front
+  top.eye = {0, 5, 0};
+  top.up = {0, 0, -1};
+  ViewerControls v(top, {0, 1, 0}, unit_box());
+  v.orbit(0.4, 0.2);  // cannot go beyond the pole
+  EXPECT_NEAR(elevation_deg(v.camera()), 90.0, 1e-6);
+  EXPECT_NO_THROW((void)v.camera().rotation());
+  v.orbit(0.0, -0.3);  // but can come down
+  EXPECT_NEAR(elevation_deg(v.camera()), 90.0 - 0.3 * 180.0 / kPi, 1e-6);
+}
+
+TEST(ViewerControls, ZoomNeverReachesTheTarget) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  const glm::dvec3 dir = glm::normalize(home_camera().eye);
+  const double d = v.distance();
+  v.zoom(1.0);
+  EXPECT_LT(v.distance(), d);
+  for (int i = 0; i < 10000; ++i) v.zoom(3.0);
+  EXPECT_GT(v.distance(), 0.0);
+  EXPECT_NEAR(v.distance(), 1e-4 * d, 1e-12);
+  EXPECT_GT(glm::dot(v.camera().eye - v.camera().target, dir), 0.0) << "passed through the target";
+  EXPECT_FALSE(v.scroll(1.0)) << "clamped: nothing changes";
+  EXPECT_GT(v.camera().near, 0.0);
+  for (int i = 0; i < 10000; ++i) v.zoom(-3.0);
+  EXPECT_NEAR(v.distance(), 1e4 * d, 1e-6 * d);
+}
+
+TEST(ViewerControls, PanMovesEyeAndTargetTogether) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  v.set_viewport(800, 600);
+  const render::Camera before = v.camera();
+  v.pan(120.0, -45.0);
+  const render::Camera after = v.camera();
+  expect_near(after.eye - after.target, before.eye - before.target);
+  EXPECT_LT(after.target.x, 0.0) << "dragging right moves the camera left";
+  EXPECT_LT(after.target.y, 0.1) << "dragging up moves the camera down";
+  // The point at target depth follows the cursor: a full-height drag pans by the visible height.
+  ViewerControls w(home_camera(), {0, 1, 0}, unit_box());
+  w.set_viewport(800, 600);
+  w.pan(0.0, 600.0);
+  const double visible = 2.0 * glm::length(home_camera().eye) * std::tan(20.0 * kPi / 180.0);
+  EXPECT_NEAR(glm::length(w.camera().target), visible, 1e-9);
+}
+
+TEST(ViewerControls, DragStateMachine) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  v.set_viewport(800, 600);
+  EXPECT_FALSE(v.move(10, 10)) << "idle";
+  v.press(MouseButton::left, false, 10, 10);
+  EXPECT_TRUE(v.orbiting());
+  v.press(MouseButton::right, false, 10, 10);  // ignored during a drag
+  EXPECT_TRUE(v.orbiting());
+  EXPECT_FALSE(v.move(10, 10)) << "no motion";
+  const double d = v.distance();
+  EXPECT_TRUE(v.move(110, 10));
+  EXPECT_NEAR(v.distance(), d, 1e-9);
+  EXPECT_LT(v.camera().eye.x, 0.0) << "drag right: the model turns right, the eye goes left";
+  v.release(MouseButton::right);
+  EXPECT_TRUE(v.orbiting()) << "not the button that started it";
+  v.release(MouseButton::left);
+  EXPECT_FALSE(v.dragging());
+  const glm::dvec3 eye = v.camera().eye;
+  EXPECT_FALSE(v.move(300, 300));
+  expect_near(v.camera().eye, eye, 0.0);
+
+  for (auto [button, shift] : {std::pair{MouseButton::left, true}, std::pair{MouseButton::right, false},
+                               std::pair{MouseButton::middle, false}}) {
+    v.press(button, shift, 0, 0);
+    EXPECT_TRUE(v.panning());
+    const glm::dvec3 offset = v.camera().eye - v.camera().target;
+    EXPECT_TRUE(v.move(25, -5));
+    expect_near(v.camera().eye - v.camera().target, offset);
+    v.release(button);
+    EXPECT_FALSE(v.dragging());
+  }
+}
+
+TEST(ViewerControls, ResetRestoresHome) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  v.orbit(1.0, 0.3);
+  v.pan(40, 40);
+  v.zoom(5);
+  v.reset();
+  const render::Camera c = v.camera();
+  expect_near(c.eye, home_camera().eye, 0.0);
+  expect_near(c.target, home_camera().target, 0.0);
+  EXPECT_EQ(c.near, home_camera().near);
+}
+
+TEST(ViewerControls, NearPlaneFollowsTheBoundingSphereOnceMoved) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  v.orbit(0.2, 0.0);
+  const double r = std::sqrt(3.0);
+  EXPECT_NEAR(v.camera().near, std::max(glm::length(home_camera().eye) - 1.5 * r, 1e-3 * v.distance()), 1e-9);
+  v.zoom(8);  // inside the sphere: a small fraction of the distance
+  EXPECT_NEAR(v.camera().near, 1e-3 * v.distance(), 1e-12);
+}
+
+TEST(ViewerControls, EyeLightsFollowTheCamera) {
+  render::Camera c = home_camera();
+  expect_near(eye_to_world(c, {0, 0, 1}), glm::normalize(c.eye - c.target));
+  ViewerControls v(c, {0, 1, 0}, unit_box());
+  v.orbit(kPi, 0.0);  // behind the model: the "upper left" light is still upper left of the viewer
+  const render::Camera b = v.camera();
+  const glm::dmat3 frame = glm::transpose(b.rotation());  // columns: right, up, back
+  const glm::dvec3 l = eye_to_world(b, glm::normalize(glm::dvec3(-0.6, 0.7, 0.5)));
+  EXPECT_LT(glm::dot(l, frame[0]), 0.0);
+  EXPECT_GT(glm::dot(l, frame[1]), 0.0);
+  EXPECT_GT(glm::dot(l, frame[2]), 0.0);
+  EXPECT_NEAR(glm::length(l), 1.0, 1e-12);
+}
+
+TEST(ViewerControls, LightingPresetsCycle) {
+  EXPECT_TRUE(lighting_preset(0).lights.empty());
+  EXPECT_EQ(lighting_preset(1).lights.size(), 1u);
+  EXPECT_EQ(lighting_preset(2).lights.size(), 2u);
+  EXPECT_EQ(lighting_preset(kLightingPresets).lights.size(), 0u);
+  for (int i = 0; i < kLightingPresets; ++i) {
+    const LightingPreset p = lighting_preset(i);
+    EXPECT_LE(p.lights.size() + 1, 4u) << "PS_MAX_LIGHTS";
+    float facing = p.headlight;  // diffuse intensity on a surface facing the viewer
+    for (const EyeLight& l : p.lights) facing += l.color.x * float(std::max(l.direction.z, 0.0));
+    EXPECT_GT(facing, 0.7f) << p.name;
+    EXPECT_LT(facing, 1.1f) << p.name;
+  }
+}
+
+}  // namespace
+}  // namespace ps::app

@@ -3,6 +3,7 @@
 #include "geom/analytic_surfaces.h"
 #include "geom/kdtree.h"
 #include "geom/random.h"
+#include "splat/field_quality.h"
 #include "splat/normal_field.h"
 #include "splat/splat_fit.h"
 
@@ -21,36 +22,11 @@ bool finite(const Splat& s) {
   return std::isfinite(sum);
 }
 
-struct FieldErrors {
-  double linear = 0, constant = 0;
-};
-
-// Clusters of the k nearest samples around seeds spread over the surface; RMS angle over all samples
-// of all clusters, measured at the samples, for the fitted field and for its constant centre normal.
-FieldErrors field_errors(AnalyticSurface surface, std::size_t k) {
-  const PointSet pts = sample_analytic(surface, 20000, 11);
-  const KdTree tree(pts.positions);
-  std::vector<Neighbor> nb;
-  double lin2 = 0, con2 = 0;
-  std::size_t count = 0;
-  for (std::size_t seed = 0; seed < pts.size(); seed += 97) {
-    tree.knn(pts.positions[seed], k, nb);
-    std::vector<glm::dvec3> p;
-    std::vector<glm::vec3> n;
-    for (const auto& x : nb) p.push_back(pts.positions[x.index]), n.push_back(pts.normals[x.index]);
-    const Splat s = fit_splat(p, n).splat;
-    const double l = normal_field_rms_angle(s, p, n, false), c = normal_field_rms_angle(s, p, n, true);
-    lin2 += l * l * double(p.size());
-    con2 += c * c * double(p.size());
-    count += p.size();
-  }
-  return {std::sqrt(lin2 / double(count)), std::sqrt(con2 / double(count))};
-}
-
 TEST(NormalField, LinearFieldBeatsConstantNormalsFiveTimesOnCurvedSurfaces) {
   for (auto [surface, name] : {std::pair{AnalyticSurface::sphere, "sphere"}, {AnalyticSurface::cylinder, "cylinder"},
                                {AnalyticSurface::saddle, "saddle"}}) {
-    const FieldErrors e = field_errors(surface, 64);
+    // Clusters of the 64 nearest samples around every 97th of 20000 samples with exact normals.
+    const FieldErrors e = knn_cluster_field_errors(sample_analytic(surface, 20000, 11), 64, 97);
     const double deg = 180.0 / std::numbers::pi;
     std::cout << name << ": RMS normal angle linear " << e.linear * deg << " deg, constant " << e.constant * deg
               << " deg, ratio " << e.constant / e.linear << "\n";

@@ -1,0 +1,24 @@
+// How well splats' normal fields match the sample normals: the measure behind the paper's claim that a
+// linear field (Eq. 2) beats a constant normal per splat.
+#pragma once
+
+#include "geom/point_set.h"
+#include "splat/splat_fit.h"
+
+#include <cstddef>
+
+namespace ps {
+
+/// RMS angles in radians, over all samples of all clusters, measured at the samples.
+struct FieldErrors {
+  double linear = 0.0;    ///< the fitted linear normal field (Eq. 2)
+  double constant = 0.0;  ///< the same splats' constant centre normal n-bar
+  std::size_t clusters = 0, samples = 0;
+};
+
+/// Fits one splat to each cluster of the `cluster_size` nearest samples around every `stride`-th sample
+/// (fit_splat with default options) and compares both normal models with the samples' own normals.
+/// `points` must have normals.
+FieldErrors knn_cluster_field_errors(const PointSet& points, std::size_t cluster_size, std::size_t stride);
+
+}  // namespace ps

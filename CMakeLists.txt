@@ -24,6 +24,9 @@ pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 find_package(glfw3 REQUIRED)
+# Debian's OpenVDB ships its Find module here (it needs libboost-iostreams-dev).
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
 
 set(PHONGSPLAT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
@@ -61,8 +64,13 @@ target_sources(ps_render PRIVATE ${embedded_shaders})
 target_include_directories(ps_render PUBLIC ${CMAKE_SOURCE_DIR}/shaders)
 target_link_libraries(ps_render PUBLIC ps_io PkgConfig::EPOXY PkgConfig::EGL glfw PRIVATE PkgConfig::STB)
 
+# The out-of-core preprocessor: OpenVDB stays inside preprocess/vdb_grids.cpp.
+phongsplat_module(ps_preprocess preprocess)
+target_include_directories(ps_preprocess PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(ps_preprocess PUBLIC ps_io PRIVATE OpenVDB::openvdb)
+
 phongsplat_module(ps_app src/app)
-target_link_libraries(ps_app PUBLIC ps_render)
+target_link_libraries(ps_app PUBLIC ps_render ps_preprocess)
 add_executable(phongsplat ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
 target_compile_options(phongsplat PRIVATE ${PHONGSPLAT_WARNINGS})
 target_link_libraries(phongsplat PRIVATE ps_app)
@@ -76,3 +84,4 @@ endif()
 if(PHONGSPLAT_BUILD_BENCH)
   add_subdirectory(tools/bench)
 endif()
+add_subdirectory(tools/gen)

@@ -5,6 +5,8 @@
 #include "io/point_source.h"
 #include "io/splat_ply.h"
 
+#include "test_tmp.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,10 +29,7 @@ std::string data(const std::string& rel) {
   return p;
 }
 
-std::string tmp(const std::string& name) {
-  fs::create_directories(PHONGSPLAT_TEST_TMP);
-  return std::string(PHONGSPLAT_TEST_TMP) + "/app_fit_" + name;
-}
+std::string tmp(const std::string& name) { return test::scratch("app_fit_" + name); }
 
 struct CommandResult {
   int status;

@@ -2,6 +2,8 @@
 // <build>/artifacts for CI), Phong splats come closest to the mesh ground truth, options and errors.
 #include "render/image_io.h"
 
+#include "test_tmp.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -16,8 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 int run(const std::string& args, std::string* err = nullptr) {
-  fs::create_directories(PHONGSPLAT_TEST_TMP);
-  const std::string e = std::string(PHONGSPLAT_TEST_TMP) + "/app_render_stderr.txt";
+  const std::string e = test::scratch("app_render_stderr.txt");
   const int rc = std::system((std::string(PHONGSPLAT_BINARY) + " " + args + " >/dev/null 2>" + e).c_str());
   if (err) {
     std::ifstream in(e);
@@ -64,8 +65,7 @@ TEST(RenderCommand, FandiskInEveryModeWritesPngsAndPhongIsClosestToTheMesh) {
 
 TEST(RenderCommand, DepthNormalsAndCameraFile) {
   const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/fandisk.off";
-  const std::string tmp = PHONGSPLAT_TEST_TMP;
-  fs::create_directories(tmp);
+  const std::string tmp = std::filesystem::path(test::scratch("x")).parent_path().string();
   {
     std::ofstream cam(tmp + "/camera.json");
     cam << R"({"eye": [2.5, 1.5, 2.0], "target": [0, 0, 0], "up": [0, 1, 0], "fov_y": 35})";

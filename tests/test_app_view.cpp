@@ -3,6 +3,8 @@
 // input and usage errors fail the way the other commands do.
 #include "render/image_io.h"
 
+#include "test_tmp.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -28,10 +30,7 @@ std::string fandisk() {
   return p;
 }
 
-std::string tmp(const std::string& name) {
-  fs::create_directories(PHONGSPLAT_TEST_TMP);
-  return std::string(PHONGSPLAT_TEST_TMP) + "/app_view_" + name;
-}
+std::string tmp(const std::string& name) { return ps::test::scratch("app_view_" + name); }
 
 bool have_xvfb() {
   const bool ok = std::system("command -v xvfb-run >/dev/null 2>&1 && command -v xauth >/dev/null 2>&1") == 0;

@@ -7,7 +7,7 @@ packages=(
   libglm-dev libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev
   libtbb-dev libnanoflann-dev libopenvdb-dev libboost-iostreams-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  xvfb xauth
+  xvfb xauth time
 )
 missing=()
 for p in "${packages[@]}"; do

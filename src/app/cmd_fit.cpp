@@ -1,6 +1,6 @@
 // `phongsplat fit`: input samples -> Phong splat cover (Sec. 3 of Botsch et al. 2004) -> splat PLY.
 #include "app/commands.h"
-#include "app/json.h"
+#include "io/json.h"
 #include "app/fit_pipeline.h"
 #include "io/splat_ply.h"
 

@@ -1,14 +1,10 @@
 // `phongsplat render`: splats (or samples fitted on the fly, or a mesh as ground truth) -> PNG, headless.
 #include "app/commands.h"
-#include "app/fit_pipeline.h"
-#include "app/json.h"
+#include "io/json.h"
 #include "app/render_options.h"
-#include "io/mesh.h"
-#include "io/splat_ply.h"
+#include "app/scene.h"
 #include "render/gl_context.h"
 #include "render/image_io.h"
-#include "render/mesh_renderer.h"
-#include "render/splat_renderer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -81,58 +77,23 @@ int cmd_render(Args& args) {
     return 0;
   }
   const auto output = args.value("output", "-o");
-  const std::string mode = args.value_or("mode", "phong");
   RenderOptions view = parse_render_options(args);
   const auto stats_path = args.value("stats");
   const auto depth_path = args.value("depth");
   const auto normals_path = args.value("normals");
-  const auto epsilon = args.number("epsilon", 0.0, 1e300);
-  MeshSampling sampling;
-  sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));
-  const bool quiet = args.flag("quiet");
   const auto inputs = args.finish();
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
   if (!output) throw UsageError("-o OUT.png is required");
   if (depth_path && depth_path->size() > 4 && depth_path->substr(depth_path->size() - 4) == ".exr")
     throw UsageError("--depth: EXR is not supported, write .pfm");
-  if (mode != "mesh") {
-    try {
-      view.settings.mode = render::parse_shading_mode(mode);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--mode: ") + e.what() + " or mesh");
-    }
-  }
 
   auto context = render::create_headless_context();
   render::RenderTarget target(view.width, view.height);
-  render::FrameStats st;
-  if (mode == "mesh") {
-    Mesh mesh = read_mesh(inputs[0]);
-    compute_corner_normals(mesh, 45.0);
-    const render::Camera camera = make_camera(view, bounds_of(mesh.vertices));
-    render::MeshRenderer renderer;
-    render::MeshBatch batch(mesh);
-    st = renderer.render(camera, batch, target, view.settings);
-  } else {
-    std::vector<Splat> splats;
-    if (is_splat_ply(inputs[0])) {
-      splats = read_splat_ply(inputs[0]);
-    } else {
-      const LoadedSamples in = load_samples(inputs[0], sampling, 0, quiet);
-      CoverParams params;
-      splats = fit_samples(in.points, params, epsilon, quiet).splats;
-    }
-    if (splats.empty()) throw std::runtime_error(inputs[0] + ": no splats to render");
-    Bounds box;
-    for (const Splat& s : splats) box.extend(s.center);
-    const render::Camera camera = make_camera(view, box);
-    render::SplatRenderer renderer;
-    render::SplatBatch batch(splats);
-    const render::SplatBatch* batches[] = {&batch};
-    st = renderer.render(camera, batches, target, view.settings);
-  }
+  Scene scene = load_scene(inputs[0], view);
+  const render::FrameStats st = scene.draw(make_camera(view, scene.bounds), target, view.settings);
   render::write_png(*output, render::image_from_gl(target.read_color(), target.width(), target.height()));
   write_surface_outputs(target, depth_path, normals_path);
+  const std::string mode = view.mesh_mode ? "mesh" : render::to_string(view.settings.mode);
   if (stats_path) write_stats(*stats_path, st, mode, view.width, view.height, context->description());
   return 0;
 }

@@ -2,6 +2,7 @@
 // redraw renders into an offscreen RenderTarget the size of the framebuffer and blits its resolved colour
 // to the window; the loop sleeps in glfwWaitEvents until input, a resize or an expose asks for a redraw.
 #include "app/commands.h"
+#include "app/scene.h"
 #include "app/fit_pipeline.h"
 #include "app/render_options.h"
 #include "app/viewer_controls.h"
@@ -57,46 +58,6 @@ constexpr const char* kHelp =
     VIEW_CONTROLS_HELP;
 
 /// What is drawn: splats, or with --mode mesh the mesh. Needs the window's context current.
-struct Scene {
-  std::unique_ptr<render::SplatRenderer> splat_renderer;
-  std::unique_ptr<render::SplatBatch> splats;
-  std::unique_ptr<render::MeshRenderer> mesh_renderer;
-  std::unique_ptr<render::MeshBatch> mesh;
-  Bounds bounds;
-
-  render::FrameStats draw(const render::Camera& camera, render::RenderTarget& target,
-                          const render::RenderSettings& settings) {
-    if (mesh) return mesh_renderer->render(camera, *mesh, target, settings);
-    const render::SplatBatch* batches[] = {splats.get()};
-    return splat_renderer->render(camera, batches, target, settings);
-  }
-};
-
-Scene load_scene(const std::string& input, bool mesh_mode, const MeshSampling& sampling,
-                 std::optional<double> epsilon, bool quiet) {
-  Scene scene;
-  if (mesh_mode) {
-    Mesh mesh = read_mesh(input);
-    compute_corner_normals(mesh, 45.0);
-    scene.bounds = bounds_of(mesh.vertices);
-    scene.mesh_renderer = std::make_unique<render::MeshRenderer>();
-    scene.mesh = std::make_unique<render::MeshBatch>(mesh);
-    return scene;
-  }
-  std::vector<Splat> splats;
-  if (is_splat_ply(input)) {
-    splats = read_splat_ply(input);
-  } else {
-    const LoadedSamples in = load_samples(input, sampling, 0, quiet);
-    CoverParams params;
-    splats = fit_samples(in.points, params, epsilon, quiet).splats;
-  }
-  for (const Splat& s : splats) scene.bounds.extend(s.center);
-  scene.splat_renderer = std::make_unique<render::SplatRenderer>();
-  scene.splats = std::make_unique<render::SplatBatch>(splats);
-  return scene;
-}
-
 /// The window's interactive state. GLFW callbacks only record into it; the loop renders and saves, so
 /// nothing throws through GLFW's C frames.
 struct Viewer {
@@ -216,22 +177,12 @@ int cmd_view(Args& args) {
     std::fputs(kHelp, stdout);
     return 0;
   }
-  const std::string mode = args.value_or("mode", "phong");
   RenderOptions options = parse_render_options(args);
   const auto screenshot_path = args.value("screenshot");
   const auto frames = args.integer("frames", 1, 1ll << 40);
-  const auto epsilon = args.number("epsilon", 0.0, 1e300);
-  MeshSampling sampling;
-  sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));
-  const bool quiet = args.flag("quiet");
   const auto inputs = args.finish();
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
-  const bool mesh_mode = mode == "mesh";
-  if (!mesh_mode) {
-    if (mode != "flat" && mode != "gouraud" && mode != "phong")
-      throw UsageError("--mode: expected flat, gouraud, phong or mesh, got '" + mode + "'");
-    options.settings.mode = render::parse_shading_mode(mode);
-  }
+  const bool mesh_mode = options.mesh_mode;
 
   // The window first: without a display this fails at once, not after a long fit.
   render::WindowContext context(options.width, options.height, "phongsplat view: loading " + inputs[0]);
@@ -244,7 +195,7 @@ int cmd_view(Args& args) {
               VIEW_CONTROLS_HELP);
   std::fflush(stdout);
 
-  Scene scene = load_scene(inputs[0], mesh_mode, sampling, epsilon, quiet);
+  Scene scene = load_scene(inputs[0], options);
   int fb_w = 0, fb_h = 0, win_w = 0, win_h = 0;
   glfwGetFramebufferSize(window, &fb_w, &fb_h);
   glfwGetWindowSize(window, &win_w, &win_h);

@@ -8,6 +8,9 @@ namespace ps::app {
 
 int cmd_fit(Args& args);
 int cmd_render(Args& args);
+int cmd_build(Args& args);
+int cmd_info(Args& args);
+int cmd_export(Args& args);
 int cmd_view(Args& args);
 
 }  // namespace ps::app

@@ -18,6 +18,9 @@ constexpr const char* kUsage =
     "  fit     fit Phong splats to a point set or mesh and write a splat PLY\n"
     "  render  render splats (or a point set / mesh, or a mesh as ground truth) to a PNG, headless\n"
     "  view    the same renderer in a window with an orbit camera (needs a display, e.g. xvfb-run)\n"
+    "  build   build an out-of-core LOD store of Phong splats from point sets of any size\n"
+    "  info    print a store's levels, nodes, splats and parameters\n"
+    "  export  write one level of a store as a splat PLY\n"
     "  help    show this text, or `phongsplat help COMMAND` for a command's options\n"
     "\n"
     "Every command takes --help. Exit status: 0 success, 1 failure (bad input, I/O), 2 usage error.\n";
@@ -26,7 +29,10 @@ using Command = int (*)(ps::app::Args&);
 
 const std::map<std::string, Command>& commands() {
   static const std::map<std::string, Command> table = {
-      {"fit", ps::app::cmd_fit}, {"render", ps::app::cmd_render}, {"view", ps::app::cmd_view}};
+      {"fit", ps::app::cmd_fit}, {"render", ps::app::cmd_render},
+                                                               {"build", ps::app::cmd_build},
+                                                               {"info", ps::app::cmd_info},
+                                                               {"export", ps::app::cmd_export}, {"view", ps::app::cmd_view}};
   return table;
 }
 

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 namespace ps::app {
@@ -54,6 +55,18 @@ RenderOptions parse_render_options(Args& args) {
       if (c < 0.0 || c > 1.0) throw UsageError("--background: components must lie in [0, 1]");
     o.settings.background = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
   }
+  const std::string mode = args.value_or("mode", "phong");
+  o.mesh_mode = mode == "mesh";
+  if (!o.mesh_mode) {
+    try {
+      o.settings.mode = render::parse_shading_mode(mode);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--mode: ") + e.what() + " or mesh");
+    }
+  }
+  o.epsilon = args.number("epsilon", 0.0, 1e300);
+  o.sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));
+  o.quiet = args.flag("quiet");
   o.settings.cull_backfaces = args.flag("cull");
   o.settings.visibility_offset = float(args.number("blend-depth", 0.0, 10.0).value_or(o.settings.visibility_offset));
   o.settings.gaussian_sigma = float(args.number("sigma", 0.05, 10.0).value_or(o.settings.gaussian_sigma));

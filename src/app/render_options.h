@@ -3,6 +3,7 @@
 
 #include "app/args.h"
 #include "render/camera.h"
+#include "io/point_source.h"
 #include "render/frame.h"
 
 #include <optional>
@@ -23,6 +24,10 @@ namespace ps::app {
   "  --sigma S               Gaussian blending kernel width, in radii (default 0.4)\n"
 
 struct RenderOptions {
+  bool mesh_mode = false;                ///< --mode mesh: the ground-truth renderer
+  std::optional<double> epsilon;         ///< --epsilon, fitting point/mesh input on the fly
+  MeshSampling sampling;                 ///< --samples, for mesh input
+  bool quiet = false;
   int width = 800, height = 600;
   double azimuth = 30.0, elevation = 20.0, fov = 40.0;
   glm::dvec3 up{0.0, 1.0, 0.0};
@@ -30,7 +35,8 @@ struct RenderOptions {
   render::RenderSettings settings;
 };
 
-/// Consumes the options above from `args` (UsageError on bad values; InputError for a bad camera file).
+/// Consumes the options above and --mode, --epsilon, --samples, --quiet from `args` (UsageError on bad
+/// values; InputError for a bad camera file).
 RenderOptions parse_render_options(Args& args);
 
 /// The camera file's camera, or the orbit camera around `bounds`.

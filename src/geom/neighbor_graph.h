@@ -26,8 +26,4 @@ struct NeighborGraph {
 /// Builds the graph with `tree` (built on `positions`). Deterministic whatever the thread count.
 NeighborGraph build_neighbor_graph(const std::vector<glm::dvec3>& positions, const KdTree& tree, int k);
 
-/// Indices 0..n-1 sorted along a Morton (Z-order) curve over the positions' bounding box, ties by index:
-/// a spatially coherent, deterministic processing order.
-std::vector<std::uint32_t> morton_order(const std::vector<glm::dvec3>& positions);
-
 }  // namespace ps

@@ -18,6 +18,8 @@
 // output does not depend on the number of threads.
 #include "geom/normal_estimation.h"
 
+#include "geom/morton.h"
+
 #include "geom/kdtree.h"
 #include "geom/sym_eigen3.h"
 
@@ -63,38 +65,6 @@ glm::dvec3 perpendicular_towards(const glm::dvec3& dir, const glm::dvec3& ref) {
     v = axis - glm::dot(axis, dir) * dir;
   }
   return glm::normalize(v);
-}
-
-/// Bits 0, 3, 6, ... of the result are bits 0, 1, 2, ... of the low 21 bits of x.
-std::uint64_t spread_bits(std::uint64_t x) {
-  x &= 0x1fffffu;
-  x = (x | x << 32) & 0x1f00000000ffffull;
-  x = (x | x << 16) & 0x1f0000ff0000ffull;
-  x = (x | x << 8) & 0x100f00f00f00f00full;
-  x = (x | x << 4) & 0x10c30c30c30c30c3ull;
-  x = (x | x << 2) & 0x1249249249249249ull;
-  return x;
-}
-
-/// The sample indices sorted along a Morton curve over the bounding box (ties by index: deterministic).
-std::vector<std::uint32_t> morton_order(const std::vector<glm::dvec3>& positions) {
-  const Bounds box = bounds_of(positions);
-  const glm::dvec3 extent = box.extent();
-  const double longest = std::max({extent.x, extent.y, extent.z});
-  const double scale = longest > 0.0 ? double(0x1fffff) / longest : 0.0;
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(positions.size());
-  parallel_over(positions.size(), [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      const glm::dvec3 q = glm::clamp((positions[i] - box.min) * scale, 0.0, double(0x1fffff));
-      keyed[i] = {spread_bits(std::uint64_t(q.x)) | spread_bits(std::uint64_t(q.y)) << 1 |
-                      spread_bits(std::uint64_t(q.z)) << 2,
-                  std::uint32_t(i)};
-    }
-  });
-  tbb::parallel_sort(keyed.begin(), keyed.end());
-  std::vector<std::uint32_t> order(positions.size());
-  for (std::size_t r = 0; r < order.size(); ++r) order[r] = keyed[r].second;
-  return order;
 }
 
 /// Per estimated sample: the PCA fit of its neighbourhood.

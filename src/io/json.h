@@ -4,6 +4,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -40,6 +41,10 @@ class JsonValue {
  private:
   std::variant<std::monostate, bool, double, std::string, std::shared_ptr<Array>, std::shared_ptr<Object>> v_;
 };
+
+/// `s` as a JSON string literal, quotes included (control characters and non-ASCII bytes escaped as
+/// \u00XX byte by byte, so any file name prints as valid JSON).
+std::string json_string(std::string_view s);
 
 /// Parses `text`; throws InputError naming `source`, the byte offset and line of the problem.
 JsonValue parse_json(const std::string& text, const std::string& source);

@@ -6,6 +6,8 @@
 // splitmix64, so the samples depend only on the seed, not on the standard library or on batch sizes.
 #include "io/byte_stream.h"
 #include "io/mesh.h"
+
+#include "geom/random.h"
 #include "io/point_emit.h"
 
 #include <algorithm>
@@ -17,21 +19,6 @@ namespace {
 
 constexpr std::uint64_t kDefaultSamples = 100000;
 
-class SplitMix64 {
- public:
-  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  /// Uniform in [0, 1).
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-
- private:
-  std::uint64_t state_;
-};
 
 class MeshSampler final : public PointSource {
  public:

@@ -1,6 +1,7 @@
 #include "render/mesh_renderer.h"
 
 #include "render/gl_context.h"
+#include "render/gl_util.h"
 #include "render/gpu_layout.h"
 
 #include <epoxy/gl.h>
@@ -31,9 +32,7 @@ MeshBatch::MeshBatch(const Mesh& mesh) : triangles_(mesh.triangles.size()) {
   glCreateVertexArrays(1, &vao_);
   glVertexArrayVertexBuffer(vao_, 0, vbo_, 0, sizeof(GpuMeshVertex));
   auto attr = [&](GLuint loc, GLint n, GLenum type, GLboolean normalized, std::size_t offset) {
-    glEnableVertexArrayAttrib(vao_, loc);
-    glVertexArrayAttribFormat(vao_, loc, n, type, normalized, GLuint(offset));
-    glVertexArrayAttribBinding(vao_, loc, 0);
+    vertex_attribute(vao_, loc, n, type, normalized, offset);
   };
   attr(PS_ATTR_MESH_POSITION, 3, GL_FLOAT, GL_FALSE, offsetof(GpuMeshVertex, position));
   attr(PS_ATTR_MESH_NORMAL, 3, GL_FLOAT, GL_FALSE, offsetof(GpuMeshVertex, normal));

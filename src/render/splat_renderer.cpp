@@ -8,6 +8,7 @@
 #include "render/splat_renderer.h"
 
 #include "render/gl_context.h"
+#include "render/gl_util.h"
 #include "render/gpu_layout.h"
 
 #include <epoxy/gl.h>
@@ -57,9 +58,7 @@ void SplatBatch::upload(std::span<const Splat> splats) {
   glCreateVertexArrays(1, &vao_);
   glVertexArrayVertexBuffer(vao_, 0, vbo_, 0, sizeof(GpuSplat));
   auto attr = [&](GLuint loc, GLint n, GLenum type, GLboolean normalized, std::size_t offset) {
-    glEnableVertexArrayAttrib(vao_, loc);
-    glVertexArrayAttribFormat(vao_, loc, n, type, normalized, GLuint(offset));
-    glVertexArrayAttribBinding(vao_, loc, 0);
+    vertex_attribute(vao_, loc, n, type, normalized, offset);
   };
   glVertexArrayBindingDivisor(vao_, 0, 1);  // per-instance for the quads; GL_POINTS ignores instancing
   attr(PS_ATTR_CENTER, 3, GL_FLOAT, GL_FALSE, offsetof(GpuSplat, center));
@@ -90,6 +89,17 @@ SplatRenderer::SplatRenderer()
   glNamedBufferStorage(counters_, sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT | GL_MAP_READ_BIT);
 }
 
+FrameStats SplatRenderer::begin(const Camera& camera, std::span<const SplatBatch* const> batches,
+                                 RenderTarget& target, const RenderSettings& s) {
+  FrameStats stats;
+  for (const SplatBatch* b : batches) stats.submitted += b->size();
+  frame_.begin(camera, target, s);
+  target.clear_accumulation();
+  glBindFramebuffer(GL_FRAMEBUFFER, target.accum_fbo());
+  glEnable(GL_DEPTH_TEST);
+  return stats;
+}
+
 SplatRenderer::~SplatRenderer() { glDeleteBuffers(1, &counters_); }
 
 void SplatRenderer::draw(const Program& program, std::span<const SplatBatch* const> batches, bool cull,
@@ -110,12 +120,7 @@ void SplatRenderer::draw(const Program& program, std::span<const SplatBatch* con
 
 FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatch* const> batches,
                                  RenderTarget& target, const RenderSettings& s) {
-  FrameStats stats;
-  for (const SplatBatch* b : batches) stats.submitted += b->size();
-  frame_.begin(camera, target, s);
-  target.clear_accumulation();
-  glBindFramebuffer(GL_FRAMEBUFFER, target.accum_fbo());
-  glEnable(GL_DEPTH_TEST);
+  FrameStats stats = begin(camera, batches, target, s);
 
   if (s.mode != ShadingMode::flat) {
     timer_.begin();
@@ -163,12 +168,7 @@ FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatc
 
 FrameStats SplatRenderer::render_points(const Camera& camera, std::span<const SplatBatch* const> batches,
                                         RenderTarget& target, const RenderSettings& s) {
-  FrameStats stats;
-  for (const SplatBatch* b : batches) stats.submitted += b->size();
-  frame_.begin(camera, target, s);
-  target.clear_accumulation();
-  glBindFramebuffer(GL_FRAMEBUFFER, target.accum_fbo());
-  glEnable(GL_DEPTH_TEST);
+  FrameStats stats = begin(camera, batches, target, s);
   glEnable(GL_PROGRAM_POINT_SIZE);
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);

@@ -50,6 +50,9 @@ class SplatRenderer {
   FrameContext& frame() { return frame_; }
 
  private:
+  /// Common start of a frame: counts, Frame block, cleared targets, accumulation framebuffer bound.
+  FrameStats begin(const Camera& camera, std::span<const SplatBatch* const> batches, RenderTarget& target,
+                   const RenderSettings& settings);
   void draw(const Program& program, std::span<const SplatBatch* const> batches, bool cull, GLenum primitive);
 
   FrameContext frame_;

@@ -6,6 +6,7 @@
 #include "splat/cover.h"
 
 #include "geom/kdtree.h"
+#include "geom/morton.h"
 #include "geom/neighbor_graph.h"
 #include "geom/sym_eigen3.h"
 #include "splat/clip_lines.h"

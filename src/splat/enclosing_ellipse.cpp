@@ -4,6 +4,8 @@
 // area(k) = pi * R(k)^2 / k with R(k) the minimum enclosing circle of (x, k y) (Welzl 1991).
 #include "splat/enclosing_ellipse.h"
 
+#include "geom/random.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -64,18 +66,11 @@ Circle welzl(const std::vector<glm::dvec2>& p) {
   return c;
 }
 
-// Deterministic Fisher-Yates with splitmix64: Welzl's expected-linear bound needs a random order, and
-// equal inputs must give equal splats.
+// Deterministic Fisher-Yates: Welzl's expected-linear bound needs a random order, and equal inputs must
+// give equal splats.
 void shuffle(std::vector<glm::dvec2>& p) {
-  std::uint64_t s = 0x9E3779B97F4A7C15ull ^ p.size();
-  for (std::size_t i = p.size(); i > 1; --i) {
-    s += 0x9E3779B97F4A7C15ull;
-    std::uint64_t z = s;
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
-    std::swap(p[i - 1], p[z % i]);
-  }
+  SplitMix64 rng(0x9E3779B97F4A7C15ull ^ p.size());
+  for (std::size_t i = p.size(); i > 1; --i) std::swap(p[i - 1], p[rng.next() % i]);
 }
 
 }  // namespace

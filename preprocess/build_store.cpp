@@ -1,0 +1,316 @@
+// The preprocessor reads like its algorithm: scan -> count -> distribute -> chunks -> top -> index ->
+// occupancy. Everything is written inside <output>.building/ and renamed into place at the very end.
+#include "preprocess/build_store.h"
+
+#include "io/input_error.h"
+#include "io/json.h"
+#include "preprocess/chunk_job.h"
+#include "preprocess/chunking.h"
+#include "preprocess/vdb_grids.h"
+
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace ps {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+std::string chunk_name(std::size_t i) {
+  return std::to_string(i);
+}
+
+// What must match for --resume to reuse a plan: the inputs (and their sizes) and every parameter.
+std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::uint64_t chunk_max) {
+  std::ostringstream s;
+  s.precision(17);
+  for (const std::string& f : inputs.files) {
+    std::error_code ec;
+    s << f << ':' << fs::file_size(f, ec) << ';';
+  }
+  s << "eps=" << lod.epsilon << ";leaf=" << lod.leaf_max << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance
+    << ";crease=" << lod.cover.crease_angle_deg << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
+    << ";density=" << inputs.sampling.density << ";seed=" << inputs.sampling.seed;
+  return s.str();
+}
+
+void write_plan(const std::string& path, const ChunkPlan& plan, const InputScan& scan, const std::string& signature) {
+  std::ostringstream j;
+  j.precision(17);
+  j << "{\"signature\":" << json_string(signature) << ",\"cube\":[" << plan.cube.origin.x << "," << plan.cube.origin.y
+    << "," << plan.cube.origin.z << "," << plan.cube.size << "],\"count_level\":" << plan.count_level
+    << ",\"points\":" << scan.points << ",\"skipped\":" << scan.stats.skipped_nonfinite << ",\"bounds\":["
+    << scan.bounds.min.x << "," << scan.bounds.min.y << "," << scan.bounds.min.z << "," << scan.bounds.max.x << ","
+    << scan.bounds.max.y << "," << scan.bounds.max.z << "],\"chunks\":[";
+  for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
+    const NodeKey& k = plan.chunks[i];
+    j << (i ? "," : "") << "[" << int(k.level) << "," << k.x << "," << k.y << "," << k.z << "," << plan.counts[i]
+      << "]";
+  }
+  j << "]}\n";
+  const std::string text = j.str();
+  write_file_atomic(path, text.data(), text.size());
+}
+
+bool read_plan(const std::string& path, const std::string& signature, ChunkPlan& plan, InputScan& scan) {
+  if (!fs::exists(path)) return false;
+  const JsonValue doc = read_json_file(path);
+  const JsonValue* sig = doc.find("signature");
+  if (!sig || !sig->is_string() || sig->as_string() != signature) return false;
+  const auto& cube = doc.find("cube")->as_array();
+  plan.cube.origin = {cube[0].as_number(), cube[1].as_number(), cube[2].as_number()};
+  plan.cube.size = cube[3].as_number();
+  plan.count_level = int(doc.find("count_level")->as_number());
+  scan.points = std::uint64_t(doc.find("points")->as_number());
+  scan.stats.skipped_nonfinite = std::uint64_t(doc.find("skipped")->as_number());
+  const auto& b = doc.find("bounds")->as_array();
+  scan.bounds.min = {b[0].as_number(), b[1].as_number(), b[2].as_number()};
+  scan.bounds.max = {b[3].as_number(), b[4].as_number(), b[5].as_number()};
+  for (const JsonValue& c : doc.find("chunks")->as_array()) {
+    const auto& a = c.as_array();
+    plan.chunks.push_back({std::uint8_t(a[0].as_number()), std::uint32_t(a[1].as_number()),
+                           std::uint32_t(a[2].as_number()), std::uint32_t(a[3].as_number())});
+    plan.counts.push_back(std::uint64_t(a[4].as_number()));
+  }
+  return true;
+}
+
+PointSet read_raw(const std::string& path) {
+  if (!fs::exists(path)) return {};
+  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  return decode_raw_points(bytes.data(), bytes.size());
+}
+
+class Phase {
+ public:
+  Phase(const BuildProgress& p, BuildReport& r, std::string name) : p_(p), r_(r), name_(std::move(name)) {}
+  void update(std::uint64_t done, std::uint64_t total) const {
+    if (p_.update) p_.update(name_, done, total);
+  }
+  void finish(std::uint64_t done) {
+    const double s = since(t0_);
+    r_.phase_seconds.push_back({name_, s});
+    if (p_.finished) p_.finished(name_, s, done);
+  }
+
+ private:
+  const BuildProgress& p_;
+  BuildReport& r_;
+  std::string name_;
+  Clock::time_point t0_ = Clock::now();
+};
+
+}  // namespace
+
+std::uint64_t chunk_capacity(std::uint64_t memory_bytes) {
+  return std::max<std::uint64_t>(4096, memory_bytes / kConcurrentChunks / 2 / 400);
+}
+
+BuildReport build_store(const BuildOptions& options, const BuildProgress& progress) {
+  BuildReport report;
+  const int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  const InputSet inputs = expand_inputs(options.inputs, options.sampling);
+  if (fs::exists(options.output) && !options.force)
+    throw std::runtime_error(options.output + " exists; remove it or pass --force to replace it");
+  const std::string work = options.output + ".building", points_dir = work + "/points", chunks_dir = work + "/chunks";
+  if (!options.resume) fs::remove_all(work);
+  fs::create_directories(points_dir);
+  fs::create_directories(chunks_dir);
+
+  // Phases 1-3: scan (bounds, epsilon), count and chunk, distribute. Reused by --resume when complete.
+  const std::uint64_t chunk_max = chunk_capacity(options.memory_bytes);
+  LodParams lod = options.lod;
+  ChunkPlan plan;
+  InputScan scan;
+  {
+    Phase phase(progress, report, "scan");
+    scan = stream_inputs(
+        inputs, [](const PointSet&) {}, [&](std::uint64_t n) { phase.update(n, 0); });
+    phase.finish(scan.points);
+  }
+  if (scan.points == 0) throw std::runtime_error("the inputs hold no usable samples");
+  lod.epsilon = options.epsilon.value_or(1e-4 * glm::length(scan.bounds.extent()));
+  lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_max);
+  const std::string signature = plan_signature(inputs, lod, chunk_max);
+  const std::string plan_path = work + "/plan.json";
+  report.resumed = options.resume && read_plan(plan_path, signature, plan, scan);
+  if (!report.resumed) {
+    fs::remove_all(points_dir);
+    fs::remove_all(chunks_dir);
+    fs::create_directories(points_dir);
+    fs::create_directories(chunks_dir);
+    {
+      Phase phase(progress, report, "count");
+      plan = plan_chunks(inputs, scan, chunk_max, [&](std::uint64_t n) { phase.update(n, scan.points); });
+      phase.finish(scan.points);
+    }
+    {
+      Phase phase(progress, report, "distribute");
+      // Inputs with missing normals need neighbours from across chunk borders: a halo of 1/8 counting cell
+      // (the 16 nearest neighbours of a cell's samples lie within it unless the cell holds under ~64).
+      const bool need_halo = !scan.has_normals || scan.stats.normals_invalid > 0;
+      const double halo = need_halo ? plan.cube.size / double(1ull << plan.count_level) / 8.0 : 0.0;
+      distribute(inputs, plan, points_dir, std::size_t(options.memory_bytes / 4), halo,
+                 [&](std::uint64_t n) { phase.update(n, scan.points); });
+      phase.finish(scan.points);
+    }
+    write_plan(plan_path, plan, scan, signature);
+  }
+  report.points = scan.points;
+  report.skipped = scan.stats.skipped_nonfinite;
+  report.epsilon = lod.epsilon;
+  report.chunks = plan.chunks.size();
+
+  // Phase 4: every chunk, in parallel, each a pure function of its samples.
+  {
+    Phase phase(progress, report, "chunks");
+    std::atomic<std::uint64_t> done{0}, estimated{0};
+    std::mutex error_mutex;
+    std::exception_ptr error;
+    // At most kConcurrentChunks chunks in memory at once; the threads also work inside each chunk.
+    for (std::size_t first = 0; first < plan.chunks.size() && !error; first += kConcurrentChunks)
+      tbb::parallel_for(first, std::min(first + kConcurrentChunks, plan.chunks.size()), [&](std::size_t i) {
+        try {
+          if (!chunk_result_complete(chunks_dir, chunk_name(i))) {
+            ChunkResult r = build_chunk(read_raw(points_dir + "/" + chunk_name(i) + ".raw"),
+                                        read_raw(points_dir + "/" + chunk_name(i) + ".halo"), plan.chunks[i],
+                                        plan.cube, lod, std::uint32_t(i + 1));
+            estimated += r.normals_estimated;
+            write_chunk_result(chunks_dir, chunk_name(i), r);
+          }
+          phase.update(done += plan.counts[i], scan.points);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error) error = std::current_exception();
+        }
+      });
+    if (error) std::rethrow_exception(error);
+    report.normals_estimated = estimated;
+    phase.finish(scan.points);
+  }
+
+  // Phase 5: the levels above the chunks, fitted over the chunk roots' representatives.
+  std::vector<NodeRecord> records;
+  {
+    Phase phase(progress, report, "top");
+    std::map<NodeKey, SubtreeRoot> roots;
+    for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
+      ChunkResult r = read_chunk_result(chunks_dir, chunk_name(i));
+      records.insert(records.end(), r.nodes.begin(), r.nodes.end());
+      roots[plan.chunks[i]] = std::move(r.root);
+    }
+    std::vector<std::uint8_t> payload;
+    if (!(plan.chunks.size() == 1 && plan.chunks[0].level == 0)) {
+      const SubtreeOutput top = build_subtree(plan.cube, NodeKey{}, PointSet{}, lod, &roots);
+      encode_nodes(top.nodes, plan.cube, 0, records, payload);
+    }
+    write_file_atomic(chunks_dir + "/top.bin", payload.data(), payload.size());
+    phase.finish(records.size());
+  }
+
+  // Phase 6: the hierarchy, in key order.
+  std::sort(records.begin(), records.end(), [](const NodeRecord& a, const NodeRecord& b) { return a.key < b.key; });
+  int deepest = 0;
+  std::map<NodeKey, std::int32_t> leaf_index;
+  std::map<int, LevelSummary> levels;
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const NodeRecord& r = records[i];
+    LevelSummary& l = levels[r.key.level];
+    l.level = r.key.level;
+    ++l.nodes;
+    l.splats += r.splat_count;
+    report.splats += r.splat_count;
+    if (r.is_leaf()) {
+      ++l.leaves;
+      leaf_index[r.key] = std::int32_t(i);
+      deepest = std::max(deepest, int(r.key.level));
+    }
+  }
+  for (const auto& [level, summary] : levels) report.levels.push_back(summary);
+  report.nodes = records.size();
+  write_hierarchy(work + "/hierarchy.bin", records);
+
+  // Phase 7: the occupancy grid at 16 voxels per side of the deepest leaf, each voxel naming its leaf.
+  const int voxel_level = std::min(deepest + 4, 21);
+  {
+    Phase phase(progress, report, "occupancy");
+    SparseIntGrid occupancy(-1);
+    std::uint64_t done = 0;
+    for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
+      const PointSet pts = read_raw(points_dir + "/" + chunk_name(i) + ".raw");
+      for (const glm::dvec3& p : pts.positions) {
+        std::int32_t leaf = -1;
+        for (int l = plan.chunks[i].level; l <= deepest && leaf < 0; ++l) {
+          const auto it = leaf_index.find(plan.cube.key_at(p, l));
+          if (it != leaf_index.end()) leaf = it->second;
+        }
+        const NodeKey v = plan.cube.key_at(p, voxel_level);
+        occupancy.set({int(v.x), int(v.y), int(v.z)}, leaf);
+      }
+      phase.update(done += pts.size(), scan.points);
+    }
+    occupancy.write(work + "/occupancy.vdb", "occupancy", plan.cube.size / double(1ull << voxel_level),
+                    plan.cube.origin);
+    phase.finish(done);
+  }
+
+  // meta.json last, then drop the intermediates and rename the finished store into place.
+  {
+    std::ostringstream j;
+    j.precision(17);
+    j << "{\n  \"format\": \"phongsplat-store\",\n  \"format_version\": " << kStoreFormatVersion
+      << ",\n  \"bounds\": {\"min\": [" << scan.bounds.min.x << ", " << scan.bounds.min.y << ", " << scan.bounds.min.z
+      << "], \"max\": [" << scan.bounds.max.x << ", " << scan.bounds.max.y << ", " << scan.bounds.max.z << "]},\n"
+      << "  \"cube\": {\"origin\": [" << plan.cube.origin.x << ", " << plan.cube.origin.y << ", " << plan.cube.origin.z
+      << "], \"size\": " << plan.cube.size << "},\n"
+      << "  \"counts\": {\"points\": " << scan.points << ", \"skipped\": " << report.skipped
+      << ", \"chunks\": " << report.chunks << ", \"nodes\": " << report.nodes << ", \"splats\": " << report.splats
+      << "},\n"
+      << "  \"bytes_per_splat\": 32,\n"
+      << "  \"parameters\": {\"epsilon\": " << lod.epsilon << ", \"lod_tolerance\": " << lod.lod_tolerance
+      << ", \"leaf_max\": " << lod.leaf_max << ", \"rep_grid\": " << lod.rep_grid
+      << ", \"crease_angle\": " << lod.cover.crease_angle_deg << ", \"memory_bytes\": " << options.memory_bytes
+      << ", \"chunk_max\": " << chunk_max << ", \"count_level\": " << plan.count_level
+      << ", \"occupancy_level\": " << voxel_level << "},\n"
+      << "  \"levels\": [";
+    for (std::size_t i = 0; i < report.levels.size(); ++i) {
+      const LevelSummary& l = report.levels[i];
+      j << (i ? ", " : "") << "{\"level\": " << l.level << ", \"nodes\": " << l.nodes << ", \"leaves\": " << l.leaves
+        << ", \"splats\": " << l.splats << "}";
+    }
+    j << "],\n  \"inputs\": [";
+    for (std::size_t i = 0; i < inputs.files.size(); ++i) j << (i ? ", " : "") << json_string(inputs.files[i]);
+    j << "],\n  \"seconds\": {";
+    for (std::size_t i = 0; i < report.phase_seconds.size(); ++i)
+      j << (i ? ", " : "") << json_string(report.phase_seconds[i].first) << ": " << report.phase_seconds[i].second;
+    j << "}\n}\n";
+    const std::string text = j.str();
+    write_file_atomic(work + "/meta.json", text.data(), text.size());
+  }
+  fs::remove_all(points_dir);
+  fs::remove(plan_path);
+  for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
+    fs::remove(chunks_dir + "/" + chunk_name(i) + ".nodes");
+    fs::remove(chunks_dir + "/" + chunk_name(i) + ".reps");
+  }
+  if (options.force) fs::remove_all(options.output);
+  fs::rename(work, options.output);
+  return report;
+}
+
+}  // namespace ps

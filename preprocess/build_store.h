@@ -1,0 +1,62 @@
+// `phongsplat build`: point sets of any size -> an LOD store, in bounded memory (the orchestrator; each
+// phase lives in its own file: inputs, chunking, chunk_job, lod_builder, vdb_grids).
+#pragma once
+
+#include "io/point_source.h"
+#include "preprocess/lod_builder.h"
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ps {
+
+struct BuildOptions {
+  std::vector<std::string> inputs;     ///< files or folders, any mix of formats
+  std::string output;                  ///< the store directory
+  std::uint64_t memory_bytes = 1ull << 30;
+  int threads = 0;                     ///< 0 = all cores
+  std::optional<double> epsilon;       ///< leaf tolerance; default 1e-4 x bounding-box diagonal
+  bool resume = false;                 ///< reuse a previous interrupted build's finished phases and chunks
+  bool force = false;                  ///< replace an existing store
+  MeshSampling sampling;               ///< for mesh inputs
+  LodParams lod;                       ///< epsilon is filled in
+};
+
+/// Progress: `update(phase, done, total)` during a phase (total 0 = unknown), `finished(phase, seconds,
+/// done)` at its end. Phases: scan, count, distribute, chunks, top, index, occupancy.
+struct BuildProgress {
+  std::function<void(const std::string&, std::uint64_t, std::uint64_t)> update;
+  std::function<void(const std::string&, double, std::uint64_t)> finished;
+};
+
+struct LevelSummary {
+  int level = 0;
+  std::uint64_t nodes = 0, splats = 0, leaves = 0;
+};
+
+struct BuildReport {
+  std::uint64_t points = 0, skipped = 0, normals_estimated = 0;
+  std::uint64_t chunks = 0, nodes = 0, splats = 0;
+  double epsilon = 0.0;
+  std::vector<LevelSummary> levels;
+  std::vector<std::pair<std::string, double>> phase_seconds;
+  bool resumed = false;
+};
+
+/// Builds the store into `<output>.building/` and renames it to `output` when complete, so an interrupted
+/// build never leaves anything that opens as a store. Deterministic: equal inputs and parameters give
+/// byte-identical files (meta.json aside) for any thread count. Throws InputError for bad input and
+/// std::runtime_error for I/O problems or an existing output without `force`.
+BuildReport build_store(const BuildOptions& options, const BuildProgress& progress = {});
+
+/// Chunks processed at once (the other threads help inside each chunk).
+inline constexpr std::size_t kConcurrentChunks = 2;
+
+/// How many samples one chunk may hold for `memory_bytes`: half the budget for kConcurrentChunks chunks at
+/// about 400 bytes per sample in flight. Independent of the thread count, so stores are too.
+std::uint64_t chunk_capacity(std::uint64_t memory_bytes);
+
+}  // namespace ps

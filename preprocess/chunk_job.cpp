@@ -1,0 +1,79 @@
+#include "preprocess/chunk_job.h"
+
+#include "geom/normal_estimation.h"
+#include "splat/compact_splat.h"
+
+#include <algorithm>
+#include <filesystem>
+
+namespace ps {
+
+void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, std::uint32_t file_index,
+                  std::vector<NodeRecord>& records, std::vector<std::uint8_t>& payload) {
+  for (const NodeOutput& n : nodes) {
+    NodeRecord r;
+    r.key = n.key;
+    r.child_mask = n.child_mask;
+    r.file = file_index;
+    r.offset = payload.size();
+    r.splat_count = std::uint32_t(n.splats.size());
+    r.geometric_error = n.geometric_error;
+    r.spacing = n.spacing;
+    const Bounds box = cube.box(n.key);
+    const NodeFrame frame{box.min, box.max};
+    for (std::size_t i = 0; i < n.splats.size(); ++i) {
+      const CompactSplat c = encode_splat(n.splats[i], frame, n.octants[i]);
+      payload.insert(payload.end(), c.bytes, c.bytes + sizeof c.bytes);
+    }
+    r.checksum = crc32(payload.data() + r.offset, payload.size() - r.offset);
+    records.push_back(r);
+  }
+}
+
+ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& key, const StoreCube& cube,
+                        const LodParams& params, std::uint32_t file_index) {
+  ChunkResult result;
+  const std::size_t own = samples.size();
+  result.normals_estimated = samples.has_normals() ? std::size_t(std::count(samples.normals.begin(), samples.normals.end(),
+                                                                            glm::vec3(0.0f)))
+                                                   : own;
+  samples.append(halo);
+  estimate_normals(samples, NormalEstimation{});
+  if (samples.size() > own) {  // the halo only lent its neighbourhood
+    samples.positions.resize(own);
+    samples.normals.resize(own);
+    if (samples.has_colors()) samples.colors.resize(own);
+  }
+  SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params);
+  encode_nodes(tree.nodes, cube, file_index, result.nodes, result.payload);
+  result.root = std::move(tree.root);
+  return result;
+}
+
+void write_chunk_result(const std::string& dir, const std::string& name, const ChunkResult& result) {
+  write_file_atomic(dir + "/" + name + ".bin", result.payload.data(), result.payload.size());
+  std::vector<std::uint8_t> reps;
+  append_raw_points(reps, result.root.representatives, 0, result.root.representatives.size());
+  write_file_atomic(dir + "/" + name + ".reps", reps.data(), reps.size());
+  const std::vector<std::uint8_t> nodes = encode_node_records(result.nodes);
+  write_file_atomic(dir + "/" + name + ".nodes", nodes.data(), nodes.size());
+}
+
+bool chunk_result_complete(const std::string& dir, const std::string& name) {
+  return std::filesystem::exists(dir + "/" + name + ".nodes");
+}
+
+ChunkResult read_chunk_result(const std::string& dir, const std::string& name) {
+  ChunkResult r;
+  const std::string nodes = dir + "/" + name + ".nodes";
+  r.nodes = decode_node_records(read_file_bytes(nodes), nodes);
+  const std::vector<std::uint8_t> reps = read_file_bytes(dir + "/" + name + ".reps");
+  r.root.representatives = decode_raw_points(reps.data(), reps.size());
+  // The root is the chunk's shallowest node; its record holds the tolerance it was fitted at.
+  const auto root = std::min_element(r.nodes.begin(), r.nodes.end(),
+                                     [](const NodeRecord& a, const NodeRecord& b) { return a.key < b.key; });
+  if (root != r.nodes.end()) r.root.tolerance = root->geometric_error;
+  return r;
+}
+
+}  // namespace ps

@@ -1,0 +1,130 @@
+#include "preprocess/chunking.h"
+
+#include "preprocess/vdb_grids.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+
+namespace ps {
+namespace {
+
+glm::ivec3 cell_of(const NodeKey& k) { return {int(k.x), int(k.y), int(k.z)}; }
+
+// Counting level: a surface of N samples spreads over about 4^level cells; aim for chunk_max / 8 per cell.
+int initial_count_level(std::uint64_t points, std::uint64_t chunk_max) {
+  const double cells = 8.0 * double(points) / double(std::max<std::uint64_t>(chunk_max, 1));
+  return std::clamp(int(std::ceil(std::log(std::max(cells, 1.0)) / std::log(4.0))), 2, 12);
+}
+
+}  // namespace
+
+StoreCube cube_around(const Bounds& bounds) {
+  StoreCube cube;
+  const glm::dvec3 ext = bounds.extent();
+  cube.size = std::max({ext.x, ext.y, ext.z, 1e-9}) * (1.0 + 1e-6) + 1e-9;
+  cube.origin = bounds.center() - glm::dvec3(0.5 * cube.size);
+  return cube;
+}
+
+ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64_t chunk_max,
+                      const std::function<void(std::uint64_t)>& progress) {
+  ChunkPlan plan;
+  plan.cube = cube_around(scan.bounds);
+  for (int level = initial_count_level(scan.points, chunk_max);; ++level) {
+    SparseIntGrid counts(0);
+    stream_inputs(inputs, [&](const PointSet& batch) {
+      for (const auto& p : batch.positions) counts.add(cell_of(plan.cube.key_at(p, level)), 1);
+    }, progress);
+    std::int32_t worst = 0;
+    std::map<NodeKey, std::uint64_t> cells;
+    counts.for_each_active([&](const glm::ivec3& c, std::int32_t n) {
+      worst = std::max(worst, n);
+      cells[{std::uint8_t(level), std::uint32_t(c.x), std::uint32_t(c.y), std::uint32_t(c.z)}] = std::uint64_t(n);
+    });
+    if (std::uint64_t(worst) > chunk_max && level < 12) continue;
+    plan.count_level = level;
+    // Sums for every ancestor, then top-down selection.
+    std::vector<std::map<NodeKey, std::uint64_t>> sums(std::size_t(level) + 1);
+    sums[std::size_t(level)] = cells;
+    for (int l = level; l > 0; --l)
+      for (const auto& [k, n] : sums[std::size_t(l)]) sums[std::size_t(l) - 1][k.parent()] += n;
+    std::vector<NodeKey> stack = {NodeKey{}};
+    while (!stack.empty()) {
+      const NodeKey k = stack.back();
+      stack.pop_back();
+      const std::uint64_t n = sums[k.level].at(k);
+      if (n <= chunk_max || k.level == level) {
+        plan.chunks.push_back(k);
+        continue;
+      }
+      for (int o = 0; o < 8; ++o)
+        if (sums[std::size_t(k.level) + 1].count(k.child(o))) stack.push_back(k.child(o));
+    }
+    std::sort(plan.chunks.begin(), plan.chunks.end());
+    for (const NodeKey& k : plan.chunks) plan.counts.push_back(sums[k.level].at(k));
+    return plan;
+  }
+}
+
+void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string& dir, std::size_t buffer_bytes,
+                double halo, const std::function<void(std::uint64_t)>& progress) {
+  const int level = plan.count_level;
+  const std::size_t n = plan.chunks.size();
+  std::vector<std::vector<std::uint8_t>> buffers(halo > 0.0 ? 2 * n : n);  // [n, 2n): halos
+  const std::size_t per_buffer = std::max<std::size_t>(kRawPointBytes * 64, buffer_bytes / buffers.size());
+  auto flush = [&](std::size_t i) {
+    if (buffers[i].empty()) return;
+    // Open, append, close: the number of open files stays bounded whatever the chunk count.
+    const std::string path = dir + "/" + std::to_string(i % n) + (i < n ? ".raw" : ".halo");
+    std::FILE* f = std::fopen(path.c_str(), "ab");
+    if (!f) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+    const bool ok = std::fwrite(buffers[i].data(), 1, buffers[i].size(), f) == buffers[i].size();
+    if ((std::fclose(f) != 0) || !ok) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+    buffers[i].clear();
+  };
+  // Lookup: the point's counting cell, then its ancestors, until one is a chunk (binary search).
+  auto find_chunk = [&](const glm::dvec3& p) -> std::size_t {
+    const NodeKey cell = plan.cube.key_at(p, level);
+    for (int l = level; l >= 0; --l) {
+      const NodeKey a = cell.ancestor(l);
+      const auto it = std::lower_bound(plan.chunks.begin(), plan.chunks.end(), a);
+      if (it != plan.chunks.end() && *it == a) return std::size_t(it - plan.chunks.begin());
+    }
+    return n;  // no chunk: an empty region
+  };
+  const double cell = plan.cube.size / double(1ull << level);
+  auto append = [&](std::size_t b, const PointSet& batch, std::size_t i) {
+    append_raw_points(buffers[b], batch, i, i + 1);
+    if (buffers[b].size() >= per_buffer) flush(b);
+  };
+  stream_inputs(inputs, [&](const PointSet& batch) {
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      const glm::dvec3& p = batch.positions[i];
+      const std::size_t c = find_chunk(p);
+      if (c == n) throw std::logic_error("a sample outside every chunk");
+      append(c, batch, i);
+      if (halo <= 0.0) continue;
+      // Near a counting cell's face, the point may sit within `halo` of other chunks: copy it there.
+      const glm::dvec3 f = glm::fract((p - plan.cube.origin) / cell) * cell;
+      if (glm::all(glm::greaterThan(f, glm::dvec3(halo))) && glm::all(glm::lessThan(f, glm::dvec3(cell - halo)))) continue;
+      std::size_t seen[27];
+      std::size_t count = 0;
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const std::size_t h = find_chunk(p + halo * glm::dvec3(dx, dy, dz));
+            if (h == n || h == c || std::find(seen, seen + count, h) != seen + count) continue;
+            seen[count++] = h;
+            append(n + h, batch, i);
+          }
+    }
+  }, progress);
+  for (std::size_t i = 0; i < buffers.size(); ++i) flush(i);
+}
+
+}  // namespace ps

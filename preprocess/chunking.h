@@ -1,0 +1,38 @@
+// Chunking (after PotreeConverter's counting/chunking phases): count samples per cell of a sparse grid,
+// merge cells into chunks that fit the memory budget, then stream every sample into its chunk's file.
+#pragma once
+
+#include "io/store_format.h"
+#include "preprocess/inputs.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace ps {
+
+struct ChunkPlan {
+  StoreCube cube;
+  int count_level = 0;                 ///< the counting grid has 2^count_level cells per axis
+  std::vector<NodeKey> chunks;         ///< sorted; disjoint; together they hold every counted cell
+  std::vector<std::uint64_t> counts;   ///< samples per chunk
+};
+
+/// The root cube around `bounds`: a cube a little larger than the box's longest side, centred on it.
+StoreCube cube_around(const Bounds& bounds);
+
+/// Counting pass (a sparse OpenVDB grid at a level chosen from the point count) and chunk selection: a
+/// node becomes a chunk when it holds at most `chunk_max` samples (or is a counting cell). A counting
+/// cell over the budget makes the pass repeat one level finer, up to level 12.
+ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64_t chunk_max,
+                      const std::function<void(std::uint64_t)>& progress = {});
+
+/// Distribution pass: streams the inputs once more and appends every sample, as a raw 40-byte record,
+/// to `dir`/<chunk index>.raw. With `halo` > 0 every sample within `halo` of another chunk also goes to
+/// that chunk's `dir`/<chunk index>.halo (neighbours across chunk borders, for normal estimation).
+/// Buffers hold at most `buffer_bytes` in all. Files are complete when it returns (the caller marks the
+/// phase done).
+void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string& dir, std::size_t buffer_bytes,
+                double halo, const std::function<void(std::uint64_t)>& progress = {});
+
+}  // namespace ps

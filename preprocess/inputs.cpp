@@ -1,0 +1,60 @@
+#include "preprocess/inputs.h"
+
+#include "io/input_error.h"
+
+#include <algorithm>
+#include <filesystem>
+
+namespace ps {
+
+InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling& sampling) {
+  namespace fs = std::filesystem;
+  static const std::vector<std::string> known = {".ply", ".xyz", ".pwn", ".xyzn", ".las", ".off", ".obj"};
+  InputSet out;
+  out.sampling = sampling;
+  for (const std::string& p : paths) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      std::vector<std::string> found;
+      for (const auto& e : fs::directory_iterator(p, ec)) {
+        std::string ext = e.path().extension().string();
+        std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+        if (e.is_regular_file() && std::find(known.begin(), known.end(), ext) != known.end())
+          found.push_back(e.path().string());
+      }
+      if (found.empty()) throw InputError(p, 0, 0, "a folder holding .ply, .xyz, .pwn, .las, .off or .obj files");
+      std::sort(found.begin(), found.end());
+      out.files.insert(out.files.end(), found.begin(), found.end());
+    } else if (fs::exists(p, ec)) {
+      out.files.push_back(p);
+    } else {
+      throw InputError(p, 0, 0, "an existing input file or folder");
+    }
+  }
+  return out;
+}
+
+InputScan stream_inputs(const InputSet& inputs, const std::function<void(const PointSet&)>& visit,
+                        const std::function<void(std::uint64_t)>& progress) {
+  InputScan scan;
+  PointSet batch;
+  for (const std::string& file : inputs.files) {
+    auto source = open_point_source(file, inputs.sampling);
+    scan.has_normals |= source->info().has_normals;
+    scan.has_colors |= source->info().has_colors;
+    while (source->read(batch, 1 << 16)) {
+      for (const auto& p : batch.positions) scan.bounds.extend(p);
+      scan.points += batch.size();
+      visit(batch);
+      if (progress) progress(scan.points);
+    }
+    const ReadStats& s = source->stats();
+    scan.stats.records += s.records;
+    scan.stats.accepted += s.accepted;
+    scan.stats.skipped_nonfinite += s.skipped_nonfinite;
+    scan.stats.normals_invalid += s.normals_invalid;
+  }
+  return scan;
+}
+
+}  // namespace ps

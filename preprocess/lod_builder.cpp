@@ -1,0 +1,162 @@
+// Level-of-detail refitting: leaves are covered by Phong splats exactly as `phongsplat fit` does
+// (Botsch et al. 2004 Sec. 3 per cluster, cover_point_set for the set); a coarser node is covered over
+// one representative sample per cell of its own spacing with a tolerance four times its children's, so
+// every level is a complete surface approximation at its resolution with about a quarter of the splats.
+#include "preprocess/lod_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+namespace ps {
+namespace {
+
+int octant_of(const Bounds& box, const glm::dvec3& p) {
+  const glm::dvec3 c = box.center();
+  return int(p.x >= c.x) | int(p.y >= c.y) << 1 | int(p.z >= c.z) << 2;
+}
+
+struct Builder {
+  const StoreCube& cube;
+  const LodParams& params;
+  const std::map<NodeKey, SubtreeRoot>* terminals;
+  std::vector<NodeOutput> out;
+
+  bool has_terminal_below(const NodeKey& k) const {
+    if (!terminals) return false;
+    for (const auto& [t, reps] : *terminals)
+      if (t.level > k.level && t.ancestor(k.level) == k) return true;
+    return false;
+  }
+
+  // Fits with 90% of the tolerance: the rest is reserved for the store's quantization (compact_splat.h:
+  // centre <= extent / 131070, plane normal <= 6.5e-5 rad, which the radius cap of 1000 tolerances keeps
+  // below 7% of it), so decoded splats still cover their samples within `epsilon`.
+  NodeOutput fit(const NodeKey& key, const PointSet& samples, double epsilon, double spacing) {
+    NodeOutput node;
+    node.key = key;
+    CoverParams cp = params.cover;
+    cp.epsilon = 0.9 * epsilon;
+    cp.max_radius = cp.max_radius > 0.0 ? std::min(cp.max_radius, 1000.0 * epsilon) : 1000.0 * epsilon;
+    node.splats = cover_point_set(samples, cp).splats;
+    const Bounds box = cube.box(key);
+    node.octants.reserve(node.splats.size());
+    for (const Splat& s : node.splats) node.octants.push_back(std::uint8_t(octant_of(box, s.center)));
+    node.geometric_error = float(epsilon);
+    node.spacing = float(spacing);
+    return node;
+  }
+
+  // Returns the representatives of the node and its tolerance (for its parent).
+  SubtreeRoot build(const NodeKey& key, PointSet samples) {
+    if (terminals) {
+      const auto it = terminals->find(key);
+      if (it != terminals->end()) return it->second;
+    }
+    const double size = cube.size / double(1ull << key.level);
+    const double spacing = size / params.rep_grid;
+    const bool split = (samples.size() > params.leaf_max && key.level < params.max_level) || has_terminal_below(key);
+    if (!split) {
+      if (samples.empty()) return {};
+      NodeOutput leaf = fit(key, samples, params.epsilon, spacing);
+      out.push_back(std::move(leaf));
+      return {representatives(samples, cube, key, params.rep_grid), params.epsilon};
+    }
+    // Partition into the eight children, keeping each child's samples in input order.
+    const Bounds box = cube.box(key);
+    PointSet child_samples[8];
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      PointSet& c = child_samples[octant_of(box, samples.positions[i])];
+      c.positions.push_back(samples.positions[i]);
+      if (samples.has_normals()) c.normals.push_back(samples.normals[i]);
+      if (samples.has_colors()) c.colors.push_back(samples.colors[i]);
+    }
+    samples = PointSet{};  // release before recursing
+    PointSet gathered;
+    double child_tolerance = params.epsilon;
+    std::uint8_t mask = 0;
+    for (int o = 0; o < 8; ++o) {
+      const NodeKey child = key.child(o);
+      if (child_samples[o].empty() && !has_terminal_below(child) && !(terminals && terminals->count(child))) continue;
+      SubtreeRoot sub = build(child, std::move(child_samples[o]));
+      if (sub.representatives.empty()) continue;
+      mask = std::uint8_t(mask | (1u << o));
+      gathered.append(sub.representatives);
+      child_tolerance = std::max(child_tolerance, sub.tolerance);
+    }
+    if (gathered.empty()) return {};
+    PointSet reps = representatives(gathered, cube, key, params.rep_grid);
+    const double tolerance = std::max(params.level_growth * child_tolerance, params.lod_tolerance * spacing);
+    NodeOutput node = fit(key, reps, tolerance, spacing);
+    node.child_mask = mask;
+    out.push_back(std::move(node));
+    return {std::move(reps), tolerance};
+  }
+};
+
+}  // namespace
+
+PointSet representatives(const PointSet& samples, const StoreCube& cube, const NodeKey& node, int rep_grid) {
+  const Bounds box = cube.box(node);
+  const double cell = (box.max.x - box.min.x) / rep_grid;
+  struct Cell {
+    glm::dvec3 sum{0.0};
+    glm::dvec3 normal{0.0};
+    glm::dvec3 color{0.0};
+    std::size_t count = 0;
+    std::size_t best = 0;
+    double best_d2 = 1e300;
+  };
+  auto cell_key = [&](const glm::dvec3& p) {
+    const glm::dvec3 q = glm::clamp(glm::floor((p - box.min) / cell), glm::dvec3(0.0), glm::dvec3(rep_grid - 1));
+    return (std::uint64_t(q.x) << 42) | (std::uint64_t(q.y) << 21) | std::uint64_t(q.z);
+  };
+  std::unordered_map<std::uint64_t, Cell> cells;
+  cells.reserve(samples.size() / 2 + 1);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    Cell& c = cells[cell_key(samples.positions[i])];
+    c.sum += samples.positions[i] - box.min;
+    if (samples.has_normals()) {
+      const glm::dvec3 n(samples.normals[i]);
+      c.normal += glm::dot(n, c.normal) >= 0.0 ? n : -n;  // unoriented normals: align signs
+    }
+    if (samples.has_colors()) c.color += glm::dvec3(samples.colors[i]);
+    ++c.count;
+  }
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    Cell& c = cells[cell_key(samples.positions[i])];
+    const glm::dvec3 d = samples.positions[i] - box.min - c.sum / double(c.count);
+    const double d2 = glm::dot(d, d);
+    if (d2 < c.best_d2) c.best_d2 = d2, c.best = i;
+  }
+  std::vector<std::pair<std::uint64_t, const Cell*>> order;
+  order.reserve(cells.size());
+  for (const auto& [k, c] : cells) order.push_back({k, &c});
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  PointSet out;
+  for (const auto& [k, c] : order) {
+    out.positions.push_back(samples.positions[c->best]);
+    if (samples.has_normals()) {
+      const double l = glm::length(c->normal);
+      const glm::dvec3 own(samples.normals[c->best]);
+      glm::dvec3 n = l > 0.0 ? c->normal / l : own;
+      if (glm::dot(n, own) < 0.0) n = -n;  // keep the chosen sample's orientation
+      out.normals.push_back(glm::vec3(n));
+    }
+    if (samples.has_colors()) out.colors.push_back(glm::u8vec3(glm::round(c->color / double(c->count))));
+  }
+  return out;
+}
+
+SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
+                            const std::map<NodeKey, SubtreeRoot>* terminals) {
+  Builder b{cube, params, terminals, {}};
+  SubtreeOutput result;
+  result.root = b.build(root, std::move(samples));
+  result.nodes = std::move(b.out);
+  std::sort(result.nodes.begin(), result.nodes.end(), [](const NodeOutput& a, const NodeOutput& c) { return a.key < c.key; });
+  return result;
+}
+
+}  // namespace ps

@@ -1,0 +1,59 @@
+// One subtree of the LOD octree, in core: leaf splats fitted to the samples, every coarser node refitted
+// (with linear normal fields) over representative samples of its children. A pure function of its
+// inputs, so that chunks can be built in any order, in parallel, or on other machines.
+#pragma once
+
+#include "io/store_format.h"
+#include "splat/cover.h"
+
+#include <map>
+#include <vector>
+
+namespace ps {
+
+struct LodParams {
+  double epsilon = 0.0;           ///< tolerance of the leaves, object units: every sample within it of a leaf splat
+  /// Inner nodes: tolerance = max(level_growth * (largest child tolerance), lod_tolerance * spacing).
+  /// Splats on curved surfaces grow like sqrt(tolerance), so a growth of 4 per level makes each level up
+  /// hold about a quarter of the splats (2 would give a half).
+  double level_growth = 4.0;
+  double lod_tolerance = 0.5;
+  std::size_t leaf_max = 32768;   ///< a node with at most this many samples is a leaf
+  int max_level = 24;             ///< deepest level (leaves stop splitting there)
+  int rep_grid = 128;             ///< a node's spacing is its size / rep_grid; one representative per cell
+  CoverParams cover;              ///< crease angle, neighbours, margins (epsilon is set per node)
+};
+
+/// A finished node: its splats (with the child octant each lies in) and what the hierarchy records.
+struct NodeOutput {
+  NodeKey key;
+  std::vector<Splat> splats;
+  std::vector<std::uint8_t> octants;
+  std::uint8_t child_mask = 0;
+  float geometric_error = 0.0f;
+  float spacing = 0.0f;
+};
+
+/// What the node above a subtree needs of it: representative samples and the tolerance it was fitted at.
+struct SubtreeRoot {
+  PointSet representatives;
+  double tolerance = 0.0;
+};
+
+struct SubtreeOutput {
+  std::vector<NodeOutput> nodes;  ///< sorted by NodeKey
+  SubtreeRoot root;
+};
+
+/// Representative samples of `samples` for a node of size `node_size`: per cell of node_size / rep_grid,
+/// the sample nearest the cell's centroid, with the cell's sign-aligned mean normal and mean colour.
+/// Deterministic; output sorted by cell.
+PointSet representatives(const PointSet& samples, const StoreCube& cube, const NodeKey& node, int rep_grid);
+
+/// Builds the subtree under `root` from `samples` (all inside root's box; normals should be known).
+/// `terminals`: nodes already built elsewhere (chunk roots) whose representatives stand in for their
+/// samples; the recursion stops there and does not output them. Used for the levels above the chunks.
+SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
+                            const std::map<NodeKey, SubtreeRoot>* terminals = nullptr);
+
+}  // namespace ps

@@ -1,0 +1,44 @@
+// The OpenVDB grids of the preprocessor, behind a small interface so that only vdb_grids.cpp pays for
+// OpenVDB's headers: sparse counting, the cell -> chunk lookup, and the store's occupancy grid.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace ps {
+
+/// A sparse 3-d grid of int32 values over integer cells (openvdb::Int32Grid). Inactive cells read as the
+/// background. Not thread-safe for writes.
+class SparseIntGrid {
+ public:
+  explicit SparseIntGrid(std::int32_t background = 0);
+  ~SparseIntGrid();
+  SparseIntGrid(SparseIntGrid&&) noexcept;
+  SparseIntGrid& operator=(SparseIntGrid&&) noexcept;
+
+  /// Adds `delta` to the cell and activates it (counting).
+  void add(const glm::ivec3& cell, std::int32_t delta);
+  void set(const glm::ivec3& cell, std::int32_t value);
+  std::int32_t get(const glm::ivec3& cell) const;
+  bool is_active(const glm::ivec3& cell) const;
+  std::uint64_t active_count() const;
+  /// Visits the active cells in OpenVDB's (deterministic) tree order.
+  void for_each_active(const std::function<void(const glm::ivec3&, std::int32_t)>& visit) const;
+
+  /// Writes the grid as `name` in a .vdb file whose index space maps to world by `voxel_size` and
+  /// `origin` (cell (i,j,k) covers origin + voxel_size * [i, i+1) etc.). Byte-identical for identical
+  /// grids: the file's random UUID is replaced by one derived from the content. Atomic (.partial + rename).
+  void write(const std::string& path, const std::string& name, double voxel_size, const glm::dvec3& origin) const;
+  /// Reads grid `name` of a .vdb file. Throws InputError.
+  static SparseIntGrid read(const std::string& path, const std::string& name);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ps

@@ -1,0 +1,246 @@
+// `phongsplat build`, `info` and `export`: the out-of-core LOD store from the command line.
+#include "app/commands.h"
+#include "io/json.h"
+#include "io/splat_ply.h"
+#include "io/store_reader.h"
+#include "preprocess/build_store.h"
+#include "preprocess/chunk_job.h"
+
+#include <chrono>
+#include <filesystem>
+#include <cstdio>
+#include <unistd.h>
+
+namespace ps::app {
+namespace {
+
+constexpr const char* kBuildHelp =
+    "usage: phongsplat build INPUT... -o STORE [options]\n"
+    "\n"
+    "Builds an out-of-core level-of-detail store of Phong splats from point sets of any size: an octree\n"
+    "whose leaves cover every sample within EPSILON and whose coarser nodes are refitted, with linear normal\n"
+    "fields, over representative samples of their children. INPUTs are files or folders of .ply .xyz .pwn\n"
+    ".las .off .obj, mixed freely. Memory stays within --memory whatever the input size.\n"
+    "\n"
+    "options:\n"
+    "  -o, --output STORE      the store directory (written as STORE.building, renamed when complete)\n"
+    "  --memory SIZE           memory budget, e.g. 512M, 4G (default 1G)\n"
+    "  --threads N             worker threads (default: all cores)\n"
+    "  --epsilon E             leaf tolerance in input units (default: 1e-4 x bounding-box diagonal)\n"
+    "  --resume                continue an interrupted build, reusing its finished phases and chunks\n"
+    "  --force                 replace an existing STORE\n"
+    "  --samples N             mesh inputs: samples per mesh (default 100000)\n"
+    "  --quiet                 no progress\n"
+    "Progress: a status line on a terminal, else one JSON line per finished phase on stderr.\n"
+    "\n"
+    "usage: phongsplat build --chunk RAW --key L,X,Y,Z --cube OX,OY,OZ,SIZE --epsilon E -o OUT\n"
+    "                        [--halo RAW] [--memory SIZE]\n"
+    "\n"
+    "The per-chunk step alone, a pure function of its inputs (for distributed builds): reads the chunk's raw\n"
+    "samples (40-byte records, docs/FORMAT.md) and writes OUT.bin (payloads), OUT.reps (the chunk root's\n"
+    "representatives) and OUT.nodes (node records), exactly as a full build does for that chunk.\n";
+
+std::uint64_t parse_size(const std::string& s) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(s, &used);
+  } catch (...) {
+    throw UsageError("--memory: expected a size like 512M or 2G, got '" + s + "'");
+  }
+  const std::string unit = s.substr(used);
+  double mult = 1.0;
+  if (unit == "K" || unit == "k" || unit == "KiB") mult = 1024.0;
+  else if (unit == "M" || unit == "m" || unit == "MiB") mult = 1024.0 * 1024.0;
+  else if (unit == "G" || unit == "g" || unit == "GiB") mult = 1024.0 * 1024.0 * 1024.0;
+  else if (!unit.empty()) throw UsageError("--memory: unknown unit '" + unit + "' (K, M or G)");
+  if (!(v > 0.0) || v * mult < 16.0 * 1024 * 1024) throw UsageError("--memory: at least 16M");
+  return std::uint64_t(v * mult);
+}
+
+}  // namespace
+
+namespace {
+
+std::vector<double> csv_numbers(const std::string& name, const std::string& text, std::size_t count) {
+  std::vector<double> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    try {
+      out.push_back(std::stod(text.substr(start, end - start)));
+    } catch (...) {
+      throw UsageError("--" + name + ": cannot read '" + text + "'");
+    }
+    start = end + 1;
+  }
+  if (out.size() != count) throw UsageError("--" + name + ": expected " + std::to_string(count) + " numbers");
+  return out;
+}
+
+int build_one_chunk(Args& args, const std::string& raw) {
+  const auto key = args.value("key"), cube = args.value("cube"), output = args.value("output", "-o");
+  const auto epsilon = args.number("epsilon", 0.0, 1e300);
+  const auto halo = args.value("halo");
+  const std::uint64_t memory = parse_size(args.value_or("memory", "1G"));
+  if (!key || !cube || !output || !epsilon) throw UsageError("--chunk needs --key, --cube, --epsilon and -o");
+  (void)args.finish();
+  const auto k = csv_numbers("key", *key, 4);
+  const auto c = csv_numbers("cube", *cube, 4);
+  const NodeKey node{std::uint8_t(k[0]), std::uint32_t(k[1]), std::uint32_t(k[2]), std::uint32_t(k[3])};
+  const StoreCube store_cube{{c[0], c[1], c[2]}, c[3]};
+  LodParams lod;
+  lod.epsilon = *epsilon;
+  lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_capacity(memory));  // as build_store does
+  auto load = [](const std::string& path) {
+    const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+    return decode_raw_points(bytes.data(), bytes.size());
+  };
+  const ChunkResult r = build_chunk(load(raw), halo ? load(*halo) : PointSet{}, node, store_cube, lod, 1);
+  const std::filesystem::path out(*output);
+  write_chunk_result(out.parent_path().empty() ? "." : out.parent_path().string(), out.filename().string(), r);
+  std::printf("{\"chunk\":%s,\"nodes\":%zu,\"payload_bytes\":%zu}\n", json_string(node.name()).c_str(), r.nodes.size(),
+              r.payload.size());
+  return 0;
+}
+
+}  // namespace
+
+int cmd_build(Args& args) {
+  if (args.help()) {
+    std::fputs(kBuildHelp, stdout);
+    return 0;
+  }
+  if (const auto raw = args.value("chunk")) return build_one_chunk(args, *raw);
+  BuildOptions o;
+  const auto output = args.value("output", "-o");
+  if (const auto m = args.value("memory")) o.memory_bytes = parse_size(*m);
+  o.threads = int(args.integer("threads", 1, 1024).value_or(0));
+  o.epsilon = args.number("epsilon", 0.0, 1e300);
+  o.resume = args.flag("resume");
+  o.force = args.flag("force");
+  o.sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));
+  const bool quiet = args.flag("quiet");
+  o.inputs = args.finish();
+  if (o.inputs.empty()) throw UsageError("expected at least one INPUT");
+  if (!output) throw UsageError("-o STORE is required");
+  o.output = *output;
+
+  const bool tty = !quiet && isatty(STDERR_FILENO);
+  auto start = std::chrono::steady_clock::now();
+  BuildProgress progress;
+  progress.update = [&, last = std::chrono::steady_clock::time_point{}](const std::string& phase, std::uint64_t done,
+                                                                        std::uint64_t total) mutable {
+    if (!tty) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::milliseconds(250)) return;
+    last = now;
+    const double s = std::chrono::duration<double>(now - start).count();
+    const double rate = s > 0 ? double(done) / s : 0.0;
+    if (total) std::fprintf(stderr, "\r%-10s %llu / %llu (%.1f%%), %.2f M/s, ETA %.0f s     ", phase.c_str(),
+                            (unsigned long long)done, (unsigned long long)total, 100.0 * double(done) / double(total),
+                            rate * 1e-6, rate > 0 ? double(total - done) / rate : 0.0);
+    else std::fprintf(stderr, "\r%-10s %llu, %.2f M/s     ", phase.c_str(), (unsigned long long)done, rate * 1e-6);
+  };
+  progress.finished = [&](const std::string& phase, double seconds, std::uint64_t done) {
+    start = std::chrono::steady_clock::now();
+    if (quiet) return;
+    if (tty) std::fprintf(stderr, "\r%-10s done in %.1f s%40s\n", phase.c_str(), seconds, "");
+    else std::fprintf(stderr, "{\"phase\":%s,\"seconds\":%.3f,\"items\":%llu}\n", json_string(phase).c_str(), seconds,
+                      (unsigned long long)done);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  const BuildReport r = build_store(o, progress);
+  std::printf("{\"store\":%s,\"points\":%llu,\"skipped\":%llu,\"normals_estimated\":%llu,\"chunks\":%llu,"
+              "\"nodes\":%llu,\"splats\":%llu,\"levels\":%zu,\"epsilon\":%.9g,\"resumed\":%s,\"seconds\":%.3f}\n",
+              json_string(o.output).c_str(), (unsigned long long)r.points, (unsigned long long)r.skipped,
+              (unsigned long long)r.normals_estimated, (unsigned long long)r.chunks, (unsigned long long)r.nodes,
+              (unsigned long long)r.splats, r.levels.size(), r.epsilon, r.resumed ? "true" : "false",
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return 0;
+}
+
+int cmd_info(Args& args) {
+  if (args.help()) {
+    std::fputs("usage: phongsplat info STORE\n\nPrints levels, nodes and splats per level, bytes per splat, bounds "
+               "and build parameters of a store (JSON).\n", stdout);
+    return 0;
+  }
+  const auto in = args.finish();
+  if (in.size() != 1) throw UsageError("expected exactly one STORE");
+  const Store store(in[0]);
+  std::vector<LevelSummary> levels(std::size_t(store.depth()) + 1);
+  for (const NodeRecord& n : store.nodes()) {
+    LevelSummary& l = levels[n.key.level];
+    l.level = n.key.level;
+    ++l.nodes;
+    l.splats += n.splat_count;
+    l.leaves += n.is_leaf();
+  }
+  std::printf("{\"store\":%s,\"nodes\":%zu,\"bytes_per_splat\":32,\"levels\":[", json_string(in[0]).c_str(),
+              store.nodes().size());
+  for (std::size_t i = 0; i < levels.size(); ++i)
+    std::printf("%s{\"level\":%zu,\"nodes\":%llu,\"leaves\":%llu,\"splats\":%llu}", i ? "," : "", i,
+                (unsigned long long)levels[i].nodes, (unsigned long long)levels[i].leaves,
+                (unsigned long long)levels[i].splats);
+  const JsonValue* bounds = store.meta().find("bounds");
+  const JsonValue* params = store.meta().find("parameters");
+  auto vec = [](const JsonValue* v) {
+    std::string s = "[";
+    if (v && v->is_array())
+      for (std::size_t i = 0; i < v->as_array().size(); ++i) {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "%s%.17g", i ? "," : "", v->as_array()[i].as_number());
+        s += buf;
+      }
+    return s + "]";
+  };
+  std::printf("],\"bounds\":{\"min\":%s,\"max\":%s},\"parameters\":{", vec(bounds ? bounds->find("min") : nullptr).c_str(),
+              vec(bounds ? bounds->find("max") : nullptr).c_str());
+  if (params && params->is_object()) {
+    bool first = true;
+    for (const auto& [k, v] : params->as_object()) {
+      if (!v.is_number()) continue;
+      std::printf("%s%s:%.17g", first ? "" : ",", json_string(k).c_str(), v.as_number());
+      first = false;
+    }
+  }
+  std::printf("}}\n");
+  return 0;
+}
+
+int cmd_export(Args& args) {
+  if (args.help()) {
+    std::fputs("usage: phongsplat export STORE --level L -o OUT.ply\n\nWrites the cut at depth L (the nodes at "
+               "depth L plus the leaves above it, a complete surface) as a splat PLY; --level finest writes all "
+               "leaves.\n", stdout);
+    return 0;
+  }
+  const auto output = args.value("output", "-o");
+  const std::string level = args.value_or("level", "finest");
+  const auto in = args.finish();
+  if (in.size() != 1) throw UsageError("expected exactly one STORE");
+  if (!output) throw UsageError("-o OUT.ply is required");
+  const Store store(in[0]);
+  int l = -1;
+  if (level != "finest") {
+    try {
+      l = std::stoi(level);
+    } catch (...) {
+      throw UsageError("--level: expected a depth or 'finest', got '" + level + "'");
+    }
+    if (l < 0 || l > store.depth()) throw UsageError("--level: the store's depths are 0.." + std::to_string(store.depth()));
+  }
+  std::vector<Splat> splats;
+  const auto nodes = store.cut(l);
+  for (const NodeRecord* n : nodes) {
+    const std::vector<Splat> s = store.read_splats(*n);
+    splats.insert(splats.end(), s.begin(), s.end());
+  }
+  write_splat_ply(*output, splats);
+  std::printf("{\"store\":%s,\"level\":%s,\"nodes\":%zu,\"splats\":%zu}\n", json_string(in[0]).c_str(),
+              json_string(level).c_str(), nodes.size(), splats.size());
+  return 0;
+}
+
+}  // namespace ps::app

@@ -1,0 +1,203 @@
+// The store's binary formats (docs/FORMAT.md): little-endian fixed records, CRC-32 checksums, atomic writes.
+#include "io/store_format.h"
+
+#include "geom/morton.h"
+#include "io/input_error.h"
+
+#include <algorithm>
+#include <bit>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+namespace ps {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "store files are written in host order (little-endian)");
+
+template <class T>
+void put(std::vector<std::uint8_t>& out, T v) {
+  const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
+  out.insert(out.end(), p, p + sizeof v);
+}
+
+template <class T>
+T get(const std::uint8_t* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+constexpr char kMagic[8] = {'P', 'S', 'H', 'I', 'E', 'R', '0', '1'};
+
+}  // namespace
+
+bool NodeKey::operator<(const NodeKey& o) const {
+  if (level != o.level) return level < o.level;
+  return morton_code(x, y, z) < morton_code(o.x, o.y, o.z);
+}
+
+std::string NodeKey::name() const {
+  return "L" + std::to_string(level) + "-" + std::to_string(x) + "-" + std::to_string(y) + "-" + std::to_string(z);
+}
+
+Bounds StoreCube::box(const NodeKey& k) const {
+  const double s = size / double(1ull << k.level);
+  Bounds b;
+  b.min = origin + s * glm::dvec3(k.x, k.y, k.z);
+  b.max = b.min + glm::dvec3(s);
+  return b;
+}
+
+NodeKey StoreCube::key_at(const glm::dvec3& p, int level) const {
+  const double cells = double(1ull << level);
+  const glm::dvec3 q = (p - origin) / size * cells;
+  auto cell = [&](double v) { return std::uint32_t(std::clamp(std::floor(v), 0.0, cells - 1.0)); };
+  return {std::uint8_t(level), cell(q.x), cell(q.y), cell(q.z)};
+}
+
+std::uint32_t crc32(const void* data, std::size_t bytes, std::uint32_t crc) {
+  static const auto table = [] {
+    std::array<std::uint32_t, 256> t{};
+    for (std::uint32_t i = 0; i < 256; ++i) {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  crc = ~crc;
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) crc = table[(crc ^ p[i]) & 0xff] ^ (crc >> 8);
+  return ~crc;
+}
+
+std::vector<std::uint8_t> encode_node_records(const std::vector<NodeRecord>& nodes) {
+  std::vector<std::uint8_t> out;
+  out.reserve(nodes.size() * kNodeRecordBytes);
+  for (const NodeRecord& n : nodes) {
+    put<std::uint8_t>(out, n.key.level);
+    put<std::uint8_t>(out, n.child_mask);
+    put<std::uint16_t>(out, 0);
+    put<std::uint32_t>(out, n.key.x);
+    put<std::uint32_t>(out, n.key.y);
+    put<std::uint32_t>(out, n.key.z);
+    put<std::uint32_t>(out, n.file);
+    put<std::uint64_t>(out, n.offset);
+    put<std::uint32_t>(out, n.splat_count);
+    put<std::uint32_t>(out, n.checksum);
+    put<float>(out, n.geometric_error);
+    put<float>(out, n.spacing);
+    put<std::uint32_t>(out, 0);  // reserved
+  }
+  return out;
+}
+
+std::vector<NodeRecord> decode_node_records(const std::vector<std::uint8_t>& bytes, const std::string& source) {
+  if (bytes.size() % kNodeRecordBytes)
+    throw InputError(source, bytes.size(), 0, "a whole number of 48-byte node records");
+  std::vector<NodeRecord> out(bytes.size() / kNodeRecordBytes);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const std::uint8_t* p = bytes.data() + i * kNodeRecordBytes;
+    NodeRecord& n = out[i];
+    n.key.level = p[0];
+    n.child_mask = p[1];
+    n.key.x = get<std::uint32_t>(p + 4);
+    n.key.y = get<std::uint32_t>(p + 8);
+    n.key.z = get<std::uint32_t>(p + 12);
+    n.file = get<std::uint32_t>(p + 16);
+    n.offset = get<std::uint64_t>(p + 20);
+    n.splat_count = get<std::uint32_t>(p + 28);
+    n.checksum = get<std::uint32_t>(p + 32);
+    n.geometric_error = get<float>(p + 36);
+    n.spacing = get<float>(p + 40);
+    const std::uint32_t cells = n.key.level < 32 ? (1u << n.key.level) : 0u;
+    if (n.key.level > 31 || n.key.x >= cells || n.key.y >= cells || n.key.z >= cells)
+      throw InputError(source, i * kNodeRecordBytes, 0, "a node key inside its level's grid");
+  }
+  return out;
+}
+
+void write_hierarchy(const std::string& path, const std::vector<NodeRecord>& nodes) {
+  std::vector<std::uint8_t> out(kMagic, kMagic + 8);
+  put<std::uint32_t>(out, kStoreFormatVersion);
+  put<std::uint32_t>(out, std::uint32_t(nodes.size()));
+  const std::vector<std::uint8_t> body = encode_node_records(nodes);
+  out.insert(out.end(), body.begin(), body.end());
+  put<std::uint32_t>(out, crc32(body.data(), body.size()));
+  write_file_atomic(path, out.data(), out.size());
+}
+
+std::vector<NodeRecord> read_hierarchy(const std::string& path) {
+  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  if (bytes.size() < 20 || std::memcmp(bytes.data(), kMagic, 8) != 0)
+    throw InputError(path, 0, 0, "a phongsplat hierarchy file (magic PSHIER01)");
+  if (get<std::uint32_t>(bytes.data() + 8) != kStoreFormatVersion)
+    throw InputError(path, 8, 0, "store format version " + std::to_string(kStoreFormatVersion));
+  const std::uint64_t count = get<std::uint32_t>(bytes.data() + 12);
+  if (bytes.size() != 16 + count * kNodeRecordBytes + 4)
+    throw InputError(path, bytes.size(), 0, std::to_string(count) + " node records and a checksum");
+  const std::vector<std::uint8_t> body(bytes.begin() + 16, bytes.end() - 4);
+  if (crc32(body.data(), body.size()) != get<std::uint32_t>(bytes.data() + bytes.size() - 4))
+    throw InputError(path, bytes.size() - 4, 0, "a matching CRC-32 of the node records (the file is corrupt)");
+  return decode_node_records(body, path);
+}
+
+void append_raw_points(std::vector<std::uint8_t>& out, const PointSet& points, std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
+    const glm::dvec3& p = points.positions[i];
+    put<double>(out, p.x), put<double>(out, p.y), put<double>(out, p.z);
+    const glm::vec3 n = points.has_normals() ? points.normals[i] : glm::vec3(0.0f);
+    put<float>(out, n.x), put<float>(out, n.y), put<float>(out, n.z);
+    const glm::u8vec3 c = points.has_colors() ? points.colors[i] : glm::u8vec3(0);
+    out.insert(out.end(), {c.x, c.y, c.z, std::uint8_t(points.has_colors() ? 1 : 0)});
+  }
+}
+
+PointSet decode_raw_points(const std::uint8_t* data, std::size_t bytes) {
+  const std::size_t n = bytes / kRawPointBytes;
+  PointSet out;
+  out.positions.resize(n);
+  out.normals.resize(n);
+  bool colors = false;
+  for (std::size_t i = 0; i < n && !colors; ++i) colors = data[i * kRawPointBytes + 39] & 1;
+  if (colors) out.colors.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = data + i * kRawPointBytes;
+    out.positions[i] = {get<double>(p), get<double>(p + 8), get<double>(p + 16)};
+    out.normals[i] = {get<float>(p + 24), get<float>(p + 28), get<float>(p + 32)};
+    if (colors) out.colors[i] = {p[36], p[37], p[38]};
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw InputError(path, 0, 0, std::string("a readable file (") + std::strerror(errno) + ")");
+  std::vector<std::uint8_t> out;
+  std::uint8_t buf[1 << 16];
+  std::size_t got;
+  while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) out.insert(out.end(), buf, buf + got);
+  const bool bad = std::ferror(f);
+  std::fclose(f);
+  if (bad) throw InputError(path, out.size(), 0, "a readable file (read error)");
+  return out;
+}
+
+void write_file_atomic(const std::string& path, const void* data, std::size_t bytes) {
+  const std::string partial = path + ".partial";
+  std::FILE* f = std::fopen(partial.c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot create " + partial + ": " + std::strerror(errno));
+  bool ok = bytes == 0 || std::fwrite(data, 1, bytes, f) == bytes;
+  ok = std::fflush(f) == 0 && ok;
+  ok = std::fclose(f) == 0 && ok;
+  if (!ok || std::rename(partial.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(partial.c_str());
+    throw std::runtime_error("cannot write " + path + ": " + why);
+  }
+}
+
+}  // namespace ps

@@ -1,0 +1,84 @@
+// The LOD store on disk (docs/FORMAT.md, "Store"): node keys, the hierarchy file, payload checksums, and
+// the raw point records the preprocessor passes between its phases.
+#pragma once
+
+#include "geom/point_set.h"
+
+#include <glm/glm.hpp>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ps {
+
+inline constexpr std::uint32_t kStoreFormatVersion = 1;
+
+/// An octree cell: `level` 0 is the root cube, level l has 2^l cells per axis, (x, y, z) index them.
+struct NodeKey {
+  std::uint8_t level = 0;
+  std::uint32_t x = 0, y = 0, z = 0;
+
+  NodeKey child(int octant) const {  ///< octant bit 0 = +x, bit 1 = +y, bit 2 = +z
+    return {std::uint8_t(level + 1), 2 * x + (octant & 1u), 2 * y + ((octant >> 1) & 1u), 2 * z + ((octant >> 2) & 1u)};
+  }
+  NodeKey parent() const { return {std::uint8_t(level - 1), x / 2, y / 2, z / 2}; }
+  int octant_in_parent() const { return int((x & 1u) | ((y & 1u) << 1) | ((z & 1u) << 2)); }
+  /// Key of the ancestor at `l` <= level.
+  NodeKey ancestor(int l) const {
+    const int shift = level - l;
+    return {std::uint8_t(l), x >> shift, y >> shift, z >> shift};
+  }
+  /// Total order: by level, then Morton order within the level (deterministic file layouts).
+  bool operator<(const NodeKey& o) const;
+  bool operator==(const NodeKey& o) const = default;
+  std::string name() const;  ///< "L3-5-2-7"
+};
+
+/// The root cube of a store: every node's box follows from it and the node's key.
+struct StoreCube {
+  glm::dvec3 origin{0.0};  ///< minimum corner
+  double size = 1.0;       ///< edge length
+  Bounds box(const NodeKey& k) const;
+  /// Key of the cell at `level` containing p (clamped to the cube).
+  NodeKey key_at(const glm::dvec3& p, int level) const;
+};
+
+/// One node of the hierarchy. Fixed 48-byte little-endian record in hierarchy.bin.
+struct NodeRecord {
+  NodeKey key;
+  std::uint8_t child_mask = 0;      ///< bit o set: child octant o exists
+  std::uint32_t file = 0;           ///< payload file: 0 = chunks/top.bin, c + 1 = chunks/<c>.bin
+  std::uint64_t offset = 0;         ///< byte offset of the payload in that file
+  std::uint32_t splat_count = 0;    ///< payload = splat_count compact splats of 32 bytes
+  std::uint32_t checksum = 0;       ///< CRC-32 of the payload bytes
+  float geometric_error = 0.0f;     ///< bound on the splats' distance from the samples they cover (object units)
+  float spacing = 0.0f;             ///< sample spacing the node was fitted at (object units)
+  bool is_leaf() const { return child_mask == 0; }
+};
+inline constexpr std::size_t kNodeRecordBytes = 48;
+
+/// CRC-32 (IEEE 802.3 polynomial, as zlib's crc32), continuing from `crc`.
+std::uint32_t crc32(const void* data, std::size_t bytes, std::uint32_t crc = 0);
+
+/// Serializes records in the given order ("PSHIER01", version, count, records). Atomic (.partial + rename).
+void write_hierarchy(const std::string& path, const std::vector<NodeRecord>& nodes);
+/// Reads and validates a hierarchy file. Throws InputError.
+std::vector<NodeRecord> read_hierarchy(const std::string& path);
+/// Node records as bytes (for per-chunk node lists), and back.
+std::vector<std::uint8_t> encode_node_records(const std::vector<NodeRecord>& nodes);
+std::vector<NodeRecord> decode_node_records(const std::vector<std::uint8_t>& bytes, const std::string& source);
+
+/// Raw sample record of the preprocessor's intermediate files: double x y z, float nx ny nz, uchar r g b,
+/// uchar flags (bit 0: has colour). 40 bytes, little-endian.
+inline constexpr std::size_t kRawPointBytes = 40;
+void append_raw_points(std::vector<std::uint8_t>& out, const PointSet& points, std::size_t begin, std::size_t end);
+/// Decodes raw records; normals are kept (zero = unknown), colours only if any record has them.
+PointSet decode_raw_points(const std::uint8_t* data, std::size_t bytes);
+
+/// Whole-file helpers (throw std::runtime_error / InputError with the path).
+std::vector<std::uint8_t> read_file_bytes(const std::string& path);
+void write_file_atomic(const std::string& path, const void* data, std::size_t bytes);
+
+}  // namespace ps

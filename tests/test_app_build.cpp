@@ -1,0 +1,210 @@
+// `phongsplat build`, `info` and `export` end to end: SIGKILL at random moments never leaves an openable
+// store and --resume then finishes it identically; threads do not change the bytes; folders of tiles and
+// mixed formats build into one store.
+#include "geom/analytic_surfaces.h"
+#include "io/input_error.h"
+#include "io/point_source.h"
+#include "io/store_format.h"
+#include "io/splat_ply.h"
+#include "io/store_reader.h"
+
+#include "test_tmp.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <map>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+namespace ps {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tmp(const std::string& name) { return test::scratch("app_build_" + name); }
+
+int run(const std::string& args) {
+  const int rc = std::system((std::string(PHONGSPLAT_BINARY) + " " + args + " >/dev/null 2>" + tmp("stderr.txt")).c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::map<std::string, std::string> files_of(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != "meta.json") {
+      std::ifstream in(e.path(), std::ios::binary);
+      out[fs::relative(e.path(), dir).string()] = std::string(std::istreambuf_iterator<char>(in), {});
+    }
+  return out;
+}
+
+const std::string& input() {
+  static const std::string path = [] {
+    const std::string p = tmp("sphere.xyz");
+    const PointSet s = sample_analytic(AnalyticSurface::sphere, 120000, 5);
+    std::ofstream f(p);
+    f.precision(17);
+    for (std::size_t i = 0; i < s.size(); ++i)
+      f << s.positions[i].x << ' ' << s.positions[i].y << ' ' << s.positions[i].z << ' ' << s.normals[i].x << ' '
+        << s.normals[i].y << ' ' << s.normals[i].z << '\n';
+    return p;
+  }();
+  return path;
+}
+
+const std::string kArgs = " --memory 16M --epsilon 2e-3 --quiet";
+
+TEST(BuildCommand, ThreadsDoNotChangeTheStore) {
+  const std::string a = tmp("t1.store"), b = tmp("t2.store");
+  ASSERT_EQ(run("build " + input() + " -o " + a + kArgs + " --threads 1 --force"), 0);
+  ASSERT_EQ(run("build " + input() + " -o " + b + kArgs + " --threads 2 --force"), 0);
+  const auto fa = files_of(a);
+  EXPECT_GT(fa.size(), 4u);
+  EXPECT_TRUE(fa == files_of(b)) << "--threads 1 and --threads 2 stores differ";
+}
+
+std::size_t count_files(const std::string& dir, const std::string& ext) {
+  std::size_t n = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) n += e.path().extension() == ext;
+  return n;
+}
+
+TEST(BuildCommand, KilledBuildsNeverOpenAndResumeFinishesThemIdentically) {
+  const std::string reference = tmp("reference.store"), store = tmp("killed.store"), work = store + ".building";
+  ASSERT_EQ(run("build " + input() + " -o " + reference + kArgs + " --force"), 0);
+  const auto expected = files_of(reference);
+  // SIGKILL at moments spread over the build, recognised by what the build has written so far (no timing):
+  // while distributing, right after the plan, with some chunks done, while indexing and at the very end.
+  const std::vector<std::pair<const char*, std::function<bool()>>> moments = {
+      {"distributing", [&] { return count_files(work + "/points", ".raw") > 0; }},
+      {"planned", [&] { return fs::exists(work + "/plan.json"); }},
+      {"some chunks done", [&] { return count_files(work + "/chunks", ".nodes") >= 3; }},
+      {"most chunks done", [&] { return count_files(work + "/chunks", ".nodes") >= 8; }},
+      {"indexed", [&] { return fs::exists(work + "/hierarchy.bin"); }},
+  };
+  int interrupted = 0;
+  for (const auto& [name, reached] : moments) {
+    fs::remove_all(store);
+    fs::remove_all(work);
+    const std::string cmd = std::string(PHONGSPLAT_BINARY) + " build " + input() + " -o " + store + kArgs;
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      execl("/bin/sh", "sh", "-c", ("exec " + cmd + " 2>/dev/null >/dev/null").c_str(), nullptr);
+      _exit(127);
+    }
+    int status = 0;
+    bool exited = false;
+    while (!reached()) {
+      if (waitpid(pid, &status, WNOHANG) == pid) {
+        exited = true;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    if (!exited) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+    }
+    if (WIFEXITED(status)) continue;  // finished before that moment: nothing to check
+    ++interrupted;
+    EXPECT_THROW(Store s(store), InputError) << "an interrupted build opened as a store (killed " << name << ")";
+    ASSERT_EQ(run("build " + input() + " -o " + store + kArgs + " --resume"), 0) << "resume after kill " << name;
+    EXPECT_TRUE(files_of(store) == expected) << "resumed store differs from the uninterrupted one (killed " << name << ")";
+  }
+  std::cout << interrupted << " of " << moments.size() << " builds were killed mid-way\n";
+  EXPECT_GE(interrupted, 3);
+}
+
+TEST(BuildCommand, FolderOfMixedTilesBuildsIntoOneStoreAndExportsLevels) {
+  const std::string dir = tmp("tiles");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // Three tiles of one surface in two formats.
+  const PointSet s = sample_analytic(AnalyticSurface::torus, 30000, 9);
+  for (int t = 0; t < 3; ++t) {
+    std::ofstream f(dir + "/tile" + std::to_string(t) + (t == 2 ? ".pwn" : ".xyz"));
+    f.precision(17);
+    for (std::size_t i = std::size_t(t); i < s.size(); i += 3)
+      f << s.positions[i].x << ' ' << s.positions[i].y << ' ' << s.positions[i].z << ' ' << s.normals[i].x << ' '
+        << s.normals[i].y << ' ' << s.normals[i].z << '\n';
+  }
+  const std::string store = tmp("tiles.store");
+  ASSERT_EQ(run("build " + dir + " -o " + store + kArgs + " --force"), 0);
+  const Store st(store);
+  EXPECT_EQ(st.meta().find("counts")->find("points")->as_number(), 30000.0);
+  EXPECT_EQ(st.meta().find("inputs")->as_array().size(), 3u);
+  ASSERT_EQ(run("info " + store), 0);
+  const std::string finest = tmp("tiles_finest.ply"), coarse = tmp("tiles_level0.ply");
+  ASSERT_EQ(run("export " + store + " --level finest -o " + finest), 0);
+  ASSERT_GT(st.depth(), 0);
+  ASSERT_EQ(run("export " + store + " --level 0 -o " + coarse), 0);
+  EXPECT_GT(read_splat_ply(finest).size(), read_splat_ply(coarse).size());
+  EXPECT_EQ(run("export " + store + " --level 99 -o " + coarse), 2);
+  EXPECT_EQ(run("build " + dir + " -o " + store + kArgs), 1) << "an existing store must not be overwritten silently";
+  EXPECT_EQ(run("info " + dir), 1);
+}
+
+TEST(BuildCommand, MultiFileRealDataFromLibcgalDemo) {
+  // data/points_3/*.xyz: several real point sets, with and without normals, one store.
+  const std::string dir = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/points_3";
+  ASSERT_TRUE(fs::exists(dir)) << dir << " is missing: run tools/fetch-data.sh";
+  std::string files;
+  std::size_t count = 0;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".xyz") files += " " + e.path().string(), ++count;
+  ASSERT_GT(count, 5u);
+  const std::string store = tmp("points3.store");
+  ASSERT_EQ(run("build" + files + " -o " + store + " --memory 32M --quiet --force"), 0);
+  const Store st(store);
+  EXPECT_EQ(st.meta().find("inputs")->as_array().size(), count);
+  EXPECT_GT(st.nodes().size(), 1u);
+}
+
+}  // namespace
+}  // namespace ps
+
+namespace ps {
+namespace {
+
+TEST(BuildCommand, ChunkStepAloneReproducesTheFullBuild) {
+  // A budget large enough for one chunk at the root: the whole build is that one chunk, so
+  // `build --chunk` on the same samples must write the same payload bytes as the full build.
+  const PointSet s = sample_analytic(AnalyticSurface::sphere, 20000, 6);
+  const std::string xyz = tmp("one_chunk.xyz"), raw = tmp("one_chunk.raw"), store = tmp("one_chunk.store");
+  {
+    std::ofstream f(xyz);
+    f.precision(17);
+    for (std::size_t i = 0; i < s.size(); ++i)
+      f << s.positions[i].x << ' ' << s.positions[i].y << ' ' << s.positions[i].z << ' ' << s.normals[i].x << ' '
+        << s.normals[i].y << ' ' << s.normals[i].z << '\n';
+  }
+  ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 1G --epsilon 2e-3 --quiet --force"), 0);
+  const Store st(store);
+  ASSERT_EQ(st.meta().find("counts")->find("chunks")->as_number(), 1.0);
+  // The raw records as the distribution pass writes them: the samples as read, in file order.
+  auto source = open_point_source(xyz);
+  const PointSet read = read_all(*source);
+  std::vector<std::uint8_t> bytes;
+  append_raw_points(bytes, read, 0, read.size());
+  write_file_atomic(raw, bytes.data(), bytes.size());
+  char cube[200];
+  std::snprintf(cube, sizeof cube, "%.17g,%.17g,%.17g,%.17g", st.cube().origin.x, st.cube().origin.y, st.cube().origin.z,
+                st.cube().size);
+  const std::string out = tmp("one_chunk_alone");
+  ASSERT_EQ(run("build --chunk " + raw + " --key 0,0,0,0 --cube " + cube + " --epsilon 2e-3 --memory 1G -o " + out), 0);
+  const auto a = read_file_bytes(out + ".bin"), b = read_file_bytes(store + "/chunks/0.bin");
+  EXPECT_GT(a.size(), 0u);
+  EXPECT_TRUE(a == b) << "the chunk step alone differs from the full build";
+}
+
+}  // namespace
+}  // namespace ps

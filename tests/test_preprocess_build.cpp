@@ -1,0 +1,253 @@
+// The out-of-core LOD builder on generated inputs split into many chunks: the finest level covers every
+// sample within epsilon, levels shrink, normal fields beat constant normals on every level, the occupancy
+// grid agrees with the leaves, and builds are byte-identical for any thread count.
+#include "preprocess/build_store.h"
+#include "preprocess/vdb_grids.h"
+
+#include "geom/analytic_surfaces.h"
+#include "geom/kdtree.h"
+#include "io/point_source.h"
+#include "io/store_reader.h"
+
+#include "test_tmp.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+#include <set>
+
+namespace ps {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tmp(const std::string& name) { return test::scratch("preprocess_" + name); }
+
+// Writes samples as an ASCII .xyz file (x y z nx ny nz), an input like any user's.
+void write_xyz(const std::string& path, const PointSet& pts) {
+  std::ofstream f(path);
+  f.precision(17);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    f << pts.positions[i].x << ' ' << pts.positions[i].y << ' ' << pts.positions[i].z << ' ' << pts.normals[i].x << ' '
+      << pts.normals[i].y << ' ' << pts.normals[i].z << '\n';
+}
+
+struct Fixture {
+  PointSet samples;
+  std::string input, store;
+  double epsilon = 0.0;
+};
+
+// 150k torus samples, built with a 16 MiB budget: a few thousand samples per chunk, so many chunks.
+const Fixture& torus_store() {
+  static const Fixture f = [] {
+    Fixture x;
+    x.samples = sample_analytic(AnalyticSurface::torus, 150000, 77);
+    x.input = tmp("torus.xyz");
+    write_xyz(x.input, x.samples);
+    x.store = tmp("torus.store");
+    BuildOptions o;
+    o.inputs = {x.input};
+    o.output = x.store;
+    o.memory_bytes = 16ull << 20;
+    o.threads = 2;
+    o.force = true;
+    o.epsilon = 1e-3;
+    x.epsilon = 1e-3;
+    const BuildReport r = build_store(o);
+    std::cout << "torus store: " << r.chunks << " chunks, " << r.nodes << " nodes, " << r.splats << " splats\n";
+    return x;
+  }();
+  return f;
+}
+
+struct Covering {
+  std::size_t uncovered = 0;
+  double rms_linear = 0.0, rms_constant = 0.0;  // radians, over covered samples
+};
+
+// For each sample: a splat of the cut that covers it within `eps` (plane distance and clipped ellipse);
+// the field errors use the covering splat nearest to the sample.
+Covering check_cut(const std::vector<Splat>& splats, const PointSet& pts, double eps) {
+  std::vector<glm::dvec3> centers;
+  double reach = 0.0;
+  for (const Splat& s : splats) centers.push_back(s.center), reach = std::max({reach, s.radius_u(), s.radius_v()});
+  const KdTree tree(centers);
+  std::vector<Neighbor> nb;
+  Covering c;
+  double lin = 0.0, con = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const glm::dvec3& p = pts.positions[i];
+    tree.radius(p, reach * 1.001, nb);
+    const Splat* hit = nullptr;
+    for (const Neighbor& x : nb) {
+      const Splat& s = splats[x.index];
+      if (std::abs(s.plane_distance(p)) <= eps && s.covers(p, 1e-4)) {
+        hit = &s;
+        break;
+      }
+    }
+    if (!hit) {
+      ++c.uncovered;
+      continue;
+    }
+    const glm::dvec2 uv = hit->params(p);
+    const glm::dvec3 truth(pts.normals[i]);
+    const double a = std::acos(std::min(1.0, std::abs(glm::dot(hit->normal_at(uv.x, uv.y), truth))));
+    const double b = std::acos(std::min(1.0, std::abs(glm::dot(glm::dvec3(hit->normal), truth))));
+    lin += a * a, con += b * b, ++n;
+  }
+  c.rms_linear = std::sqrt(lin / double(std::max<std::size_t>(n, 1)));
+  c.rms_constant = std::sqrt(con / double(std::max<std::size_t>(n, 1)));
+  return c;
+}
+
+TEST(Build, FinestLevelCoversEverySampleWithinEpsilon) {
+  const Fixture& f = torus_store();
+  const Store store(f.store);
+  std::vector<Splat> finest;
+  for (const NodeRecord* n : store.cut(-1)) {
+    const auto s = store.read_splats(*n);
+    finest.insert(finest.end(), s.begin(), s.end());
+  }
+  const Covering c = check_cut(finest, f.samples, f.epsilon);
+  std::cout << "finest level: " << finest.size() << " splats, " << c.uncovered << " samples uncovered\n";
+  EXPECT_EQ(c.uncovered, 0u);
+}
+
+TEST(Build, EachLevelHasAtMostTwoFifthsOfTheSplatsBelowAndBetterThanConstantNormals) {
+  const Fixture& f = torus_store();
+  const Store store(f.store);
+  std::vector<std::size_t> counts;
+  for (int level = 0; level <= store.depth(); ++level) {
+    std::vector<Splat> cut;
+    double err = 0.0;
+    for (const NodeRecord* n : store.cut(level)) {
+      const auto s = store.read_splats(*n);
+      cut.insert(cut.end(), s.begin(), s.end());
+      err = std::max(err, double(n->geometric_error));
+    }
+    counts.push_back(cut.size());
+    // Every level is a complete surface: the samples are covered within the level's own tolerance.
+    const Covering c = check_cut(cut, f.samples, std::max(err, f.epsilon) * 1.05);
+    const double deg = 180.0 / std::numbers::pi;
+    std::cout << "level " << level << ": " << cut.size() << " splats, tolerance " << err << ", uncovered "
+              << c.uncovered << ", RMS normal error linear " << c.rms_linear * deg << " deg, constant "
+              << c.rms_constant * deg << " deg\n";
+    if (cut.size() >= 50) {
+      EXPECT_LT(3.0 * c.rms_linear, c.rms_constant) << "level " << level;
+    }
+  }
+  for (std::size_t l = 1; l < counts.size(); ++l)
+    if (counts[l - 1] >= 50) {
+      EXPECT_LE(2.5 * double(counts[l - 1]), double(counts[l])) << "level " << l - 1;
+    }
+}
+
+TEST(Build, OccupancyGridAgreesWithTheLeaves) {
+  const Fixture& f = torus_store();
+  const Store store(f.store);
+  const SparseIntGrid occ = SparseIntGrid::read(f.store + "/occupancy.vdb", "occupancy");
+  const int level = int(store.meta().find("parameters")->find("occupancy_level")->as_number());
+  std::set<std::tuple<int, int, int>> voxels;
+  std::size_t wrong = 0;
+  for (const glm::dvec3& p : f.samples.positions) {
+    const NodeKey v = store.cube().key_at(p, level);
+    const glm::ivec3 c(int(v.x), int(v.y), int(v.z));
+    voxels.insert({c.x, c.y, c.z});
+    const std::int32_t leaf = occ.get(c);
+    if (!occ.is_active(c) || leaf < 0 || std::size_t(leaf) >= store.nodes().size()) {
+      ++wrong;
+      continue;
+    }
+    const NodeRecord& n = store.nodes()[std::size_t(leaf)];
+    const Bounds b = store.cube().box(n.key);
+    const bool inside = glm::all(glm::greaterThanEqual(p, b.min)) && glm::all(glm::lessThanEqual(p, b.max));
+    wrong += !n.is_leaf() || !inside;
+  }
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_EQ(occ.active_count(), voxels.size()) << "a voxel is active without samples";
+}
+
+std::map<std::string, std::vector<std::uint8_t>> files_of(const std::string& dir) {
+  std::map<std::string, std::vector<std::uint8_t>> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != "meta.json") {
+      std::ifstream in(e.path(), std::ios::binary);
+      out[fs::relative(e.path(), dir).string()] = std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
+    }
+  return out;
+}
+
+TEST(Build, OneAndTwoThreadsGiveByteIdenticalStores) {
+  const Fixture& f = torus_store();
+  BuildOptions o;
+  o.inputs = {f.input};
+  o.output = tmp("torus_1thread.store");
+  o.memory_bytes = 16ull << 20;
+  o.threads = 1;
+  o.force = true;
+  o.epsilon = f.epsilon;
+  build_store(o);
+  const auto one = files_of(o.output);
+  EXPECT_EQ(one, files_of(f.store));
+  EXPECT_GT(one.size(), 5u);
+}
+
+}  // namespace
+}  // namespace ps
+
+namespace ps {
+namespace {
+
+// Out-of-core normal estimation: inputs without normals, split over many chunks (halos carry the
+// neighbours across chunk borders). The splats' centre normals must follow the true surface normals.
+double fraction_within_10_degrees(AnalyticSurface surface, const std::string& name) {
+  PointSet pts = sample_analytic(surface, 80000, 31);
+  const std::string input = tmp(name + "_positions.xyz");
+  {
+    std::ofstream f(input);
+    f.precision(17);
+    for (const auto& p : pts.positions) f << p.x << ' ' << p.y << ' ' << p.z << '\n';
+  }
+  BuildOptions o;
+  o.inputs = {input};
+  o.output = tmp(name + "_positions.store");
+  o.memory_bytes = 16ull << 20;
+  o.force = true;
+  o.epsilon = 1e-3;
+  const BuildReport r = build_store(o);
+  EXPECT_EQ(r.normals_estimated, pts.size());
+  EXPECT_GT(r.chunks, 4u);
+  const Store store(o.output);
+  std::size_t good = 0, counted = 0;
+  for (const NodeRecord* n : store.cut(-1))
+    for (const Splat& s : store.read_splats(*n)) {
+      const glm::dvec3 truth = analytic_normal(surface, s.center);
+      if (surface == AnalyticSurface::cube) {  // sharp edges excepted: centres within 0.02 of an edge
+        const glm::dvec3 a = glm::abs(s.center);
+        int near_face = 0;
+        for (int k = 0; k < 3; ++k) near_face += a[k] > 0.48;
+        if (near_face > 1) continue;
+      }
+      ++counted;
+      good += std::abs(glm::dot(glm::dvec3(s.normal), truth)) > std::cos(10.0 * std::numbers::pi / 180.0);
+    }
+  const double fraction = double(good) / double(std::max<std::size_t>(counted, 1));
+  std::cout << name << ": " << 100.0 * fraction << "% of " << counted << " splats within 10 degrees, " << r.chunks
+            << " chunks\n";
+  return fraction;
+}
+
+TEST(Build, NormalsEstimatedOutOfCoreFollowTheSurface) {
+  EXPECT_GE(fraction_within_10_degrees(AnalyticSurface::sphere, "sphere"), 0.95);
+  EXPECT_GE(fraction_within_10_degrees(AnalyticSurface::cube, "cube"), 0.95);
+}
+
+}  // namespace
+}  // namespace ps

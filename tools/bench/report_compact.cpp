@@ -1,0 +1,277 @@
+// Prints the round-trip errors of the 32-byte compact splat (src/splat/compact_splat.h) on covers of
+// analytic surfaces and fandisk (when data/ has it), placed in octree nodes, and on random extreme splats:
+// max and RMS of each error, one JSON line per dataset and node depth, then one line with the bounds
+// derived in tests/test_splat_compact.cpp. Errors relative to the node do not depend on its depth; the
+// centre error relative to the splat's radius (sqrt(r_u r_v)) does.
+// usage: report_compact [--samples N] [--synthetic N] [--data DIR (default: data)]
+#include "geom/analytic_surfaces.h"
+#include "geom/random.h"
+#include "io/mesh.h"
+#include "io/point_source.h"
+#include "splat/compact_splat.h"
+#include "splat/cover.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace ps;
+constexpr double kPi = std::numbers::pi, kDeg = 180.0 / std::numbers::pi;
+
+struct Placed {
+  Splat splat;
+  NodeFrame frame;
+  std::uint8_t octant;
+};
+
+struct Stat {
+  double max = 0.0, sum2 = 0.0;
+  std::size_t n = 0;
+  void add(double x) {
+    max = std::max(max, x);
+    sum2 += x * x;
+    ++n;
+  }
+  double rms() const { return n ? std::sqrt(sum2 / double(n)) : 0.0; }
+};
+
+struct Errors {
+  Stat centre, centre_by_radius, radius, plane, u_axis, nbar, field, clip;
+  std::size_t colour_mismatches = 0, octant_mismatches = 0, narrow_clips = 0, dropped_clips = 0, tiny_radii = 0;
+  double tiny_radius_abs = 0.0, clip_inward = 0.0, encode_ns = 0.0, decode_ns = 0.0;
+};
+
+double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
+  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+glm::dvec3 dir(const glm::vec3& v) {
+  return glm::normalize(glm::dvec3(v));
+}
+// The node scale S: the power of two with S/2 <= largest extent < S.
+double scale_of(const NodeFrame& f) {
+  const glm::dvec3 e = f.max - f.min;
+  const double m = std::max({e.x, e.y, e.z});
+  return m > 0.0 ? std::exp2(std::floor(std::log2(m)) + 1.0) : 1.0;
+}
+
+// Clip line -> the arc of the unit circle it keeps (centre psi, half-width beta); beta < 0: no clipping.
+glm::dvec2 arc_of(const ClipLine& l) {
+  const double len = std::hypot(double(l.a), double(l.b));
+  if (!(len > 0.0) || l.c / len >= 1.0) return {0.0, -1.0};
+  return {std::atan2(double(l.b), double(l.a)), std::acos(std::clamp(-l.c / len, -1.0, 1.0))};
+}
+
+// The original with its frame turned like the decoded one, (U, V) -> (V, -U) per quarter turn.
+Splat matched(Splat s, const Splat& decoded) {
+  const glm::dvec3 u = dir(s.axis_u), v = dir(s.axis_v), d = dir(decoded.axis_u);
+  const double dots[4] = {glm::dot(d, u), glm::dot(d, v), -glm::dot(d, u), -glm::dot(d, v)};
+  for (long i = std::max_element(dots, dots + 4) - dots; i > 0; --i) {
+    std::swap(s.axis_u, s.axis_v);
+    s.axis_v = -s.axis_v;
+    std::swap(s.alpha, s.beta);
+    for (ClipLine& l : s.clip) l = {l.b, -l.a, l.c};
+  }
+  return s;
+}
+
+void measure(const Placed& p, const Splat& d, std::uint8_t octant, Errors& e) {
+  const Splat& s = p.splat;
+  e.octant_mismatches += octant != p.octant;
+  e.colour_mismatches += d.color != s.color;
+  const glm::dvec3 ext = p.frame.max - p.frame.min;
+  e.centre.add(glm::length(d.center - glm::clamp(s.center, p.frame.min, p.frame.max)) / glm::length(ext));
+  if (!(s.radius_u() > 0.0 && s.radius_v() > 0.0)) return;
+  e.centre_by_radius.add(glm::length(d.center - s.center) / std::sqrt(s.radius_u() * s.radius_v()));
+  const Splat o = matched(s, d);
+  for (const auto& [r, rd] : {std::pair{o.radius_u(), d.radius_u()}, std::pair{o.radius_v(), d.radius_v()}}) {
+    if (r >= 0x1p-23 * scale_of(p.frame)) {
+      e.radius.add(std::abs(rd - r) / r);
+    } else {  // below the 12-bit range: subnormal codes, absolute error in units of S
+      ++e.tiny_radii;
+      e.tiny_radius_abs = std::max(e.tiny_radius_abs, std::abs(rd - r) / scale_of(p.frame));
+    }
+  }
+  e.plane.add(angle_between(o.plane_normal(), d.plane_normal()));
+  e.u_axis.add(angle_between(dir(o.axis_u), dir(d.axis_u)));
+  e.nbar.add(angle_between(glm::dvec3(o.normal), glm::dvec3(d.normal)));
+  const glm::dvec2 at[] = {{0, 0},      {1, 0},     {-1, 0}, {0, 1}, {0, -1}, {0.70710678, 0.70710678},
+                           {-0.6, 0.8}, {0.3, -0.2}};
+  for (const glm::dvec2& uv : at) e.field.add(angle_between(o.normal_at(uv.x, uv.y), d.normal_at(uv.x, uv.y)));
+  for (int k = 0; k < 2; ++k) {
+    const glm::dvec2 a = arc_of(o.clip[k]), b = arc_of(d.clip[k]);
+    if (a.y < 0.0) continue;
+    e.narrow_clips += a.y < 1.6101 / 512;  // keeps less than one rim step
+    if (b.y < 0.0) {
+      ++e.dropped_clips;
+      e.clip.add(kPi - a.y);
+      continue;
+    }
+    // How far each end of the kept arc moved outwards (negative: inwards).
+    const double out_start = std::remainder(a.x - a.y - (b.x - b.y), 2.0 * kPi);
+    const double out_end = std::remainder(b.x + b.y - (a.x + a.y), 2.0 * kPi);
+    e.clip.add(std::max(std::abs(out_start), std::abs(out_end)));
+    e.clip_inward = std::max({e.clip_inward, -out_start, -out_end});
+  }
+}
+
+Errors round_trip(const std::vector<Placed>& placed) {
+  Errors e;
+  std::vector<CompactSplat> bytes(placed.size());
+  std::vector<Splat> decoded(placed.size());
+  std::vector<std::uint8_t> octants(placed.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < placed.size(); ++i)
+    bytes[i] = encode_splat(placed[i].splat, placed[i].frame, placed[i].octant);
+  const auto t1 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < placed.size(); ++i) decoded[i] = decode_splat(bytes[i], placed[i].frame, &octants[i]);
+  const auto t2 = std::chrono::steady_clock::now();
+  const double n = double(std::max<std::size_t>(placed.size(), 1));
+  e.encode_ns = std::chrono::duration<double, std::nano>(t1 - t0).count() / n;
+  e.decode_ns = std::chrono::duration<double, std::nano>(t2 - t1).count() / n;
+  for (std::size_t i = 0; i < placed.size(); ++i) measure(placed[i], decoded[i], octants[i], e);
+  return e;
+}
+
+// Octree cells `depth` levels below the cube around the centres; random colours.
+std::vector<Placed> place(const std::vector<Splat>& splats, int depth) {
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (const Splat& s : splats) lo = glm::min(lo, s.center), hi = glm::max(hi, s.center);
+  const double size = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}) * 1.01;
+  const glm::dvec3 origin = 0.5 * (lo + hi) - 0.5 * size;
+  const double cell = size / double(1 << depth);
+  SplitMix64 rng(11);
+  std::vector<Placed> out;
+  for (Splat s : splats) {
+    const glm::dvec3 i = glm::clamp(glm::floor((s.center - origin) / cell), 0.0, double((1 << depth) - 1));
+    const NodeFrame f{origin + i * cell, origin + (i + 1.0) * cell};
+    const glm::dvec3 mid = 0.5 * (f.min + f.max);
+    const int oct = int(s.center.x >= mid.x) | int(s.center.y >= mid.y) << 1 | int(s.center.z >= mid.z) << 2;
+    s.color = {std::uint8_t(rng.next()), std::uint8_t(rng.next()), std::uint8_t(rng.next())};
+    out.push_back({s, f, std::uint8_t(oct)});
+  }
+  return out;
+}
+
+glm::dvec3 random_unit(SplitMix64& rng) {
+  for (;;) {
+    const glm::dvec3 p(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    if (glm::length(p) > 0.1 && glm::length(p) <= 1.0) return glm::normalize(p);
+  }
+}
+
+// As in the test: radii 1e-6..10 node sizes, aspect to 1000, n-bar to 89 degrees, tilts to 1000, clip
+// lines from the centre to the rim, nodes 1e-2..1e3 at up to 1e6.
+std::vector<Placed> synthetic(std::size_t count) {
+  SplitMix64 rng(2024);
+  std::vector<Placed> out(count);
+  for (Placed& p : out) {
+    const double size = std::pow(10.0, rng.uniform(-2, 3)), offset = rng.uniform(-1e6, 1e6);
+    p.frame = {glm::dvec3(offset),
+               glm::dvec3(offset) + size * glm::dvec3(1.0, rng.uniform(0.2, 1), rng.uniform(0.2, 1))};
+    Splat& s = p.splat;
+    for (int i = 0; i < 3; ++i) s.center[i] = p.frame.min[i] + rng.uniform() * (p.frame.max[i] - p.frame.min[i]);
+    const glm::dvec3 n = random_unit(rng), u = glm::normalize(glm::cross(n, random_unit(rng))), v = glm::cross(n, u);
+    const double ru = size * std::pow(10.0, rng.uniform(-6, 1)), rv = ru * std::pow(10.0, rng.uniform(-3, 0));
+    s.axis_u = glm::vec3(u * ru);
+    s.axis_v = glm::vec3(v * rv);
+    const double tilt = rng.uniform(0, 89) * kPi / 180, az = rng.uniform(0, 2 * kPi);
+    s.normal = glm::vec3(std::cos(tilt) * n + std::sin(tilt) * (std::cos(az) * u + std::sin(az) * v));
+    s.alpha = float((rng.next() % 2 ? 1 : -1) * std::pow(10.0, rng.uniform(-6, 3)));
+    s.beta = float((rng.next() % 2 ? 1 : -1) * std::pow(10.0, rng.uniform(-6, 3)));
+    for (int k = 0; k < int(rng.next() % 3); ++k) {
+      const double psi = rng.uniform(0, 2 * kPi), near = std::pow(10.0, rng.uniform(-5, -1));
+      const double cs[] = {rng.uniform(-1, 1), 1 - near, -1 + near, 0.0};
+      const double c = cs[rng.next() % 4];
+      s.clip[std::size_t(k)] = {float(std::cos(psi)), float(std::sin(psi)), float(c)};
+    }
+    s.color = {std::uint8_t(rng.next()), std::uint8_t(rng.next()), std::uint8_t(rng.next())};
+    p.octant = std::uint8_t(rng.next() % 8);
+  }
+  return out;
+}
+
+void print(const char* dataset, double epsilon, int depth, const std::vector<Placed>& placed) {
+  const Errors e = round_trip(placed);
+  std::printf(
+      "{\"report\":\"compact_splat\",\"dataset\":\"%s\",\"epsilon\":%.3g,\"node_depth\":%d,\"splats\":%zu,"
+      "\"bytes_per_splat\":%zu,\"centre_rel_diag_max\":%.3e,\"centre_rel_diag_rms\":%.3e,"
+      "\"centre_rel_radius_max\":%.3e,\"centre_rel_radius_rms\":%.3e,"
+      "\"radius_rel_max\":%.3e,\"radius_rel_rms\":%.3e,\"tiny_radii\":%zu,\"tiny_radius_abs_S_max\":%.3e,"
+      "\"plane_normal_deg_max\":%.5f,"
+      "\"plane_normal_deg_rms\":%.5f,\"u_axis_deg_max\":%.5f,\"u_axis_deg_rms\":%.5f,"
+      "\"nbar_deg_max\":%.5f,\"nbar_deg_rms\":%.5f,\"normal_field_deg_max\":%.5f,"
+      "\"normal_field_deg_rms\":%.5f,\"clip_lines\":%zu,\"clip_rim_uv_max\":%.3e,\"clip_rim_uv_rms\":%.3e,"
+      "\"clip_rim_inward_uv_max\":%.3e,"
+      "\"clips_dropped\":%zu,\"clips_narrow\":%zu,\"colour_mismatches\":%zu,\"octant_mismatches\":%zu,"
+      "\"encode_ns\":%.0f,\"decode_ns\":%.0f}\n",
+      dataset, epsilon, depth, placed.size(), kCompactSplatBytes, e.centre.max, e.centre.rms(), e.centre_by_radius.max,
+      e.centre_by_radius.rms(), e.radius.max, e.radius.rms(), e.tiny_radii, e.tiny_radius_abs, e.plane.max * kDeg,
+      e.plane.rms() * kDeg, e.u_axis.max * kDeg, e.u_axis.rms() * kDeg, e.nbar.max * kDeg, e.nbar.rms() * kDeg,
+      e.field.max * kDeg, e.field.rms() * kDeg, e.clip.n, e.clip.max, e.clip.rms(), e.clip_inward, e.dropped_clips,
+      e.narrow_clips, e.colour_mismatches, e.octant_mismatches, e.encode_ns, e.decode_ns);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::size_t samples = 20000, synthetic_count = 100000;
+  std::string data = "data";  // tools/fetch-data.sh output, from the repository root
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--samples"))
+      samples = std::strtoull(argv[i + 1], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--synthetic"))
+      synthetic_count = std::strtoull(argv[i + 1], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--data"))
+      data = argv[i + 1];
+  }
+  const struct {
+    AnalyticSurface surface;
+    double epsilon;
+    const char* name;
+  } sets[] = {{AnalyticSurface::sphere, 1e-3, "sphere"},
+              {AnalyticSurface::sphere, 1e-2, "sphere"},
+              {AnalyticSurface::torus, 2e-3, "torus"},
+              {AnalyticSurface::cube, 1e-3, "cube"},
+              {AnalyticSurface::cube, 1e-2, "cube"}};
+  for (const auto& set : sets) {
+    CoverParams params;
+    params.epsilon = set.epsilon;
+    const Cover c = cover_point_set(sample_analytic(set.surface, samples, 7), params);
+    for (const int depth : {0, 3}) print(set.name, set.epsilon, depth, place(c.splats, depth));
+  }
+  const std::string fandisk = data + "/cgal/data/meshes/fandisk.off";
+  if (std::filesystem::exists(fandisk)) {
+    Mesh mesh = read_mesh(fandisk);
+    compute_corner_normals(mesh, 45.0);
+    MeshSampling sampling;
+    sampling.samples = std::max<std::size_t>(samples, 50000);
+    auto source = sample_mesh(std::move(mesh), sampling, fandisk);
+    const PointSet pts = read_all(*source);
+    const Bounds box = bounds_of(pts.positions);
+    for (const double rel : {1e-3, 4e-3}) {
+      CoverParams params;
+      params.epsilon = rel * glm::length(box.extent());
+      const Cover c = cover_point_set(pts, params);
+      for (const int depth : {0, 3}) print("fandisk", params.epsilon, depth, place(c.splats, depth));
+    }
+  }
+  print("synthetic", 0.0, -1, synthetic(synthetic_count));
+  const double plane = 3.0 / (32767.0 * std::numbers::sqrt2);
+  std::printf(
+      "{\"report\":\"compact_splat_bounds\",\"centre_rel_diag\":%.3e,\"radius_rel\":%.3e,"
+      "\"plane_normal_deg\":%.5f,\"u_axis_deg\":%.5f,\"nbar_deg\":%.5f,\"clip_rim_uv\":%.3e,"
+      "\"clip_rim_inward_uv\":%.1e}\n",
+      1.0 / 131070.0, std::ldexp(1.0, -12), plane * kDeg, (plane + 1.6101 / 16384) * kDeg, 1.5 / 32767.0 * kDeg,
+      1.6101 / 256, 1e-4);
+  return 0;
+}

@@ -69,7 +69,7 @@ void main() {
   // In front of the eye plane entirely (t_w D t_w < 0, centre in front): the projection is an ellipse;
   // otherwise the conservative box is the whole viewport.
   if (tc.w > 0.0 && extent(vec3(tu.x, tv.x, tc.x), tw, rx) && extent(vec3(tu.y, tv.y, tc.y), tw, ry)) {
-    vec2 pad = 2.0 * frame.viewport.zw;  // one pixel, so boundary pixels are never lost to rounding
+    vec2 pad = frame.viewport.zw;  // half a pixel (NDC spans 2): pixel centres are never lost to rounding
     lo = max(lo, vec2(rx.x, ry.x) - pad);
     hi = min(hi, vec2(rx.y, ry.y) + pad);
   }

@@ -220,3 +220,22 @@ TEST(SplatPass, StatsCountCulledSplats) {
 
 }  // namespace
 }  // namespace ps
+
+namespace ps {
+namespace {
+
+TEST(SplatPass, TinySplatsKeepEveryPixelCentreTheyCover) {
+  // Radii of 0.7 to 3 pixels at odd sub-pixel offsets: the bounding quad (with its half-pixel pad) must
+  // still contain every pixel centre inside the ellipse.
+  const render::Camera cam = front_camera(5.0);
+  const double px = 5.0 * std::tan(20.0 * std::numbers::pi / 180.0) / (kH / 2.0);  // object units per pixel
+  for (const double r : {0.7, 1.3, 3.0}) {
+    const Splat s = make_splat({0.37 * px, -0.21 * px, 0.0}, {r * px, 0, 0}, {0, 0.8 * r * px, 0});
+    const MaskComparison m = compare(s, cam, draw({s}, cam, render::ShadingMode::flat));
+    EXPECT_EQ(m.mismatched_far_from_edge, 0u) << "radius " << r << " px";
+    EXPECT_EQ(m.rendered, m.analytic) << "radius " << r << " px";
+  }
+}
+
+}  // namespace
+}  // namespace ps

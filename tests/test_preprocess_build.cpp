@@ -249,5 +249,50 @@ TEST(Build, NormalsEstimatedOutOfCoreFollowTheSurface) {
   EXPECT_GE(fraction_within_10_degrees(AnalyticSurface::cube, "cube"), 0.95);
 }
 
+TEST(Build, NormalsEstimatedOutOfCoreOnFandisk) {
+  // fandisk samples stripped of their normals; the truth is the sampled (crease-aware) mesh normal of the
+  // sample nearest each splat centre, and splats near a sharp edge (true normals within the splat's reach
+  // differing by more than 30 degrees) are excepted.
+  const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/fandisk.off";
+  ASSERT_TRUE(fs::exists(mesh)) << mesh << " is missing: run tools/fetch-data.sh";
+  MeshSampling sampling;
+  sampling.samples = 80000;
+  auto source = open_point_source(mesh, sampling);
+  const PointSet truth = read_all(*source);
+  const std::string input = tmp("fandisk_positions.xyz");
+  {
+    std::ofstream f(input);
+    f.precision(17);
+    for (const auto& p : truth.positions) f << p.x << ' ' << p.y << ' ' << p.z << '\n';
+  }
+  BuildOptions o;
+  o.inputs = {input};
+  o.output = tmp("fandisk_positions.store");
+  o.memory_bytes = 16ull << 20;
+  o.force = true;
+  const BuildReport r = build_store(o);
+  EXPECT_GT(r.chunks, 4u);
+  const KdTree tree(truth.positions);
+  std::vector<Neighbor> nb;
+  const Store store(o.output);
+  std::size_t good = 0, counted = 0;
+  for (const NodeRecord* n : store.cut(-1))
+    for (const Splat& s : store.read_splats(*n)) {
+      tree.radius(s.center, std::max(s.radius_u(), s.radius_v()), nb);
+      if (nb.empty()) tree.knn(s.center, 1, nb);
+      const glm::dvec3 t(truth.normals[nb[0].index]);
+      bool sharp = false;
+      for (const Neighbor& x : nb) sharp |= std::abs(glm::dot(glm::dvec3(truth.normals[x.index]), t)) < std::cos(30.0 * std::numbers::pi / 180.0);
+      if (sharp) continue;
+      ++counted;
+      good += std::abs(glm::dot(glm::dvec3(s.normal), t)) > std::cos(10.0 * std::numbers::pi / 180.0);
+    }
+  const double fraction = double(good) / double(std::max<std::size_t>(counted, 1));
+  std::cout << "fandisk: " << 100.0 * fraction << "% of " << counted << " splats away from sharp edges within 10 degrees, "
+            << r.chunks << " chunks\n";
+  EXPECT_GT(counted, 200u);
+  EXPECT_GE(fraction, 0.95);
+}
+
 }  // namespace
 }  // namespace ps

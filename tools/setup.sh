@@ -5,7 +5,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   libglm-dev libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev
-  libtbb-dev libnanoflann-dev libopenvdb-dev libboost-iostreams-dev libstb-dev
+  libtbb-dev libnanoflann-dev libopenvdb-dev libboost-iostreams-dev zlib1g-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth time
 )

@@ -208,11 +208,11 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   std::vector<NodeRecord> records;
   {
     Phase phase(progress, report, "top");
-    std::map<NodeKey, SubtreeRoot> roots;
+    Terminals roots;
     for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
-      ChunkResult r = read_chunk_result(chunks_dir, chunk_name(i));
-      records.insert(records.end(), r.nodes.begin(), r.nodes.end());
-      roots[plan.chunks[i]] = std::move(r.root);
+      const std::vector<NodeRecord> nodes = read_chunk_nodes(chunks_dir, chunk_name(i));
+      records.insert(records.end(), nodes.begin(), nodes.end());
+      roots[plan.chunks[i]] = [&, i] { return read_chunk_root(chunks_dir, chunk_name(i)); };
     }
     std::vector<std::uint8_t> payload;
     if (!(plan.chunks.size() == 1 && plan.chunks[0].level == 0)) {
@@ -245,8 +245,9 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   report.nodes = records.size();
   write_hierarchy(work + "/hierarchy.bin", records);
 
-  // Phase 7: the occupancy grid at 16 voxels per side of the deepest leaf, each voxel naming its leaf.
-  const int voxel_level = std::min(deepest + 4, 21);
+  // Phase 7: the occupancy grid at 4 voxels per side of the deepest leaf, each voxel naming its leaf. Its
+  // memory grows with the surface area over the voxel size squared, so it stays coarse.
+  const int voxel_level = std::min(deepest + 2, 21);
   {
     Phase phase(progress, report, "occupancy");
     SparseIntGrid occupancy(-1);

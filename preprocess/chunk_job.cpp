@@ -63,17 +63,21 @@ bool chunk_result_complete(const std::string& dir, const std::string& name) {
   return std::filesystem::exists(dir + "/" + name + ".nodes");
 }
 
-ChunkResult read_chunk_result(const std::string& dir, const std::string& name) {
-  ChunkResult r;
-  const std::string nodes = dir + "/" + name + ".nodes";
-  r.nodes = decode_node_records(read_file_bytes(nodes), nodes);
+std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::string& name) {
+  const std::string path = dir + "/" + name + ".nodes";
+  return decode_node_records(read_file_bytes(path), path);
+}
+
+SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name) {
+  SubtreeRoot root;
   const std::vector<std::uint8_t> reps = read_file_bytes(dir + "/" + name + ".reps");
-  r.root.representatives = decode_raw_points(reps.data(), reps.size());
-  // The root is the chunk's shallowest node; its record holds the tolerance it was fitted at.
-  const auto root = std::min_element(r.nodes.begin(), r.nodes.end(),
-                                     [](const NodeRecord& a, const NodeRecord& b) { return a.key < b.key; });
-  if (root != r.nodes.end()) r.root.tolerance = root->geometric_error;
-  return r;
+  root.representatives = decode_raw_points(reps.data(), reps.size());
+  // The chunk root is the chunk's shallowest node; its record holds the tolerance it was fitted at.
+  const std::vector<NodeRecord> nodes = read_chunk_nodes(dir, name);
+  const auto first = std::min_element(nodes.begin(), nodes.end(),
+                                      [](const NodeRecord& a, const NodeRecord& c) { return a.key < c.key; });
+  if (first != nodes.end()) root.tolerance = first->geometric_error;
+  return root;
 }
 
 }  // namespace ps

@@ -32,7 +32,9 @@ void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, s
 void write_chunk_result(const std::string& dir, const std::string& name, const ChunkResult& result);
 /// True when the commit mark of a chunk exists.
 bool chunk_result_complete(const std::string& dir, const std::string& name);
-/// Reads back records and representatives (not the payload). Throws InputError.
-ChunkResult read_chunk_result(const std::string& dir, const std::string& name);
+/// Reads back a finished chunk's node records. Throws InputError.
+std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::string& name);
+/// Reads back a finished chunk's root representatives and tolerance. Throws InputError.
+SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name);
 
 }  // namespace ps

@@ -20,7 +20,7 @@ int octant_of(const Bounds& box, const glm::dvec3& p) {
 struct Builder {
   const StoreCube& cube;
   const LodParams& params;
-  const std::map<NodeKey, SubtreeRoot>* terminals;
+  const Terminals* terminals;
   std::vector<NodeOutput> out;
 
   bool has_terminal_below(const NodeKey& k) const {
@@ -52,7 +52,7 @@ struct Builder {
   SubtreeRoot build(const NodeKey& key, PointSet samples) {
     if (terminals) {
       const auto it = terminals->find(key);
-      if (it != terminals->end()) return it->second;
+      if (it != terminals->end()) return it->second();
     }
     const double size = cube.size / double(1ull << key.level);
     const double spacing = size / params.rep_grid;
@@ -150,7 +150,7 @@ PointSet representatives(const PointSet& samples, const StoreCube& cube, const N
 }
 
 SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
-                            const std::map<NodeKey, SubtreeRoot>* terminals) {
+                            const Terminals* terminals) {
   Builder b{cube, params, terminals, {}};
   SubtreeOutput result;
   result.root = b.build(root, std::move(samples));

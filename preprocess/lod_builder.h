@@ -6,6 +6,7 @@
 #include "io/store_format.h"
 #include "splat/cover.h"
 
+#include <functional>
 #include <map>
 #include <vector>
 
@@ -51,9 +52,12 @@ struct SubtreeOutput {
 PointSet representatives(const PointSet& samples, const StoreCube& cube, const NodeKey& node, int rep_grid);
 
 /// Builds the subtree under `root` from `samples` (all inside root's box; normals should be known).
-/// `terminals`: nodes already built elsewhere (chunk roots) whose representatives stand in for their
-/// samples; the recursion stops there and does not output them. Used for the levels above the chunks.
+/// Nodes built elsewhere (chunk roots): the recursion stops at them and takes their representatives from
+/// the loader, called once per terminal when reached (so that only the subtree in progress is in memory).
+using Terminals = std::map<NodeKey, std::function<SubtreeRoot()>>;
+
+/// `terminals` (may be null): see Terminals; they are not output again. Used for the levels above the chunks.
 SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
-                            const std::map<NodeKey, SubtreeRoot>* terminals = nullptr);
+                            const Terminals* terminals = nullptr);
 
 }  // namespace ps

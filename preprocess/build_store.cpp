@@ -40,7 +40,7 @@ std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::ui
   s.precision(17);
   for (const std::string& f : inputs.files) {
     std::error_code ec;
-    s << f << ':' << fs::file_size(f, ec) << ';';
+    s << f << ':' << fs::file_size(f, ec) << ':' << fs::last_write_time(f, ec).time_since_epoch().count() << ';';
   }
   s << "eps=" << lod.epsilon << ";leaf=" << lod.leaf_max << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance
     << ";crease=" << lod.cover.crease_angle_deg << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
@@ -68,6 +68,7 @@ void write_plan(const std::string& path, const ChunkPlan& plan, const InputScan&
 
 bool read_plan(const std::string& path, const std::string& signature, ChunkPlan& plan, InputScan& scan) {
   if (!fs::exists(path)) return false;
+  try {
   const JsonValue doc = read_json_file(path);
   const JsonValue* sig = doc.find("signature");
   if (!sig || !sig->is_string() || sig->as_string() != signature) return false;
@@ -86,11 +87,18 @@ bool read_plan(const std::string& path, const std::string& signature, ChunkPlan&
                            std::uint32_t(a[2].as_number()), std::uint32_t(a[3].as_number())});
     plan.counts.push_back(std::uint64_t(a[4].as_number()));
   }
+  } catch (const std::exception&) {  // unreadable or from another version: start over
+    plan = ChunkPlan{};
+    return false;
+  }
   return true;
 }
 
-PointSet read_raw(const std::string& path) {
-  if (!fs::exists(path)) return {};
+PointSet read_raw(const std::string& path, bool required) {
+  if (!fs::exists(path)) {
+    if (required) throw std::runtime_error(path + " is missing: the build directory is damaged; run without --resume");
+    return {};
+  }
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);
   return decode_raw_points(bytes.data(), bytes.size());
 }
@@ -125,9 +133,13 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   const int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
   const InputSet inputs = expand_inputs(options.inputs, options.sampling);
-  if (fs::exists(options.output) && !options.force)
-    throw std::runtime_error(options.output + " exists; remove it or pass --force to replace it");
-  const std::string work = options.output + ".building", points_dir = work + "/points", chunks_dir = work + "/chunks";
+  fs::path out_path = fs::path(options.output).lexically_normal();
+  if (!out_path.has_filename()) out_path = out_path.parent_path();  // "store/" -> "store"
+  if (out_path.empty()) throw std::runtime_error("-o: '" + options.output + "' is not a usable store path");
+  const std::string output = out_path.string();
+  if (fs::exists(output) && !options.force)
+    throw std::runtime_error(output + " exists; remove it or pass --force to replace it");
+  const std::string work = output + ".building", points_dir = work + "/points", chunks_dir = work + "/chunks";
   if (!options.resume) fs::remove_all(work);
   fs::create_directories(points_dir);
   fs::create_directories(chunks_dir);
@@ -145,6 +157,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   }
   if (scan.points == 0) throw std::runtime_error("the inputs hold no usable samples");
   lod.epsilon = options.epsilon.value_or(1e-4 * glm::length(scan.bounds.extent()));
+  if (!(lod.epsilon > 0.0))
+    throw std::runtime_error("epsilon must be positive (all samples coincide? then pass --epsilon)");
   lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_max);
   const std::string signature = plan_signature(inputs, lod, chunk_max);
   const std::string plan_path = work + "/plan.json";
@@ -163,7 +177,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       Phase phase(progress, report, "distribute");
       // Inputs with missing normals need neighbours from across chunk borders: a halo of 1/8 counting cell
       // (the 16 nearest neighbours of a cell's samples lie within it unless the cell holds under ~64).
-      const bool need_halo = !scan.has_normals || scan.stats.normals_invalid > 0;
+      const bool need_halo = !scan.all_normals || scan.stats.normals_invalid > 0;
       const double halo = need_halo ? plan.cube.size / double(1ull << plan.count_level) / 8.0 : 0.0;
       distribute(inputs, plan, points_dir, std::size_t(options.memory_bytes / 4), halo,
                  [&](std::uint64_t n) { phase.update(n, scan.points); });
@@ -187,8 +201,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       tbb::parallel_for(first, std::min(first + kConcurrentChunks, plan.chunks.size()), [&](std::size_t i) {
         try {
           if (!chunk_result_complete(chunks_dir, chunk_name(i))) {
-            ChunkResult r = build_chunk(read_raw(points_dir + "/" + chunk_name(i) + ".raw"),
-                                        read_raw(points_dir + "/" + chunk_name(i) + ".halo"), plan.chunks[i],
+            ChunkResult r = build_chunk(read_raw(points_dir + "/" + chunk_name(i) + ".raw", true),
+                                        read_raw(points_dir + "/" + chunk_name(i) + ".halo", false), plan.chunks[i],
                                         plan.cube, lod, std::uint32_t(i + 1));
             estimated += r.normals_estimated;
             write_chunk_result(chunks_dir, chunk_name(i), r);
@@ -210,7 +224,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     Phase phase(progress, report, "top");
     Terminals roots;
     for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
-      const std::vector<NodeRecord> nodes = read_chunk_nodes(chunks_dir, chunk_name(i));
+      std::vector<NodeRecord> nodes = read_chunk_nodes(chunks_dir, chunk_name(i));
+      for (NodeRecord& r : nodes) r.file = std::uint32_t(i + 1);  // also for chunks built by `build --chunk`
       records.insert(records.end(), nodes.begin(), nodes.end());
       roots[plan.chunks[i]] = [&, i] { return read_chunk_root(chunks_dir, chunk_name(i)); };
     }
@@ -253,13 +268,14 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     SparseIntGrid occupancy(-1);
     std::uint64_t done = 0;
     for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
-      const PointSet pts = read_raw(points_dir + "/" + chunk_name(i) + ".raw");
+      const PointSet pts = read_raw(points_dir + "/" + chunk_name(i) + ".raw", true);
       for (const glm::dvec3& p : pts.positions) {
         std::int32_t leaf = -1;
         for (int l = plan.chunks[i].level; l <= deepest && leaf < 0; ++l) {
           const auto it = leaf_index.find(plan.cube.key_at(p, l));
           if (it != leaf_index.end()) leaf = it->second;
         }
+        if (leaf < 0) throw std::logic_error("a sample in no leaf of its chunk");
         const NodeKey v = plan.cube.key_at(p, voxel_level);
         occupancy.set({int(v.x), int(v.y), int(v.z)}, leaf);
       }
@@ -303,14 +319,14 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     const std::string text = j.str();
     write_file_atomic(work + "/meta.json", text.data(), text.size());
   }
+  fs::remove(plan_path);  // first: a resume must never trust chunks whose samples are being deleted
   fs::remove_all(points_dir);
-  fs::remove(plan_path);
   for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
     fs::remove(chunks_dir + "/" + chunk_name(i) + ".nodes");
     fs::remove(chunks_dir + "/" + chunk_name(i) + ".reps");
   }
-  if (options.force) fs::remove_all(options.output);
-  fs::rename(work, options.output);
+  if (options.force) fs::remove_all(output);
+  fs::rename(work, output);
   return report;
 }
 

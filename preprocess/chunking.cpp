@@ -47,6 +47,10 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
       cells[{std::uint8_t(level), std::uint32_t(c.x), std::uint32_t(c.y), std::uint32_t(c.z)}] = std::uint64_t(n);
     });
     if (std::uint64_t(worst) > chunk_max && level < 12) continue;
+    if (std::uint64_t(worst) > chunk_max)
+      throw std::runtime_error("a cell of 1/4096 of the bounding cube holds " + std::to_string(worst) +
+                               " samples, more than a chunk may (" + std::to_string(chunk_max) +
+                               " for this --memory): raise --memory");
     plan.count_level = level;
     // Sums for every ancestor, then top-down selection.
     std::vector<std::map<NodeKey, std::uint64_t>> sums(std::size_t(level) + 1);
@@ -99,8 +103,9 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
   };
   const double cell = plan.cube.size / double(1ull << level);
   auto append = [&](std::size_t b, const PointSet& batch, std::size_t i) {
+    if (buffers[b].capacity() < per_buffer) buffers[b].reserve(per_buffer);  // exactly: no doubling
     append_raw_points(buffers[b], batch, i, i + 1);
-    if (buffers[b].size() >= per_buffer) flush(b);
+    if (buffers[b].size() + kRawPointBytes > per_buffer) flush(b);
   };
   stream_inputs(inputs, [&](const PointSet& batch) {
     for (std::size_t i = 0; i < batch.size(); ++i) {

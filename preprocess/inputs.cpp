@@ -16,10 +16,13 @@ InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
       std::vector<std::string> found;
-      for (const auto& e : fs::directory_iterator(p, ec)) {
+      fs::directory_iterator it(p, ec);
+      if (ec) throw InputError(p, 0, 0, "a readable folder (" + ec.message() + ")");
+      for (const auto& e : it) {
         std::string ext = e.path().extension().string();
         std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-        if (e.is_regular_file() && std::find(known.begin(), known.end(), ext) != known.end())
+        std::error_code fe;
+        if (e.is_regular_file(fe) && std::find(known.begin(), known.end(), ext) != known.end())
           found.push_back(e.path().string());
       }
       if (found.empty()) throw InputError(p, 0, 0, "a folder holding .ply, .xyz, .pwn, .las, .off or .obj files");
@@ -41,6 +44,7 @@ InputScan stream_inputs(const InputSet& inputs, const std::function<void(const P
   for (const std::string& file : inputs.files) {
     auto source = open_point_source(file, inputs.sampling);
     scan.has_normals |= source->info().has_normals;
+    scan.all_normals &= source->info().has_normals;
     scan.has_colors |= source->info().has_colors;
     while (source->read(batch, 1 << 16)) {
       for (const auto& p : batch.positions) scan.bounds.extend(p);

@@ -23,6 +23,7 @@ struct InputScan {
   Bounds bounds;
   std::uint64_t points = 0;
   bool has_normals = false;  ///< some input has normals
+  bool all_normals = true;   ///< every input has normals
   bool has_colors = false;
   ReadStats stats;           ///< summed over inputs
 };

@@ -64,10 +64,10 @@ struct Builder {
       return {representatives(samples, cube, key, params.rep_grid), params.epsilon};
     }
     // Partition into the eight children, keeping each child's samples in input order.
-    const Bounds box = cube.box(key);
     PointSet child_samples[8];
     for (std::size_t i = 0; i < samples.size(); ++i) {
-      PointSet& c = child_samples[octant_of(box, samples.positions[i])];
+      // The same cell rule as StoreCube::key_at, so lookups by position find the node that holds a sample.
+      PointSet& c = child_samples[cube.key_at(samples.positions[i], key.level + 1).octant_in_parent()];
       c.positions.push_back(samples.positions[i]);
       if (samples.has_normals()) c.normals.push_back(samples.normals[i]);
       if (samples.has_colors()) c.colors.push_back(samples.colors[i]);

@@ -20,7 +20,7 @@ struct LodParams {
   double level_growth = 4.0;
   double lod_tolerance = 0.5;
   std::size_t leaf_max = 32768;   ///< a node with at most this many samples is a leaf
-  int max_level = 24;             ///< deepest level (leaves stop splitting there)
+  int max_level = 19;             ///< deepest level (leaves stop splitting there; keys and voxels fit 21 bits)
   int rep_grid = 128;             ///< a node's spacing is its size / rep_grid; one representative per cell
   CoverParams cover;              ///< crease angle, neighbours, margins (epsilon is set per node)
 };

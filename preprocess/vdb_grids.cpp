@@ -68,7 +68,8 @@ void SparseIntGrid::write(const std::string& path, const std::string& name, doub
   openvdb::Int32Grid::Ptr g = impl_->grid->deepCopy();
   g->setName(name);
   openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(voxel_size);
-  xf->postTranslate(openvdb::Vec3d(origin.x, origin.y, origin.z));
+  // OpenVDB puts index i at the voxel's centre: voxel i covers origin + voxel_size * [i, i+1).
+  xf->postTranslate(openvdb::Vec3d(origin.x, origin.y, origin.z) + 0.5 * voxel_size);
   g->setTransform(xf);
   g->setGridClass(openvdb::GRID_UNKNOWN);
   std::ostringstream os(std::ios::binary);

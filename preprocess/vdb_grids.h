@@ -30,7 +30,8 @@ class SparseIntGrid {
   void for_each_active(const std::function<void(const glm::ivec3&, std::int32_t)>& visit) const;
 
   /// Writes the grid as `name` in a .vdb file whose index space maps to world by `voxel_size` and
-  /// `origin` (cell (i,j,k) covers origin + voxel_size * [i, i+1) etc.). Byte-identical for identical
+  /// `origin` (cell (i,j,k) covers origin + voxel_size * [i, i+1) etc.; OpenVDB's index-to-world
+  /// transform maps i to the cell's centre, origin + voxel_size * (i + 1/2)). Byte-identical for identical
   /// grids: the file's random UUID is replaced by one derived from the content. Atomic (.partial + rename).
   void write(const std::string& path, const std::string& name, double voxel_size, const glm::dvec3& origin) const;
   /// Reads grid `name` of a .vdb file. Throws InputError.

@@ -150,6 +150,11 @@ TEST(BuildCommand, FolderOfMixedTilesBuildsIntoOneStoreAndExportsLevels) {
   EXPECT_GT(read_splat_ply(finest).size(), read_splat_ply(coarse).size());
   EXPECT_EQ(run("export " + store + " --level 99 -o " + coarse), 2);
   EXPECT_EQ(run("build " + dir + " -o " + store + kArgs), 1) << "an existing store must not be overwritten silently";
+  // A trailing slash names the same store (not a folder inside it).
+  ASSERT_EQ(run("build " + dir + " -o " + store + "/" + kArgs + " --force"), 0);
+  EXPECT_NO_THROW(Store again(store));
+  EXPECT_FALSE(fs::exists(store + "/.building"));
+  EXPECT_EQ(run("build " + dir + " -o " + store + kArgs + " --epsilon 0 --force"), 2);
   EXPECT_EQ(run("info " + dir), 1);
 }
 

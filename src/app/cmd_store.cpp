@@ -6,7 +6,9 @@
 #include "preprocess/build_store.h"
 #include "preprocess/chunk_job.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <cstdio>
 #include <unistd.h>
@@ -55,6 +57,7 @@ std::uint64_t parse_size(const std::string& s) {
   else if (unit == "G" || unit == "g" || unit == "GiB") mult = 1024.0 * 1024.0 * 1024.0;
   else if (!unit.empty()) throw UsageError("--memory: unknown unit '" + unit + "' (K, M or G)");
   if (!(v > 0.0) || v * mult < 16.0 * 1024 * 1024) throw UsageError("--memory: at least 16M");
+  if (!(v * mult <= 1024.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0)) throw UsageError("--memory: at most 1024T");
   return std::uint64_t(v * mult);
 }
 
@@ -84,9 +87,16 @@ int build_one_chunk(Args& args, const std::string& raw) {
   const auto halo = args.value("halo");
   const std::uint64_t memory = parse_size(args.value_or("memory", "1G"));
   if (!key || !cube || !output || !epsilon) throw UsageError("--chunk needs --key, --cube, --epsilon and -o");
+  if (!(*epsilon > 0.0)) throw UsageError("--epsilon must be positive");
   (void)args.finish();
   const auto k = csv_numbers("key", *key, 4);
   const auto c = csv_numbers("cube", *cube, 4);
+  const double cells = std::ldexp(1.0, int(std::clamp(k[0], 0.0, 30.0)));
+  bool key_ok = k[0] == std::floor(k[0]) && k[0] >= 0 && k[0] <= LodParams{}.max_level;
+  for (int i = 1; i < 4; ++i) key_ok = key_ok && k[i] == std::floor(k[i]) && k[i] >= 0 && k[i] < cells;
+  if (!key_ok) throw UsageError("--key: expected L,X,Y,Z with whole L in 0.." + std::to_string(LodParams{}.max_level) +
+                                " and 0 <= X,Y,Z < 2^L");
+  if (!(c[3] > 0.0) || !std::isfinite(c[0] + c[1] + c[2] + c[3])) throw UsageError("--cube: finite origin, size > 0");
   const NodeKey node{std::uint8_t(k[0]), std::uint32_t(k[1]), std::uint32_t(k[2]), std::uint32_t(k[3])};
   const StoreCube store_cube{{c[0], c[1], c[2]}, c[3]};
   LodParams lod;
@@ -117,6 +127,7 @@ int cmd_build(Args& args) {
   if (const auto m = args.value("memory")) o.memory_bytes = parse_size(*m);
   o.threads = int(args.integer("threads", 1, 1024).value_or(0));
   o.epsilon = args.number("epsilon", 0.0, 1e300);
+  if (o.epsilon && !(*o.epsilon > 0.0)) throw UsageError("--epsilon must be positive");
   o.resume = args.flag("resume");
   o.force = args.flag("force");
   o.sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));

@@ -80,7 +80,8 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
   const int level = plan.count_level;
   const std::size_t n = plan.chunks.size();
   std::vector<std::vector<std::uint8_t>> buffers(halo > 0.0 ? 2 * n : n);  // [n, 2n): halos
-  const std::size_t per_buffer = std::max<std::size_t>(kRawPointBytes * 64, buffer_bytes / buffers.size());
+  // The budget split evenly; at least one record each (so a huge chunk count costs flushes, not memory).
+  const std::size_t per_buffer = std::max<std::size_t>(kRawPointBytes, buffer_bytes / buffers.size());
   auto flush = [&](std::size_t i) {
     if (buffers[i].empty()) return;
     // Open, append, close: the number of open files stays bounded whatever the chunk count.

@@ -12,11 +12,6 @@
 namespace ps {
 namespace {
 
-int octant_of(const Bounds& box, const glm::dvec3& p) {
-  const glm::dvec3 c = box.center();
-  return int(p.x >= c.x) | int(p.y >= c.y) << 1 | int(p.z >= c.z) << 2;
-}
-
 struct Builder {
   const StoreCube& cube;
   const LodParams& params;
@@ -40,9 +35,9 @@ struct Builder {
     cp.epsilon = 0.9 * epsilon;
     cp.max_radius = cp.max_radius > 0.0 ? std::min(cp.max_radius, 1000.0 * epsilon) : 1000.0 * epsilon;
     node.splats = cover_point_set(samples, cp).splats;
-    const Bounds box = cube.box(key);
     node.octants.reserve(node.splats.size());
-    for (const Splat& s : node.splats) node.octants.push_back(std::uint8_t(octant_of(box, s.center)));
+    for (const Splat& s : node.splats)  // the one cell rule of the store (StoreCube::key_at), as for samples
+      node.octants.push_back(std::uint8_t(cube.key_at(s.center, key.level + 1).octant_in_parent()));
     node.geometric_error = float(epsilon);
     node.spacing = float(spacing);
     return node;

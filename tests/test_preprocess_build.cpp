@@ -166,6 +166,7 @@ TEST(Build, OccupancyGridAgreesWithTheLeaves) {
       continue;
     }
     const NodeRecord& n = store.nodes()[std::size_t(leaf)];
+    wrong += store.find(n.key) != long(leaf);  // lookup by key agrees with the index
     const Bounds b = store.cube().box(n.key);
     const bool inside = glm::all(glm::greaterThanEqual(p, b.min)) && glm::all(glm::lessThanEqual(p, b.max));
     wrong += !n.is_leaf() || !inside;

@@ -43,7 +43,7 @@ std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::ui
     s << f << ':' << fs::file_size(f, ec) << ':' << fs::last_write_time(f, ec).time_since_epoch().count() << ';';
   }
   s << "eps=" << lod.epsilon << ";leaf=" << lod.leaf_max << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance
-    << ";crease=" << lod.cover.crease_angle_deg << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
+    << ";crease=" << lod.cover.crease_angle_deg << ";reduction=" << lod.reduction << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
     << ";density=" << inputs.sampling.density << ";seed=" << inputs.sampling.seed;
   return s.str();
 }
@@ -52,7 +52,7 @@ void write_plan(const std::string& path, const ChunkPlan& plan, const InputScan&
   std::ostringstream j;
   j.precision(17);
   j << "{\"signature\":" << json_string(signature) << ",\"cube\":[" << plan.cube.origin.x << "," << plan.cube.origin.y
-    << "," << plan.cube.origin.z << "," << plan.cube.size << "],\"count_level\":" << plan.count_level
+    << "," << plan.cube.origin.z << "," << plan.cube.size << "],\"count_level\":" << plan.count_level << ",\"leaf_level\":" << plan.leaf_level
     << ",\"points\":" << scan.points << ",\"skipped\":" << scan.stats.skipped_nonfinite << ",\"bounds\":["
     << scan.bounds.min.x << "," << scan.bounds.min.y << "," << scan.bounds.min.z << "," << scan.bounds.max.x << ","
     << scan.bounds.max.y << "," << scan.bounds.max.z << "],\"chunks\":[";
@@ -76,6 +76,7 @@ bool read_plan(const std::string& path, const std::string& signature, ChunkPlan&
   plan.cube.origin = {cube[0].as_number(), cube[1].as_number(), cube[2].as_number()};
   plan.cube.size = cube[3].as_number();
   plan.count_level = int(doc.find("count_level")->as_number());
+  plan.leaf_level = int(doc.find("leaf_level")->as_number());
   scan.points = std::uint64_t(doc.find("points")->as_number());
   scan.stats.skipped_nonfinite = std::uint64_t(doc.find("skipped")->as_number());
   const auto& b = doc.find("bounds")->as_array();
@@ -170,7 +171,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     fs::create_directories(chunks_dir);
     {
       Phase phase(progress, report, "count");
-      plan = plan_chunks(inputs, scan, chunk_max, [&](std::uint64_t n) { phase.update(n, scan.points); });
+      plan = plan_chunks(inputs, scan, chunk_max, lod.leaf_max, [&](std::uint64_t n) { phase.update(n, scan.points); });
       phase.finish(scan.points);
     }
     {
@@ -189,6 +190,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   report.skipped = scan.stats.skipped_nonfinite;
   report.epsilon = lod.epsilon;
   report.chunks = plan.chunks.size();
+  lod.leaf_level = std::min(plan.leaf_level, lod.max_level);
 
   // Phase 4: every chunk, in parallel, each a pure function of its samples.
   {
@@ -227,7 +229,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       std::vector<NodeRecord> nodes = read_chunk_nodes(chunks_dir, chunk_name(i));
       for (NodeRecord& r : nodes) r.file = std::uint32_t(i + 1);  // also for chunks built by `build --chunk`
       records.insert(records.end(), nodes.begin(), nodes.end());
-      roots[plan.chunks[i]] = [&, i] { return read_chunk_root(chunks_dir, chunk_name(i)); };
+      roots[plan.chunks[i]] = [&, i] { return read_chunk_root(chunks_dir, chunk_name(i), plan.cube, lod); };
     }
     std::vector<std::uint8_t> payload;
     if (!(plan.chunks.size() == 1 && plan.chunks[0].level == 0)) {
@@ -300,7 +302,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       << "},\n"
       << "  \"bytes_per_splat\": 32,\n"
       << "  \"parameters\": {\"epsilon\": " << lod.epsilon << ", \"lod_tolerance\": " << lod.lod_tolerance
-      << ", \"leaf_max\": " << lod.leaf_max << ", \"rep_grid\": " << lod.rep_grid
+      << ", \"leaf_max\": " << lod.leaf_max << ", \"leaf_level\": " << lod.leaf_level << ", \"reduction\": "
+      << lod.reduction << ", \"rep_grid\": " << lod.rep_grid
       << ", \"crease_angle\": " << lod.cover.crease_angle_deg << ", \"memory_bytes\": " << options.memory_bytes
       << ", \"chunk_max\": " << chunk_max << ", \"count_level\": " << plan.count_level
       << ", \"occupancy_level\": " << voxel_level << "},\n"

@@ -68,7 +68,8 @@ std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::stri
   return decode_node_records(read_file_bytes(path), path);
 }
 
-SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name) {
+SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name, const StoreCube& cube,
+                            const LodParams& params) {
   SubtreeRoot root;
   const std::vector<std::uint8_t> reps = read_file_bytes(dir + "/" + name + ".reps");
   root.representatives = decode_raw_points(reps.data(), reps.size());
@@ -76,7 +77,13 @@ SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name) {
   const std::vector<NodeRecord> nodes = read_chunk_nodes(dir, name);
   const auto first = std::min_element(nodes.begin(), nodes.end(),
                                       [](const NodeRecord& a, const NodeRecord& c) { return a.key < c.key; });
-  if (first != nodes.end()) root.tolerance = first->geometric_error;
+  if (first != nodes.end()) {
+    root.tolerance = first->geometric_error;
+    root.splats = first->splat_count;
+    std::vector<NodeRecord> sorted = nodes;
+    std::sort(sorted.begin(), sorted.end(), [](const NodeRecord& a, const NodeRecord& c) { return a.key < c.key; });
+    root.natural = natural_tolerance(sorted, first->key, cube, params);
+  }
   return root;
 }
 

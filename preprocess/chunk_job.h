@@ -34,7 +34,9 @@ void write_chunk_result(const std::string& dir, const std::string& name, const C
 bool chunk_result_complete(const std::string& dir, const std::string& name);
 /// Reads back a finished chunk's node records. Throws InputError.
 std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::string& name);
-/// Reads back a finished chunk's root representatives and tolerance. Throws InputError.
-SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name);
+/// Reads back a finished chunk's root representatives, tolerance, splat count and natural tolerance (of
+/// `params`). Throws InputError.
+SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name, const StoreCube& cube,
+                            const LodParams& params);
 
 }  // namespace ps

@@ -31,7 +31,7 @@ StoreCube cube_around(const Bounds& bounds) {
   return cube;
 }
 
-ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64_t chunk_max,
+ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64_t chunk_max, std::uint64_t leaf_max,
                       const std::function<void(std::uint64_t)>& progress) {
   ChunkPlan plan;
   plan.cube = cube_around(scan.bounds);
@@ -70,6 +70,13 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
         if (sums[std::size_t(k.level) + 1].count(k.child(o))) stack.push_back(k.child(o));
     }
     std::sort(plan.chunks.begin(), plan.chunks.end());
+    for (const auto& [cell, n] : cells) {
+      int l = 0;
+      while (l < level && sums[std::size_t(l)].at(cell.ancestor(l)) > leaf_max) ++l;
+      if (l == level && n > leaf_max)
+        l += int(std::ceil(std::log(double(n) / double(std::max<std::uint64_t>(leaf_max, 1))) / std::log(4.0)));
+      plan.leaf_level = std::max(plan.leaf_level, l);
+    }
     for (const NodeKey& k : plan.chunks) plan.counts.push_back(sums[k.level].at(k));
     return plan;
   }

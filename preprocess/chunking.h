@@ -16,6 +16,10 @@ struct ChunkPlan {
   int count_level = 0;                 ///< the counting grid has 2^count_level cells per axis
   std::vector<NodeKey> chunks;         ///< sorted; disjoint; together they hold every counted cell
   std::vector<std::uint64_t> counts;   ///< samples per chunk
+  /// Estimated depth of the deepest leaves (LodParams::leaf_level): where a node first holds at most
+  /// leaf_max samples, extrapolated below the counting level at a quarter of the samples per level (a
+  /// surface). The maximum over the counting cells.
+  int leaf_level = 0;
 };
 
 /// The root cube around `bounds`: a cube a little larger than the box's longest side, centred on it.
@@ -24,7 +28,7 @@ StoreCube cube_around(const Bounds& bounds);
 /// Counting pass (a sparse OpenVDB grid at a level chosen from the point count) and chunk selection: a
 /// node becomes a chunk when it holds at most `chunk_max` samples (or is a counting cell). A counting
 /// cell over the budget makes the pass repeat one level finer, up to level 12.
-ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64_t chunk_max,
+ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64_t chunk_max, std::uint64_t leaf_max,
                       const std::function<void(std::uint64_t)>& progress = {});
 
 /// Distribution pass: streams the inputs once more and appends every sample, as a raw 40-byte record,

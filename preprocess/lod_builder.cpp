@@ -1,7 +1,9 @@
 // Level-of-detail refitting: leaves are covered by Phong splats exactly as `phongsplat fit` does
 // (Botsch et al. 2004 Sec. 3 per cluster, cover_point_set for the set); a coarser node is covered over
 // one representative sample per cell of its own spacing with a tolerance four times its children's, so
-// every level is a complete surface approximation at its resolution with about a quarter of the splats.
+// every level is a complete surface approximation at its resolution with about a quarter of the splats
+// on curved surfaces. Where sharp features bound the splats (flat faces between creases) the count does
+// not fall with the tolerance: such a node is refitted coarser until it earns its place (LodParams).
 #include "preprocess/lod_builder.h"
 
 #include <algorithm>
@@ -11,6 +13,32 @@
 
 namespace ps {
 namespace {
+
+// Grows a splat's radii by factors ku, kv >= 1 about its centre, keeping its normal field and clip lines
+// where they were in object space (u and v shrink by the factors, so alpha, beta and the clip lines'
+// a, b grow by them).
+void grow_radii(Splat& s, double ku, double kv) {
+  s.axis_u = glm::vec3(glm::dvec3(s.axis_u) * ku);
+  s.axis_v = glm::vec3(glm::dvec3(s.axis_v) * kv);
+  s.alpha = float(s.alpha * ku);
+  s.beta = float(s.beta * kv);
+  for (ClipLine& l : s.clip)
+    if (l.active()) l.a = float(l.a * ku), l.b = float(l.b * kv);
+}
+
+// The compact encoding rounds radii to nearest (relative 2^-12), moves the centre by up to
+// extent / 131070 per axis and turns the frame by up to 1.7e-4 rad (compact_splat.h): a sample on the
+// rim of the fitted ellipse could fall just outside the decoded one. Growing the radii by more than those
+// errors before encoding keeps every covered sample covered.
+void reserve_for_quantization(Splat& s, double node_extent) {
+  const double ru = s.radius_u(), rv = s.radius_v();
+  if (!(ru > 0.0) || !(rv > 0.0)) return;
+  const double shift = std::sqrt(3.0) * node_extent / 131070.0 + 2e-4 * std::max(ru, rv);
+  grow_radii(s, 1.0 + 1e-3 + shift / ru, 1.0 + 1e-3 + shift / rv);
+  // Clip line ends may also move inwards by up to 1e-4 (u, v) units: move the lines out by more.
+  for (ClipLine& l : s.clip)
+    if (l.active()) l.c = float(l.c + 3e-4 * std::hypot(double(l.a), double(l.b)));
+}
 
 struct Builder {
   const StoreCube& cube;
@@ -27,14 +55,18 @@ struct Builder {
 
   // Fits with 90% of the tolerance: the rest is reserved for the store's quantization (compact_splat.h:
   // centre <= extent / 131070, plane normal <= 6.5e-5 rad, which the radius cap of 1000 tolerances keeps
-  // below 7% of it), so decoded splats still cover their samples within `epsilon`.
-  NodeOutput fit(const NodeKey& key, const PointSet& samples, double epsilon, double spacing) {
+  // below 7% of it), and grows the radii past the encoding's rounding, so decoded splats still cover
+  // their samples within `epsilon`.
+  NodeOutput fit(const NodeKey& key, const PointSet& samples, double epsilon, double spacing, bool creases = true) {
     NodeOutput node;
     node.key = key;
     CoverParams cp = params.cover;
+    if (!creases) cp.crease_angle_deg = 180.0;  // |cos| >= -1 always: no crease edges, no clip lines
     cp.epsilon = 0.9 * epsilon;
     cp.max_radius = cp.max_radius > 0.0 ? std::min(cp.max_radius, 1000.0 * epsilon) : 1000.0 * epsilon;
     node.splats = cover_point_set(samples, cp).splats;
+    const double extent = cube.size / double(1ull << key.level);
+    for (Splat& s : node.splats) reserve_for_quantization(s, extent);
     node.octants.reserve(node.splats.size());
     for (const Splat& s : node.splats)  // the one cell rule of the store (StoreCube::key_at), as for samples
       node.octants.push_back(std::uint8_t(cube.key_at(s.center, key.level + 1).octant_in_parent()));
@@ -51,12 +83,15 @@ struct Builder {
     }
     const double size = cube.size / double(1ull << key.level);
     const double spacing = size / params.rep_grid;
-    const bool split = (samples.size() > params.leaf_max && key.level < params.max_level) || has_terminal_below(key);
+    const bool crowded = samples.size() > params.leaf_max ||
+                         (samples.size() > params.leaf_max / 16 && key.level < params.leaf_level);
+    const bool split = (crowded && key.level < params.max_level) || has_terminal_below(key);
     if (!split) {
       if (samples.empty()) return {};
       NodeOutput leaf = fit(key, samples, params.epsilon, spacing);
+      const std::size_t count = leaf.splats.size();
       out.push_back(std::move(leaf));
-      return {representatives(samples, cube, key, params.rep_grid), params.epsilon};
+      return {representatives(samples, cube, key, params.rep_grid), params.epsilon, count, params.epsilon};
     }
     // Partition into the eight children, keeping each child's samples in input order.
     PointSet child_samples[8];
@@ -69,7 +104,8 @@ struct Builder {
     }
     samples = PointSet{};  // release before recursing
     PointSet gathered;
-    double child_tolerance = params.epsilon;
+    double child_tolerance = params.epsilon, child_natural = params.epsilon;
+    std::size_t child_splats = 0;
     std::uint8_t mask = 0;
     for (int o = 0; o < 8; ++o) {
       const NodeKey child = key.child(o);
@@ -79,14 +115,36 @@ struct Builder {
       mask = std::uint8_t(mask | (1u << o));
       gathered.append(sub.representatives);
       child_tolerance = std::max(child_tolerance, sub.tolerance);
+      child_natural = std::max(child_natural, sub.natural);
+      child_splats += sub.splats;
     }
     if (gathered.empty()) return {};
     PointSet reps = representatives(gathered, cube, key, params.rep_grid);
-    const double tolerance = std::max(params.level_growth * child_tolerance, params.lod_tolerance * spacing);
-    NodeOutput node = fit(key, reps, tolerance, spacing);
+    const double natural = std::max(params.level_growth * child_natural, params.lod_tolerance * spacing);
+    NodeOutput node = fit_inner(key, reps, std::max(natural, child_tolerance), spacing, size, child_splats);
     node.child_mask = mask;
+    SubtreeRoot root{std::move(reps), node.geometric_error, node.splats.size(), natural};
     out.push_back(std::move(node));
-    return {std::move(reps), tolerance};
+    return root;
+  }
+
+  // The refitting schedule of LodParams::reduction. Deterministic: it depends only on the counts.
+  NodeOutput fit_inner(const NodeKey& key, const PointSet& reps, double tolerance, double spacing, double size,
+                       std::size_t child_splats) {
+    NodeOutput best = fit(key, reps, tolerance, spacing);
+    if (params.reduction <= 0.0) return best;
+    const double budget = double(child_splats) / params.reduction;
+    struct Attempt {
+      double scale;
+      bool creases;
+    };
+    static constexpr Attempt kSchedule[] = {{2, true}, {1, false}, {2, false}, {4, false}, {8, false}};
+    for (const Attempt& a : kSchedule) {
+      if (double(best.splats.size()) <= budget || a.scale * tolerance > size) break;
+      NodeOutput coarser = fit(key, reps, a.scale * tolerance, spacing, a.creases);
+      if (coarser.splats.size() < best.splats.size()) best = std::move(coarser);
+    }
+    return best;
   }
 };
 
@@ -142,6 +200,18 @@ PointSet representatives(const PointSet& samples, const StoreCube& cube, const N
     if (samples.has_colors()) out.colors.push_back(glm::u8vec3(glm::round(c->color / double(c->count))));
   }
   return out;
+}
+
+double natural_tolerance(const std::vector<NodeRecord>& records, const NodeKey& node, const StoreCube& cube,
+                         const LodParams& params) {
+  const auto it = std::lower_bound(records.begin(), records.end(), node,
+                                   [](const NodeRecord& r, const NodeKey& k) { return r.key < k; });
+  if (it == records.end() || !(it->key == node) || it->is_leaf()) return params.epsilon;
+  double child = params.epsilon;
+  for (int o = 0; o < 8; ++o)
+    if (it->child_mask >> o & 1) child = std::max(child, natural_tolerance(records, node.child(o), cube, params));
+  const double spacing = cube.size / double(1ull << node.level) / params.rep_grid;
+  return std::max(params.level_growth * child, params.lod_tolerance * spacing);
 }
 
 SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,

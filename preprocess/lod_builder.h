@@ -19,7 +19,19 @@ struct LodParams {
   /// hold about a quarter of the splats (2 would give a half).
   double level_growth = 4.0;
   double lod_tolerance = 0.5;
-  std::size_t leaf_max = 32768;   ///< a node with at most this many samples is a leaf
+  std::size_t leaf_max = 32768;   ///< a node with at most this many samples is a leaf ...
+  /// ... unless it is above `leaf_level` and holds more than leaf_max / 16 samples: then it splits too, so
+  /// that leaves sit at one depth wherever the sampling density is alike (a node that a surface only
+  /// grazes holds few samples, and a leaf left one level up would be shared, at full detail, by the cuts
+  /// of two levels). build_store sets leaf_level from the counting grid (chunking.h); 0 = no such rule.
+  int leaf_level = 0;
+  /// An inner node must replace its children by at most 1/reduction of their splats, or it is refitted:
+  /// first at twice its tolerance, then without sharp features (creases neither stop clusters nor clip
+  /// them), then at 2, 4 and 8 times its tolerance; the first fit within budget is kept (else the one with
+  /// the fewest splats), and its tolerance is the node's geometric error. 0 = never refit. Such a node
+  /// trades its sharp features and accuracy for its budget: the store's geometric errors say so, and
+  /// the runtime descends to its children sooner.
+  double reduction = 2.5;
   int max_level = 19;             ///< deepest level (leaves stop splitting there; keys and voxels fit 21 bits)
   int rep_grid = 128;             ///< a node's spacing is its size / rep_grid; one representative per cell
   CoverParams cover;              ///< crease angle, neighbours, margins (epsilon is set per node)
@@ -39,7 +51,17 @@ struct NodeOutput {
 struct SubtreeRoot {
   PointSet representatives;
   double tolerance = 0.0;
+  std::size_t splats = 0;  ///< the root node's own splat count (the budget of the node above)
+  /// The tolerance the root would have without refits (LodParams::reduction): epsilon at leaves, else
+  /// max(level_growth * children's natural tolerance, lod_tolerance * spacing). A refit coarsens one
+  /// node; the levels above start again from the natural chain (but never below a child's tolerance).
+  double natural = 0.0;
 };
+
+/// The natural tolerance of `node` (SubtreeRoot::natural) from the records of its subtree (read back
+/// from a finished chunk). `records` sorted by key.
+double natural_tolerance(const std::vector<NodeRecord>& records, const NodeKey& node, const StoreCube& cube,
+                         const LodParams& params);
 
 struct SubtreeOutput {
   std::vector<NodeOutput> nodes;  ///< sorted by NodeKey

@@ -205,7 +205,10 @@ TEST(BuildCommand, ChunkStepAloneReproducesTheFullBuild) {
   std::snprintf(cube, sizeof cube, "%.17g,%.17g,%.17g,%.17g", st.cube().origin.x, st.cube().origin.y, st.cube().origin.z,
                 st.cube().size);
   const std::string out = tmp("one_chunk_alone");
-  ASSERT_EQ(run("build --chunk " + raw + " --key 0,0,0,0 --cube " + cube + " --epsilon 2e-3 --memory 1G -o " + out), 0);
+  const int leaf_level = int(st.meta().find("parameters")->find("leaf_level")->as_number());
+  ASSERT_EQ(run("build --chunk " + raw + " --key 0,0,0,0 --cube " + cube + " --epsilon 2e-3 --memory 1G --leaf-level " +
+                std::to_string(leaf_level) + " -o " + out),
+            0);
   const auto a = read_file_bytes(out + ".bin"), b = read_file_bytes(store + "/chunks/0.bin");
   EXPECT_GT(a.size(), 0u);
   EXPECT_TRUE(a == b) << "the chunk step alone differs from the full build";

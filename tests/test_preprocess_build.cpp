@@ -6,8 +6,10 @@
 
 #include "geom/analytic_surfaces.h"
 #include "geom/kdtree.h"
+#include "geom/procedural.h"
 #include "io/point_source.h"
 #include "io/store_reader.h"
+#include "splat/field_quality.h"
 
 #include "test_tmp.h"
 
@@ -65,48 +67,6 @@ const Fixture& torus_store() {
   return f;
 }
 
-struct Covering {
-  std::size_t uncovered = 0;
-  double rms_linear = 0.0, rms_constant = 0.0;  // radians, over covered samples
-};
-
-// For each sample: a splat of the cut that covers it within `eps` (plane distance and clipped ellipse);
-// the field errors use the covering splat nearest to the sample.
-Covering check_cut(const std::vector<Splat>& splats, const PointSet& pts, double eps) {
-  std::vector<glm::dvec3> centers;
-  double reach = 0.0;
-  for (const Splat& s : splats) centers.push_back(s.center), reach = std::max({reach, s.radius_u(), s.radius_v()});
-  const KdTree tree(centers);
-  std::vector<Neighbor> nb;
-  Covering c;
-  double lin = 0.0, con = 0.0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    const glm::dvec3& p = pts.positions[i];
-    tree.radius(p, reach * 1.001, nb);
-    const Splat* hit = nullptr;
-    for (const Neighbor& x : nb) {
-      const Splat& s = splats[x.index];
-      if (std::abs(s.plane_distance(p)) <= eps && s.covers(p, 1e-4)) {
-        hit = &s;
-        break;
-      }
-    }
-    if (!hit) {
-      ++c.uncovered;
-      continue;
-    }
-    const glm::dvec2 uv = hit->params(p);
-    const glm::dvec3 truth(pts.normals[i]);
-    const double a = std::acos(std::min(1.0, std::abs(glm::dot(hit->normal_at(uv.x, uv.y), truth))));
-    const double b = std::acos(std::min(1.0, std::abs(glm::dot(glm::dvec3(hit->normal), truth))));
-    lin += a * a, con += b * b, ++n;
-  }
-  c.rms_linear = std::sqrt(lin / double(std::max<std::size_t>(n, 1)));
-  c.rms_constant = std::sqrt(con / double(std::max<std::size_t>(n, 1)));
-  return c;
-}
-
 TEST(Build, FinestLevelCoversEverySampleWithinEpsilon) {
   const Fixture& f = torus_store();
   const Store store(f.store);
@@ -115,7 +75,7 @@ TEST(Build, FinestLevelCoversEverySampleWithinEpsilon) {
     const auto s = store.read_splats(*n);
     finest.insert(finest.end(), s.begin(), s.end());
   }
-  const Covering c = check_cut(finest, f.samples, f.epsilon);
+  const CutCoverage c = cut_coverage(finest, f.samples, f.epsilon);
   std::cout << "finest level: " << finest.size() << " splats, " << c.uncovered << " samples uncovered\n";
   EXPECT_EQ(c.uncovered, 0u);
 }
@@ -134,7 +94,7 @@ TEST(Build, EachLevelHasAtMostTwoFifthsOfTheSplatsBelowAndBetterThanConstantNorm
     }
     counts.push_back(cut.size());
     // Every level is a complete surface: the samples are covered within the level's own tolerance.
-    const Covering c = check_cut(cut, f.samples, std::max(err, f.epsilon) * 1.05);
+    const CutCoverage c = cut_coverage(cut, f.samples, std::max(err, f.epsilon) * 1.05);
     const double deg = 180.0 / std::numbers::pi;
     std::cout << "level " << level << ": " << cut.size() << " splats, tolerance " << err << ", uncovered "
               << c.uncovered << ", RMS normal error linear " << c.rms_linear * deg << " deg, constant "
@@ -147,6 +107,62 @@ TEST(Build, EachLevelHasAtMostTwoFifthsOfTheSplatsBelowAndBetterThanConstantNorm
     if (counts[l - 1] >= 50) {
       EXPECT_LE(2.5 * double(counts[l - 1]), double(counts[l])) << "level " << l - 1;
     }
+}
+
+// Flat faces bounded by creases (a generated city of box buildings, the fandisk CAD part) are where
+// refitting alone does not shrink a level: every face keeps at least one splat per node. The levels must
+// shrink there too (LodParams::reduction), every level must stay a complete surface within its own
+// geometric error, and errors must grow towards the root (what screen-space-error selection assumes).
+void expect_levels_shrink(const std::string& name, const PointSet& samples) {
+  const std::string input = tmp(name + ".xyz");
+  write_xyz(input, samples);
+  BuildOptions o;
+  o.inputs = {input};
+  o.output = tmp(name + ".store");
+  o.memory_bytes = 16ull << 20;
+  o.force = true;
+  const BuildReport r = build_store(o);
+  EXPECT_GT(r.chunks, 4u);
+  const Store store(o.output);
+  std::vector<std::size_t> counts;
+  for (int level = 0; level <= store.depth(); ++level) {
+    std::vector<Splat> cut;
+    double err = 0.0;
+    for (const NodeRecord* n : store.cut(level)) {
+      const auto s = store.read_splats(*n);
+      cut.insert(cut.end(), s.begin(), s.end());
+      err = std::max(err, double(n->geometric_error));
+    }
+    counts.push_back(cut.size());
+    const CutCoverage c = cut_coverage(cut, samples, err * 1.05);
+    std::cout << name << " level " << level << ": " << cut.size() << " splats, error " << err << ", uncovered "
+              << c.uncovered << "\n";
+    if (level == store.depth()) EXPECT_EQ(c.uncovered, 0u) << name << ": the finest level";
+    EXPECT_LE(double(c.uncovered), 1e-3 * double(samples.size())) << name << " level " << level;
+  }
+  for (std::size_t l = 1; l < counts.size(); ++l)
+    if (counts[l] >= 50) {
+      EXPECT_LE(2.5 * double(counts[l - 1]), double(counts[l])) << name << " level " << l - 1;
+    }
+  for (const NodeRecord& n : store.nodes())
+    for (int o = 0; o < 8; ++o)
+      if (n.child_mask >> o & 1) {
+        const long c = store.find(n.key.child(o));
+        ASSERT_GE(c, 0);
+        EXPECT_GE(n.geometric_error, store.nodes()[std::size_t(c)].geometric_error) << n.key.name();
+      }
+}
+
+TEST(Build, LevelsShrinkWhereCreasesBoundFlatFaces) {
+  PointSet city;
+  ProceduralSampler(ProceduralSurface::city, 3).sample(0, 300000, city);
+  expect_levels_shrink("city", city);
+  const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/fandisk.off";
+  ASSERT_TRUE(fs::exists(mesh)) << mesh << " is missing: run tools/fetch-data.sh";
+  MeshSampling sampling;
+  sampling.samples = 300000;
+  auto source = open_point_source(mesh, sampling);
+  expect_levels_shrink("fandisk", read_all(*source));
 }
 
 TEST(Build, OccupancyGridAgreesWithTheLeaves) {

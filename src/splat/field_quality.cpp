@@ -2,6 +2,7 @@
 
 #include "geom/kdtree.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -32,6 +33,46 @@ FieldErrors knn_cluster_field_errors(const PointSet& points, std::size_t cluster
     e.constant = std::sqrt(con2 / double(e.samples));
   }
   return e;
+}
+
+CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& points, double epsilon) {
+  CutCoverage c;
+  c.samples = points.size();
+  if (splats.empty()) {
+    c.uncovered = points.size();
+    return c;
+  }
+  std::vector<glm::dvec3> centers;
+  double reach = 0.0;
+  for (const Splat& s : splats) centers.push_back(s.center), reach = std::max({reach, s.radius_u(), s.radius_v()});
+  const KdTree tree(centers);
+  std::vector<Neighbor> nb;
+  double lin = 0.0, con = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3& p = points.positions[i];
+    tree.radius(p, reach * 1.001, nb);
+    const Splat* hit = nullptr;
+    for (const Neighbor& x : nb) {
+      const Splat& s = splats[x.index];
+      if (std::abs(s.plane_distance(p)) <= epsilon && s.covers(p, 1e-4)) {
+        hit = &s;
+        break;
+      }
+    }
+    if (!hit) {
+      ++c.uncovered;
+      continue;
+    }
+    const glm::dvec2 uv = hit->params(p);
+    const glm::dvec3 truth(points.normals[i]);
+    const double a = std::acos(std::min(1.0, std::abs(glm::dot(hit->normal_at(uv.x, uv.y), truth))));
+    const double b = std::acos(std::min(1.0, std::abs(glm::dot(glm::dvec3(hit->normal), truth))));
+    lin += a * a, con += b * b, ++n;
+  }
+  c.rms_linear = std::sqrt(lin / double(std::max<std::size_t>(n, 1)));
+  c.rms_constant = std::sqrt(con / double(std::max<std::size_t>(n, 1)));
+  return c;
 }
 
 }  // namespace ps

@@ -6,6 +6,7 @@
 #include "splat/splat_fit.h"
 
 #include <cstddef>
+#include <vector>
 
 namespace ps {
 
@@ -20,5 +21,18 @@ struct FieldErrors {
 /// (fit_splat with default options) and compares both normal models with the samples' own normals.
 /// `points` must have normals.
 FieldErrors knn_cluster_field_errors(const PointSet& points, std::size_t cluster_size, std::size_t stride);
+
+/// How a set of splats (one level of a store, say) covers samples with known normals.
+struct CutCoverage {
+  std::size_t samples = 0;
+  std::size_t uncovered = 0;     ///< samples farther than `epsilon` from every splat's plane, or outside its ellipse
+  double rms_linear = 0.0;       ///< radians, over covered samples: the covering splat's linear field (Eq. 2)
+  double rms_constant = 0.0;     ///< radians: the same splat's constant normal
+};
+
+/// For each sample, the first splat (by centre distance) whose plane is within `epsilon` and whose
+/// clipped ellipse contains it; the normal errors are measured against that splat. `points` must have
+/// normals (unoriented: angles are taken up to sign).
+CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& points, double epsilon);
 
 }  // namespace ps

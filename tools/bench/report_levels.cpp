@@ -1,0 +1,101 @@
+// Prints, for every level of a store (the cut at depth L: the nodes at L plus the leaves above it, as
+// `phongsplat export --level L` writes it), its splat count, the ratio to the level below, the splats of
+// leaves shared with the level below, the largest geometric error, and, given the input samples (with
+// normals), how many samples the level leaves uncovered within its own error and the RMS angle between
+// the sample normals and the splats' linear normal fields (Eq. 2) versus their constant normals.
+// usage: report_levels STORE [--samples INPUT] [--max-samples N]   one JSON line per level, then a summary.
+#include "io/input_error.h"
+#include "io/point_source.h"
+#include "io/store_reader.h"
+#include "splat/field_quality.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <numbers>
+#include <string>
+
+namespace {
+
+// Every k-th sample of the inputs, k chosen so that at most `max_samples` remain.
+ps::PointSet read_every_kth(const std::string& path, std::uint64_t expected, std::uint64_t max_samples) {
+  const std::uint64_t k = std::max<std::uint64_t>(1, (expected + max_samples - 1) / std::max<std::uint64_t>(max_samples, 1));
+  auto source = ps::open_point_source(path);
+  if (!source->info().has_normals) throw std::runtime_error(path + ": the samples need normals to be compared");
+  ps::PointSet out, batch;
+  std::uint64_t index = 0;
+  while (source->read(batch, 1 << 16) > 0)
+    for (std::size_t i = 0; i < batch.size(); ++i, ++index)
+      if (index % k == 0) {
+        out.positions.push_back(batch.positions[i]);
+        out.normals.push_back(batch.normals[i]);
+      }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help")) {
+    std::puts("usage: report_levels STORE [--samples INPUT] [--max-samples N]\n"
+              "Per level of STORE: splats, ratio to the level below, shared leaf splats, largest geometric error;\n"
+              "with --samples (a file with normals): uncovered samples and RMS normal error, linear vs constant.\n"
+              "--max-samples N: compare every k-th sample so that at most N are used (default: all).");
+    return argc < 2 ? 2 : 0;
+  }
+  std::string samples_path;
+  std::uint64_t max_samples = ~0ull;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--samples")) samples_path = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--max-samples")) max_samples = std::strtoull(argv[i + 1], nullptr, 10);
+    else {
+      std::fprintf(stderr, "report_levels: unknown option %s\n", argv[i]);
+      return 2;
+    }
+  }
+  try {
+    const ps::Store store(argv[1]);
+    const std::uint64_t points = std::uint64_t(store.meta().find("counts")->find("points")->as_number());
+    const ps::PointSet samples = samples_path.empty() ? ps::PointSet{} : read_every_kth(samples_path, points, max_samples);
+    const double deg = 180.0 / std::numbers::pi;
+    std::vector<std::size_t> counts(std::size_t(store.depth()) + 1);
+    std::vector<std::size_t> shared(counts.size());
+    for (int level = 0; level <= store.depth(); ++level)
+      for (const ps::NodeRecord* n : store.cut(level)) {
+        counts[std::size_t(level)] += n->splat_count;
+        if (n->is_leaf() && n->key.level < level) shared[std::size_t(level)] += n->splat_count;
+      }
+    double worst_ratio = 0.0;
+    for (int level = 0; level <= store.depth(); ++level) {
+      const std::size_t l = std::size_t(level);
+      const double ratio = l + 1 < counts.size() ? double(counts[l]) / double(counts[l + 1]) : 0.0;
+      worst_ratio = std::max(worst_ratio, ratio);
+      std::printf("{\"report\":\"levels\",\"level\":%d,\"splats\":%zu,\"ratio_to_finer\":%.4f,\"leaf_splats_shared_with_finer\":%zu",
+                  level, counts[l], ratio, l + 1 < counts.size() ? shared[l + 1] : 0);
+      std::vector<ps::Splat> cut;
+      double error = 0.0;
+      for (const ps::NodeRecord* n : store.cut(level)) {
+        const auto s = store.read_splats(*n);
+        cut.insert(cut.end(), s.begin(), s.end());
+        error = std::max(error, double(n->geometric_error));
+      }
+      std::printf(",\"geometric_error\":%.6g", error);
+      if (!samples.empty()) {
+        // Within the level's own error (5% slack for the float rounding of positions and the error).
+        const ps::CutCoverage c = ps::cut_coverage(cut, samples, error * 1.05);
+        std::printf(",\"samples\":%zu,\"uncovered\":%zu,\"rms_deg_linear\":%.4f,\"rms_deg_constant\":%.4f", c.samples,
+                    c.uncovered, c.rms_linear * deg, c.rms_constant * deg);
+      }
+      std::printf("}\n");
+      std::fflush(stdout);
+    }
+    std::printf("{\"report\":\"levels_summary\",\"store\":\"%s\",\"levels\":%zu,\"finest_splats\":%zu,\"worst_ratio\":%.4f}\n",
+                argv[1], counts.size(), counts.back(), worst_ratio);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "report_levels: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -74,15 +74,12 @@ SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name, con
   const std::vector<std::uint8_t> reps = read_file_bytes(dir + "/" + name + ".reps");
   root.representatives = decode_raw_points(reps.data(), reps.size());
   // The chunk root is the chunk's shallowest node; its record holds the tolerance it was fitted at.
-  const std::vector<NodeRecord> nodes = read_chunk_nodes(dir, name);
-  const auto first = std::min_element(nodes.begin(), nodes.end(),
-                                      [](const NodeRecord& a, const NodeRecord& c) { return a.key < c.key; });
-  if (first != nodes.end()) {
-    root.tolerance = first->geometric_error;
-    root.splats = first->splat_count;
-    std::vector<NodeRecord> sorted = nodes;
-    std::sort(sorted.begin(), sorted.end(), [](const NodeRecord& a, const NodeRecord& c) { return a.key < c.key; });
-    root.natural = natural_tolerance(sorted, first->key, cube, params);
+  std::vector<NodeRecord> nodes = read_chunk_nodes(dir, name);
+  std::sort(nodes.begin(), nodes.end(), [](const NodeRecord& a, const NodeRecord& c) { return a.key < c.key; });
+  if (!nodes.empty()) {
+    root.tolerance = nodes.front().geometric_error;
+    root.splats = nodes.front().splat_count;
+    root.natural = natural_tolerance(nodes, nodes.front().key, cube, params);
   }
   return root;
 }

@@ -70,11 +70,7 @@ const Fixture& torus_store() {
 TEST(Build, FinestLevelCoversEverySampleWithinEpsilon) {
   const Fixture& f = torus_store();
   const Store store(f.store);
-  std::vector<Splat> finest;
-  for (const NodeRecord* n : store.cut(-1)) {
-    const auto s = store.read_splats(*n);
-    finest.insert(finest.end(), s.begin(), s.end());
-  }
+  const std::vector<Splat> finest = store.read_cut(-1);
   const CutCoverage c = cut_coverage(finest, f.samples, f.epsilon);
   std::cout << "finest level: " << finest.size() << " splats, " << c.uncovered << " samples uncovered\n";
   EXPECT_EQ(c.uncovered, 0u);
@@ -85,13 +81,8 @@ TEST(Build, EachLevelHasAtMostTwoFifthsOfTheSplatsBelowAndBetterThanConstantNorm
   const Store store(f.store);
   std::vector<std::size_t> counts;
   for (int level = 0; level <= store.depth(); ++level) {
-    std::vector<Splat> cut;
     double err = 0.0;
-    for (const NodeRecord* n : store.cut(level)) {
-      const auto s = store.read_splats(*n);
-      cut.insert(cut.end(), s.begin(), s.end());
-      err = std::max(err, double(n->geometric_error));
-    }
+    const std::vector<Splat> cut = store.read_cut(level, &err);
     counts.push_back(cut.size());
     // Every level is a complete surface: the samples are covered within the level's own tolerance.
     const CutCoverage c = cut_coverage(cut, f.samples, std::max(err, f.epsilon) * 1.05);
@@ -126,18 +117,15 @@ void expect_levels_shrink(const std::string& name, const PointSet& samples) {
   const Store store(o.output);
   std::vector<std::size_t> counts;
   for (int level = 0; level <= store.depth(); ++level) {
-    std::vector<Splat> cut;
     double err = 0.0;
-    for (const NodeRecord* n : store.cut(level)) {
-      const auto s = store.read_splats(*n);
-      cut.insert(cut.end(), s.begin(), s.end());
-      err = std::max(err, double(n->geometric_error));
-    }
+    const std::vector<Splat> cut = store.read_cut(level, &err);
     counts.push_back(cut.size());
     const CutCoverage c = cut_coverage(cut, samples, err * 1.05);
     std::cout << name << " level " << level << ": " << cut.size() << " splats, error " << err << ", uncovered "
               << c.uncovered << "\n";
-    if (level == store.depth()) EXPECT_EQ(c.uncovered, 0u) << name << ": the finest level";
+    if (level == store.depth()) {
+      EXPECT_EQ(c.uncovered, 0u) << name << ": the finest level";
+    }
     EXPECT_LE(double(c.uncovered), 1e-3 * double(samples.size())) << name << " level " << level;
   }
   for (std::size_t l = 1; l < counts.size(); ++l)
@@ -145,9 +133,9 @@ void expect_levels_shrink(const std::string& name, const PointSet& samples) {
       EXPECT_LE(2.5 * double(counts[l - 1]), double(counts[l])) << name << " level " << l - 1;
     }
   for (const NodeRecord& n : store.nodes())
-    for (int o = 0; o < 8; ++o)
-      if (n.child_mask >> o & 1) {
-        const long c = store.find(n.key.child(o));
+    for (int octant = 0; octant < 8; ++octant)
+      if (n.child_mask >> octant & 1) {
+        const long c = store.find(n.key.child(octant));
         ASSERT_GE(c, 0);
         EXPECT_GE(n.geometric_error, store.nodes()[std::size_t(c)].geometric_error) << n.key.name();
       }
@@ -243,18 +231,17 @@ double fraction_within_10_degrees(AnalyticSurface surface, const std::string& na
   EXPECT_GT(r.chunks, 4u);
   const Store store(o.output);
   std::size_t good = 0, counted = 0;
-  for (const NodeRecord* n : store.cut(-1))
-    for (const Splat& s : store.read_splats(*n)) {
-      const glm::dvec3 truth = analytic_normal(surface, s.center);
-      if (surface == AnalyticSurface::cube) {  // sharp edges excepted: centres within 0.02 of an edge
-        const glm::dvec3 a = glm::abs(s.center);
-        int near_face = 0;
-        for (int k = 0; k < 3; ++k) near_face += a[k] > 0.48;
-        if (near_face > 1) continue;
-      }
-      ++counted;
-      good += std::abs(glm::dot(glm::dvec3(s.normal), truth)) > std::cos(10.0 * std::numbers::pi / 180.0);
+  for (const Splat& s : store.read_cut(-1)) {
+    const glm::dvec3 truth = analytic_normal(surface, s.center);
+    if (surface == AnalyticSurface::cube) {  // sharp edges excepted: centres within 0.02 of an edge
+      const glm::dvec3 a = glm::abs(s.center);
+      int near_face = 0;
+      for (int k = 0; k < 3; ++k) near_face += a[k] > 0.48;
+      if (near_face > 1) continue;
     }
+    ++counted;
+    good += std::abs(glm::dot(glm::dvec3(s.normal), truth)) > std::cos(10.0 * std::numbers::pi / 180.0);
+  }
   const double fraction = double(good) / double(std::max<std::size_t>(counted, 1));
   std::cout << name << ": " << 100.0 * fraction << "% of " << counted << " splats within 10 degrees, " << r.chunks
             << " chunks\n";
@@ -293,20 +280,20 @@ TEST(Build, NormalsEstimatedOutOfCoreOnFandisk) {
   std::vector<Neighbor> nb;
   const Store store(o.output);
   std::size_t good = 0, counted = 0;
-  for (const NodeRecord* n : store.cut(-1))
-    for (const Splat& s : store.read_splats(*n)) {
-      tree.radius(s.center, std::max(s.radius_u(), s.radius_v()), nb);
-      if (nb.empty()) tree.knn(s.center, 1, nb);
-      const glm::dvec3 t(truth.normals[nb[0].index]);
-      bool sharp = false;
-      for (const Neighbor& x : nb) sharp |= std::abs(glm::dot(glm::dvec3(truth.normals[x.index]), t)) < std::cos(30.0 * std::numbers::pi / 180.0);
-      if (sharp) continue;
-      ++counted;
-      good += std::abs(glm::dot(glm::dvec3(s.normal), t)) > std::cos(10.0 * std::numbers::pi / 180.0);
-    }
+  for (const Splat& s : store.read_cut(-1)) {
+    tree.radius(s.center, std::max(s.radius_u(), s.radius_v()), nb);
+    if (nb.empty()) tree.knn(s.center, 1, nb);
+    const glm::dvec3 t(truth.normals[nb[0].index]);
+    bool sharp = false;
+    for (const Neighbor& x : nb)
+      sharp |= std::abs(glm::dot(glm::dvec3(truth.normals[x.index]), t)) < std::cos(30.0 * std::numbers::pi / 180.0);
+    if (sharp) continue;
+    ++counted;
+    good += std::abs(glm::dot(glm::dvec3(s.normal), t)) > std::cos(10.0 * std::numbers::pi / 180.0);
+  }
   const double fraction = double(good) / double(std::max<std::size_t>(counted, 1));
-  std::cout << "fandisk: " << 100.0 * fraction << "% of " << counted << " splats away from sharp edges within 10 degrees, "
-            << r.chunks << " chunks\n";
+  std::cout << "fandisk: " << 100.0 * fraction << "% of " << counted
+            << " splats away from sharp edges within 10 degrees, " << r.chunks << " chunks\n";
   EXPECT_GT(counted, 200u);
   EXPECT_GE(fraction, 0.95);
 }

@@ -246,15 +246,10 @@ int cmd_export(Args& args) {
     }
     if (l < 0 || l > store.depth()) throw UsageError("--level: the store's depths are 0.." + std::to_string(store.depth()));
   }
-  std::vector<Splat> splats;
-  const auto nodes = store.cut(l);
-  for (const NodeRecord* n : nodes) {
-    const std::vector<Splat> s = store.read_splats(*n);
-    splats.insert(splats.end(), s.begin(), s.end());
-  }
+  const std::vector<Splat> splats = store.read_cut(l);
   write_splat_ply(*output, splats);
   std::printf("{\"store\":%s,\"level\":%s,\"nodes\":%zu,\"splats\":%zu}\n", json_string(in[0]).c_str(),
-              json_string(level).c_str(), nodes.size(), splats.size());
+              json_string(level).c_str(), store.cut(l).size(), splats.size());
   return 0;
 }
 

@@ -78,4 +78,16 @@ std::vector<const NodeRecord*> Store::cut(int level) const {
   return out;
 }
 
+std::vector<Splat> Store::read_cut(int level, double* geometric_error) const {
+  std::vector<Splat> out;
+  double error = 0.0;
+  for (const NodeRecord* n : cut(level)) {
+    const std::vector<Splat> s = read_splats(*n);
+    out.insert(out.end(), s.begin(), s.end());
+    error = std::max(error, double(n->geometric_error));
+  }
+  if (geometric_error) *geometric_error = error;
+  return out;
+}
+
 }  // namespace ps

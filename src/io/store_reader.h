@@ -30,6 +30,9 @@ class Store {
   /// The cut at depth `level`: the nodes at that level plus the leaves above it (each surface region
   /// once). level < 0 means all leaves (the finest level).
   std::vector<const NodeRecord*> cut(int level) const;
+  /// The splats of cut(level), decoded in node order (what `export --level` writes); the cut's largest
+  /// node geometric error goes to `geometric_error` when given.
+  std::vector<Splat> read_cut(int level, double* geometric_error = nullptr) const;
   int depth() const;  ///< deepest level
 
  private:

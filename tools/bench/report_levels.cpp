@@ -74,13 +74,8 @@ int main(int argc, char** argv) {
       worst_ratio = std::max(worst_ratio, ratio);
       std::printf("{\"report\":\"levels\",\"level\":%d,\"splats\":%zu,\"ratio_to_finer\":%.4f,\"leaf_splats_shared_with_finer\":%zu",
                   level, counts[l], ratio, l + 1 < counts.size() ? shared[l + 1] : 0);
-      std::vector<ps::Splat> cut;
       double error = 0.0;
-      for (const ps::NodeRecord* n : store.cut(level)) {
-        const auto s = store.read_splats(*n);
-        cut.insert(cut.end(), s.begin(), s.end());
-        error = std::max(error, double(n->geometric_error));
-      }
+      const std::vector<ps::Splat> cut = store.read_cut(level, &error);
       std::printf(",\"geometric_error\":%.6g", error);
       if (!samples.empty()) {
         // Within the level's own error (5% slack for the float rounding of positions and the error).

@@ -31,8 +31,7 @@ namespace fs = std::filesystem;
 std::string tmp(const std::string& name) { return test::scratch("app_build_" + name); }
 
 int run(const std::string& args) {
-  const int rc = std::system((std::string(PHONGSPLAT_BINARY) + " " + args + " >/dev/null 2>" + tmp("stderr.txt")).c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return test::run_command(std::string(PHONGSPLAT_BINARY) + " " + args, "app_build").status;
 }
 
 std::map<std::string, std::string> files_of(const std::string& dir) {

@@ -31,21 +31,10 @@ std::string data(const std::string& rel) {
 
 std::string tmp(const std::string& name) { return test::scratch("app_fit_" + name); }
 
-struct CommandResult {
-  int status;
-  std::string out, err;
-};
+using test::CommandResult;
 
 CommandResult run(const std::string& args) {
-  const std::string o = tmp("stdout.txt"), e = tmp("stderr.txt");
-  const int rc = std::system((std::string(PHONGSPLAT_BINARY) + " " + args + " >" + o + " 2>" + e).c_str());
-  auto slurp = [](const std::string& f) {
-    std::ifstream in(f);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
+  return test::run_command(std::string(PHONGSPLAT_BINARY) + " " + args, "app_fit");
 }
 
 double json_number(const std::string& json, const std::string& key) {

@@ -28,22 +28,11 @@ namespace fs = std::filesystem;
 
 std::string tmp(const std::string& name) { return test::scratch("app_gen_" + name); }
 
-std::string slurp(const std::string& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct CommandResult {
-  int status;
-  std::string out, err;
-};
+using test::CommandResult;
+using test::slurp;
 
 CommandResult gen(const std::string& args) {
-  const std::string o = tmp("stdout.txt"), e = tmp("stderr.txt");
-  const int rc = std::system((std::string(GEN_POINTS_BINARY) + " " + args + " >" + o + " 2>" + e).c_str());
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
+  return test::run_command(std::string(GEN_POINTS_BINARY) + " " + args, "app_gen");
 }
 
 double json_number(const std::string& json, const std::string& key) {

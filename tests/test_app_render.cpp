@@ -18,15 +18,9 @@ namespace {
 namespace fs = std::filesystem;
 
 int run(const std::string& args, std::string* err = nullptr) {
-  const std::string e = test::scratch("app_render_stderr.txt");
-  const int rc = std::system((std::string(PHONGSPLAT_BINARY) + " " + args + " >/dev/null 2>" + e).c_str());
-  if (err) {
-    std::ifstream in(e);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *err = ss.str();
-  }
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  const test::CommandResult r = test::run_command(std::string(PHONGSPLAT_BINARY) + " " + args, "app_render");
+  if (err) *err = r.err;
+  return r.status;
 }
 
 std::size_t foreground(const render::Image& img) {

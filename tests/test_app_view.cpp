@@ -38,28 +38,17 @@ bool have_xvfb() {
   return ok;
 }
 
-struct CommandResult {
-  int status;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& f) {
-  std::ifstream in(f);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ps::test::CommandResult;
+using ps::test::slurp;
 
 /// Runs `prefix phongsplat args`, capturing stdout and stderr in files named after the running test (ctest
 /// runs this file's tests in parallel). Under xvfb-run, retries when two servers raced for one display
 /// number (`xvfb-run -a` picks it unlocked).
 CommandResult run(const std::string& prefix, const std::string& args) {
   const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  const std::string o = tmp(test + "_stdout.txt"), e = tmp(test + "_stderr.txt");
   CommandResult r;
   for (int attempt = 0; attempt < 3; ++attempt) {
-    const int rc = std::system((prefix + PHONGSPLAT_BINARY + " " + args + " >" + o + " 2>" + e).c_str());
-    r = {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
+    r = ps::test::run_command(prefix + PHONGSPLAT_BINARY + " " + args, "app_view_" + test);
     if (r.err.find("Xvfb failed to start") == std::string::npos) break;
   }
   return r;

@@ -4,6 +4,7 @@
 #include "io/input_error.h"
 #include "io/mesh.h"
 #include "io/point_source.h"
+#include "test_tmp.h"
 
 #include <gtest/gtest.h>
 
@@ -25,20 +26,8 @@ using ps::Mesh;
 using ps::PointSet;
 using Tri = std::array<std::uint32_t, 3>;
 
-std::string tmp_path(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(PHONGSPLAT_TEST_TMP) / "io_mesh";
-  std::filesystem::create_directories(dir);
-  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string unique = std::string(test->test_suite_name()) + "." + test->name() + "." + name;
-  std::replace(unique.begin(), unique.end(), '/', '_');
-  return (dir / unique).string();
-}
-
-std::string write_file(const std::string& name, const std::string& bytes) {
-  const std::string path = tmp_path(name);
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
-  return path;
-}
+using ps::test::scratch_for_test;
+using ps::test::write_scratch_file;
 
 template <class Fn>
 InputError expect_input_error(Fn&& fn, const std::string& path, const std::string& needle) {
@@ -80,7 +69,7 @@ const char* kCubeOff = R"(OFF
 )";
 
 Mesh cube_mesh() {
-  Mesh m = ps::read_mesh(write_file("cube.off", kCubeOff));
+  Mesh m = ps::read_mesh(write_scratch_file("cube.off", kCubeOff));
   return m;
 }
 
@@ -151,20 +140,20 @@ TEST(ReadMesh, OffCubeQuadsAreFanTriangulated) {
 }
 
 TEST(ReadMesh, OffVariants) {
-  const Mesh c = ps::read_mesh(write_file("c.off", "COFF 3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 128 0 255\n"
+  const Mesh c = ps::read_mesh(write_scratch_file("c.off", "COFF 3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 128 0 255\n"
                                                    "0 1 0 0.0 0.0 1.0 1.0\n3 0 1 2\n"));
   ASSERT_EQ(c.colors.size(), 3u);
   EXPECT_EQ(c.colors[0], glm::u8vec3(255, 0, 0));
   EXPECT_EQ(c.colors[1], glm::u8vec3(0, 128, 0));
   EXPECT_EQ(c.colors[2], glm::u8vec3(0, 0, 255));  // a '.' means [0, 1]
-  const Mesh n = ps::read_mesh(write_file("n.OFF", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n"
+  const Mesh n = ps::read_mesh(write_scratch_file("n.OFF", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n"
                                                    "5 0 1 2 0 1\n"));
   EXPECT_EQ(n.vertices[1], glm::dvec3(1, 0, 0));
   EXPECT_EQ(n.triangles.size(), 3u);  // pentagon (with repeats) -> 3 triangles
 }
 
 TEST(ReadMesh, ObjQuadsSlashesAndNegativeIndices) {
-  const Mesh m = ps::read_mesh(write_file("q.obj", R"(# quads
+  const Mesh m = ps::read_mesh(write_scratch_file("q.obj", R"(# quads
 mtllib nothing.mtl
 o thing
 v 0 0 0
@@ -192,7 +181,7 @@ f -3/1/1 -2/1/1 -1/1/1 # negative: the last three
 }
 
 TEST(ReadMesh, ObjVertexColours) {
-  const Mesh m = ps::read_mesh(write_file("c.obj", "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 0.5\nf 1 2 3\n"));
+  const Mesh m = ps::read_mesh(write_scratch_file("c.obj", "v 0 0 0 1 0 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 0.5\nf 1 2 3\n"));
   ASSERT_EQ(m.colors.size(), 3u);
   EXPECT_EQ(m.colors[2], glm::u8vec3(0, 0, 128));
 }
@@ -202,7 +191,7 @@ TEST(ReadMesh, PlyAsciiAndBinaryFaces) {
                            "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
                            "element face 2\nproperty uchar flags\nproperty list uchar int vertex_indices\n"
                            "element edge 1\nproperty int a\nend_header\n";
-  const Mesh a = ps::read_mesh(write_file("a.ply", head + "0 0 0 1 2 3\n1 0 0 4 5 6\n1 1 0 7 8 9\n0 1 0 10 11 12\n"
+  const Mesh a = ps::read_mesh(write_scratch_file("a.ply", head + "0 0 0 1 2 3\n1 0 0 4 5 6\n1 1 0 7 8 9\n0 1 0 10 11 12\n"
                                                           "0 4 0 1 2 3\n7 3 0 2 3\n"));
   ASSERT_EQ(a.vertices.size(), 4u);
   EXPECT_EQ(a.triangles, (std::vector<Tri>{{0, 1, 2}, {0, 2, 3}, {0, 2, 3}}));
@@ -219,7 +208,7 @@ TEST(ReadMesh, PlyAsciiAndBinaryFaces) {
   bin += char(3);
   for (std::uint32_t i : {2u, 1u, 0u}) put_be(i);
   for (double d : {0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0, 0.0}) put_be(d);
-  const Mesh b = ps::read_mesh(write_file("b.ply", bin));
+  const Mesh b = ps::read_mesh(write_scratch_file("b.ply", bin));
   ASSERT_EQ(b.vertices.size(), 3u);
   EXPECT_EQ(b.vertices[2], glm::dvec3(0, 2, 0));
   EXPECT_EQ(b.triangles, (std::vector<Tri>{{2, 1, 0}}));
@@ -265,10 +254,10 @@ TEST(ReadMesh, MalformedRejected) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
-    const std::string path = write_file(c.name, c.text);
+    const std::string path = write_scratch_file(c.name, c.text);
     expect_input_error([&] { ps::read_mesh(path); }, path, c.needle);
   }
-  const std::string path = tmp_path("missing.obj");
+  const std::string path = scratch_for_test("missing.obj");
   expect_input_error([&] { ps::read_mesh(path); }, path, "No such file");
 }
 
@@ -434,12 +423,12 @@ TEST(SampleMesh, ZeroAreaMeshIsAnInputError) {
   m.vertices = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
   m.triangles = {{0, 1, 2}};
   expect_input_error([&] { ps::sample_mesh(m, {}, "flat.off"); }, "flat.off", "positive");
-  const std::string path = write_file("nofaces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n");
+  const std::string path = write_scratch_file("nofaces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n");
   expect_input_error([&] { ps::open_point_source(path); }, path, "positive");
 }
 
 TEST(SampleMesh, OpenPointSourceSamplesObj) {
-  const std::string path = write_file("quad.obj", "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\nf 1 2 3 4\n");
+  const std::string path = write_scratch_file("quad.obj", "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\nf 1 2 3 4\n");
   ps::MeshSampling s;
   s.samples = 1234;
   auto src = ps::open_point_source(path, s);

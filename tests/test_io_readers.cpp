@@ -2,6 +2,7 @@
 // values from fixtures written here, batching, statistics, rejection of malformed files, real data.
 #include "io/input_error.h"
 #include "io/point_source.h"
+#include "test_tmp.h"
 
 #include <gtest/gtest.h>
 
@@ -23,20 +24,8 @@ using ps::PointSet;
 
 // ---- fixture helpers ----------------------------------------------------------------------------
 
-std::string tmp_path(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::path(PHONGSPLAT_TEST_TMP) / "io_readers";
-  std::filesystem::create_directories(dir);
-  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string unique = std::string(test->test_suite_name()) + "." + test->name() + "." + name;
-  std::replace(unique.begin(), unique.end(), '/', '_');  // parameterized tests: "Suite/Test/0"
-  return (dir / unique).string();
-}
-
-std::string write_file(const std::string& name, const std::string& bytes) {
-  const std::string path = tmp_path(name);
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
-  return path;
-}
+using ps::test::scratch_for_test;
+using ps::test::write_scratch_file;
 
 template <class T>
 void put(std::string& out, T v, bool big_endian = false) {
@@ -178,7 +167,7 @@ std::vector<Elem> shuffled_fixture() {
 class PlyFormats : public ::testing::TestWithParam<Fmt> {};
 
 TEST_P(PlyFormats, ShuffledMixedPropertiesReadExactly) {
-  const std::string path = write_file(ext_name(GetParam()), ply_bytes(GetParam(), shuffled_fixture()));
+  const std::string path = write_scratch_file(ext_name(GetParam()), ply_bytes(GetParam(), shuffled_fixture()));
   auto src = ps::open_point_source(path);
   EXPECT_EQ(src->info().format, GetParam() == Fmt::Ascii ? "ply-ascii" : GetParam() == Fmt::LE ? "ply-binary-le"
                                                                                                  : "ply-binary-be");
@@ -213,7 +202,7 @@ TEST_P(PlyFormats, EveryTypeAndAliasDecodes) {
           {"short", "c"}, {"uint16", "d"}, {"int32", "e"}, {"uint", "f"}},
          {{-128, 65535, -2147483648.0, 0, 0, 5, 0.0, 1.0, 0.5, -1, 255, -32768, 65535, 42, 4294967295.0},
           {127, 0, 2147483647, -7, 0, 0, 2.0, -1.0, 0.2, 0, 0, 0, 0, 0, 0}}};
-  const std::string path = write_file(ext_name(GetParam()), ply_bytes(GetParam(), {v}));
+  const std::string path = write_scratch_file(ext_name(GetParam()), ply_bytes(GetParam(), {v}));
   auto src = ps::open_point_source(path);
   const PointSet p = ps::read_all(*src);
   ASSERT_EQ(p.size(), 2u);
@@ -228,7 +217,7 @@ TEST_P(PlyFormats, EveryTypeAndAliasDecodes) {
 TEST_P(PlyFormats, BatchesOfThreeOverTenPoints) {
   Elem v{"vertex", {{"float", "x"}, {"float", "y"}, {"float", "z"}}, {}};
   for (int i = 0; i < 10; ++i) v.rows.push_back({double(i), 2.0 * i, -i * 0.5});
-  const std::string path = write_file(ext_name(GetParam()), ply_bytes(GetParam(), {v}));
+  const std::string path = write_scratch_file(ext_name(GetParam()), ply_bytes(GetParam(), {v}));
   auto src = ps::open_point_source(path);
   EXPECT_FALSE(src->info().has_normals);
   EXPECT_FALSE(src->info().has_colors);
@@ -266,7 +255,7 @@ TEST_P(PlyFormats, NonFiniteCoordinatesSkippedAndBadNormalsCounted) {
       if (at != std::string::npos) bytes.replace(at, std::strlen(from), to);
     }
   }
-  const std::string path = write_file(ext_name(GetParam()), bytes);
+  const std::string path = write_scratch_file(ext_name(GetParam()), bytes);
   auto src = ps::open_point_source(path);
   const PointSet p = ps::read_all(*src);
   ASSERT_EQ(p.size(), 5u);
@@ -284,7 +273,7 @@ TEST_P(PlyFormats, NonFiniteCoordinatesSkippedAndBadNormalsCounted) {
 
 TEST_P(PlyFormats, MoreDataThanDeclaredIsIgnored) {
   Elem v{"vertex", {{"double", "x"}, {"double", "y"}, {"double", "z"}}, {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}}, 2};
-  const std::string path = write_file(ext_name(GetParam()), ply_bytes(GetParam(), {v}) + "trailing garbage\n");
+  const std::string path = write_scratch_file(ext_name(GetParam()), ply_bytes(GetParam(), {v}) + "trailing garbage\n");
   const PointSet p = read_path(path);
   ASSERT_EQ(p.size(), 2u);
   EXPECT_EQ(p.positions[1], glm::dvec3(4, 5, 6));
@@ -294,7 +283,7 @@ TEST_P(PlyFormats, FewerVerticesThanDeclaredIsAnError) {
   Elem v{"vertex", {{"double", "x"}, {"double", "y"}, {"double", "z"}}, {{1, 2, 3}, {4, 5, 6}, {7, 8, 9}}, 5};
   std::string bytes = ply_bytes(GetParam(), {v});
   if (GetParam() != Fmt::Ascii) bytes.resize(bytes.size() - 5);  // cut into the third record
-  const std::string path = write_file(ext_name(GetParam()), bytes);
+  const std::string path = write_scratch_file(ext_name(GetParam()), bytes);
   const InputError e = expect_input_error([&] { read_path(path); }, path,
                                           GetParam() == Fmt::Ascii ? "file ends after 3 of 5 vertices"
                                                                    : "file ends after 2 of 5 vertices");
@@ -307,7 +296,7 @@ TEST_P(PlyFormats, FewerVerticesThanDeclaredIsAnError) {
 TEST_P(PlyFormats, TruncatedElementBeforeVerticesIsAnError) {
   Elem cam{"camera", {{"float", "f"}, {"int", "ids", "uint"}}, {{1, 3, 1, 2, 3}}, 4};
   Elem v{"vertex", {{"float", "x"}, {"float", "y"}, {"float", "z"}}, {}, 3};
-  const std::string path = write_file(ext_name(GetParam()), ply_bytes(GetParam(), {cam, v}));
+  const std::string path = write_scratch_file(ext_name(GetParam()), ply_bytes(GetParam(), {cam, v}));
   expect_input_error([&] { read_path(path); }, path, "file ends after 1 of 4 cameras");
 }
 
@@ -315,18 +304,18 @@ TEST_P(PlyFormats, TruncatedListInVertexIsAnError) {
   Elem v{"vertex", {{"float", "x"}, {"float", "y"}, {"float", "z"}, {"int", "l", "uchar"}}, {{1, 2, 3, 2, 5, 6}}};
   std::string bytes = ply_bytes(GetParam(), {v});
   bytes.resize(bytes.size() - (GetParam() == Fmt::Ascii ? 3 : 2));
-  const std::string path = write_file(ext_name(GetParam()), bytes);
+  const std::string path = write_scratch_file(ext_name(GetParam()), bytes);
   expect_input_error([&] { read_path(path); }, path, GetParam() == Fmt::Ascii ? "list item 2 of 2" : "file ends after 0 of 1 vertices");
 }
 
 TEST_P(PlyFormats, FaceElementMakesItAMeshUnlessEmpty) {
   Elem v{"vertex", {{"float", "x"}, {"float", "y"}, {"float", "z"}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}};
   Elem f{"face", {{"int", "vertex_indices", "uchar"}}, {}};
-  const std::string cloud = write_file(std::string("cloud.") + ext_name(GetParam()), ply_bytes(GetParam(), {v, f}));
+  const std::string cloud = write_scratch_file(std::string("cloud.") + ext_name(GetParam()), ply_bytes(GetParam(), {v, f}));
   auto a = ps::open_point_source(cloud);
   EXPECT_EQ(ps::read_all(*a).size(), 3u);  // "element face 0": still a point cloud
   f.rows = {{3, 0, 1, 2}};
-  const std::string mesh = write_file(std::string("mesh.") + ext_name(GetParam()), ply_bytes(GetParam(), {v, f}));
+  const std::string mesh = write_scratch_file(std::string("mesh.") + ext_name(GetParam()), ply_bytes(GetParam(), {v, f}));
   ps::MeshSampling sampling;
   sampling.samples = 50;
   auto b = ps::open_point_source(mesh, sampling);
@@ -343,7 +332,7 @@ TEST_P(PlyFormats, FaceElementMakesItAMeshUnlessEmpty) {
 INSTANTIATE_TEST_SUITE_P(AllEncodings, PlyFormats, ::testing::Values(Fmt::Ascii, Fmt::LE, Fmt::BE));
 
 TEST(PlyReader, AsciiCrLfAndBlankLines) {
-  const std::string path = write_file("crlf.ply",
+  const std::string path = write_scratch_file("crlf.ply",
                                       "ply\r\nformat ascii 1.0\r\nelement vertex 2\r\nproperty float x\r\n"
                                       "property float y\r\nproperty float z\r\nend_header\r\n1 2 3\r\n\r\n"
                                       "  +4.5\t-5e-1 6  \r\n");
@@ -353,7 +342,7 @@ TEST(PlyReader, AsciiCrLfAndBlankLines) {
 }
 
 TEST(PlyReader, UppercaseExtensionAndAlternativeNames) {
-  const std::string path = write_file("alt.PLY",
+  const std::string path = write_scratch_file("alt.PLY",
                                       "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
                                       "property float z\nproperty float normal_x\nproperty float normal_y\n"
                                       "property float normal_z\nproperty uchar diffuse_red\nproperty uchar "
@@ -368,7 +357,7 @@ TEST(PlyReader, UppercaseExtensionAndAlternativeNames) {
 TEST_P(PlyFormats, ElementsWithoutPropertiesCostNothing) {
   Elem junk{"junk", {}, {}, std::uint64_t(1) << 50};  // a lying count must not mean 2^50 iterations
   Elem v{"vertex", {{"float", "x"}, {"float", "y"}, {"float", "z"}}, {{1, 2, 3}}};
-  const PointSet p = read_path(write_file(ext_name(GetParam()), ply_bytes(GetParam(), {junk, v})));
+  const PointSet p = read_path(write_scratch_file(ext_name(GetParam()), ply_bytes(GetParam(), {junk, v})));
   ASSERT_EQ(p.size(), 1u);
   EXPECT_EQ(p.positions[0], glm::dvec3(1, 2, 3));
 }
@@ -406,7 +395,7 @@ TEST(PlyReader, MalformedHeadersAreRejected) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
-    const std::string path = write_file(std::string(c.name) + ".ply", c.text);
+    const std::string path = write_scratch_file(std::string(c.name) + ".ply", c.text);
     expect_read_error(path, c.needle);
   }
 }
@@ -414,7 +403,7 @@ TEST(PlyReader, MalformedHeadersAreRejected) {
 TEST(PlyReader, ErrorNamesLineAndByteOfBadToken) {
   const std::string head =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
-  const std::string path = write_file("bad.ply", head + "1 2 3\n4 5 6\n7 8 x9\n");
+  const std::string path = write_scratch_file("bad.ply", head + "1 2 3\n4 5 6\n7 8 x9\n");
   const InputError e = expect_input_error([&] { read_path(path); }, path, "'x9'");
   EXPECT_EQ(e.line(), 10u);
   EXPECT_EQ(e.offset(), head.size() + 12 + 4);
@@ -423,7 +412,7 @@ TEST(PlyReader, ErrorNamesLineAndByteOfBadToken) {
 // ---- XYZ / PWN ----------------------------------------------------------------------------------
 
 TEST(XyzReader, ThreeColumns) {
-  const std::string path = write_file("a.xyz", "# comment\n\n1 2 3\n  -4.5e2\t+5 .25  \n\n# end\n7 8 9");
+  const std::string path = write_scratch_file("a.xyz", "# comment\n\n1 2 3\n  -4.5e2\t+5 .25  \n\n# end\n7 8 9");
   auto src = ps::open_point_source(path);
   EXPECT_EQ(src->info().format, "xyz");
   EXPECT_FALSE(src->info().has_normals);
@@ -438,7 +427,7 @@ TEST(XyzReader, ThreeColumns) {
 TEST(XyzReader, SixColumnsPwnAndXyzn) {
   for (const char* ext : {"b.xyz", "b.pwn", "b.xyzn", "b.PWN"}) {
     SCOPED_TRACE(ext);
-    const std::string path = write_file(ext, "0.1 0.2 0.3 0 0 2\r\n1 1 1 3 4 0 extra columns\r\n2 2 2 0 0 0\r\n");
+    const std::string path = write_scratch_file(ext, "0.1 0.2 0.3 0 0 2\r\n1 1 1 3 4 0 extra columns\r\n2 2 2 0 0 0\r\n");
     auto src = ps::open_point_source(path);
     EXPECT_TRUE(src->info().has_normals);
     const PointSet p = ps::read_all(*src);
@@ -452,20 +441,20 @@ TEST(XyzReader, SixColumnsPwnAndXyzn) {
 }
 
 TEST(XyzReader, FirstDataLineDecidesColumns) {
-  const PointSet four = read_path(write_file("four.xyz", "1 2 3 4\n5 6 7\n"));
+  const PointSet four = read_path(write_scratch_file("four.xyz", "1 2 3 4\n5 6 7\n"));
   ASSERT_EQ(four.size(), 2u);
   EXPECT_TRUE(four.normals.empty());
-  const PointSet seven = read_path(write_file("seven.xyz", "1 2 3 0 1 0 99\n5 6 7 1 0 0\n"));
+  const PointSet seven = read_path(write_scratch_file("seven.xyz", "1 2 3 0 1 0 99\n5 6 7 1 0 0\n"));
   ASSERT_EQ(seven.size(), 2u);
   EXPECT_EQ(seven.normals[1], glm::vec3(1, 0, 0));
-  const PointSet none = read_path(write_file("empty.xyz", "# nothing here\n\n"));
+  const PointSet none = read_path(write_scratch_file("empty.xyz", "# nothing here\n\n"));
   EXPECT_TRUE(none.empty());
 }
 
 TEST(XyzReader, BatchesOfThreeOverTenPoints) {
   std::string text;
   for (int i = 0; i < 10; ++i) text += std::to_string(i) + " 0 0\n";
-  auto src = ps::open_point_source(write_file("ten.xyz", text));
+  auto src = ps::open_point_source(write_scratch_file("ten.xyz", text));
   PointSet batch;
   std::vector<std::size_t> sizes;
   for (int k = 0; k < 5; ++k) sizes.push_back(src->read(batch, 3));
@@ -473,7 +462,7 @@ TEST(XyzReader, BatchesOfThreeOverTenPoints) {
 }
 
 TEST(XyzReader, NonFiniteSkipped) {
-  auto src = ps::open_point_source(write_file("nan.xyz", "1 2 3\nnan 2 3\n1 inf 3\n1 2 -INF\n1e999 0 0\n4 5 6\n"));
+  auto src = ps::open_point_source(write_scratch_file("nan.xyz", "1 2 3\nnan 2 3\n1 inf 3\n1 2 -INF\n1e999 0 0\n4 5 6\n"));
   const PointSet p = ps::read_all(*src);
   ASSERT_EQ(p.size(), 2u);
   EXPECT_EQ(p.positions[1], glm::dvec3(4, 5, 6));
@@ -482,7 +471,7 @@ TEST(XyzReader, NonFiniteSkipped) {
 }
 
 TEST(XyzReader, FewerColumnsLaterIsAnErrorWithLine) {
-  const std::string path = write_file("short.pwn", "1 2 3 0 0 1\n# c\n4 5 6 0 1 0\n7 8 9 1\n");
+  const std::string path = write_scratch_file("short.pwn", "1 2 3 0 0 1\n# c\n4 5 6 0 1 0\n7 8 9 1\n");
   const InputError e = expect_input_error([&] { read_path(path); }, path, "expected 6 numbers, found 4");
   EXPECT_EQ(e.line(), 4u);
   EXPECT_EQ(e.offset(), 28u + 7u);  // end of "7 8 9 1"
@@ -500,7 +489,7 @@ TEST(XyzReader, MalformedRejected) {
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
-    expect_read_error(write_file(std::string(c.name) + ".xyz", c.text), c.needle);
+    expect_read_error(write_scratch_file(std::string(c.name) + ".xyz", c.text), c.needle);
   }
 }
 
@@ -571,7 +560,7 @@ TEST(LasReader, Las12Format0) {
   spec.offset = {548875.201, 4176972.964, -10.0};
   spec.vlr_bytes = 54;
   const std::vector<LasPoint> pts = {{1000, -2000, 3}, {2147483647, 0, -2147483647 - 1}, {0, 1, 2}};
-  auto src = ps::open_point_source(write_file("f0.las", las_bytes(spec, pts)));
+  auto src = ps::open_point_source(write_scratch_file("f0.las", las_bytes(spec, pts)));
   EXPECT_EQ(src->info().format, "las");
   EXPECT_EQ(src->info().declared_count, 3u);
   EXPECT_FALSE(src->info().has_normals);
@@ -591,7 +580,7 @@ TEST(LasReader, Las12Format3SixteenBitColoursAndLongRecords) {
   spec.format = 3;
   spec.record_length = 34 + 6;  // extra bytes per record
   const std::vector<LasPoint> pts = {{1, 2, 3, 65535, 256, 0}, {4, 5, 6, 1000, 65280, 255}};
-  auto src = ps::open_point_source(write_file("f3.las", las_bytes(spec, pts)));
+  auto src = ps::open_point_source(write_scratch_file("f3.las", las_bytes(spec, pts)));
   EXPECT_TRUE(src->info().has_colors);
   const PointSet p = ps::read_all(*src);
   ASSERT_EQ(p.size(), 2u);
@@ -611,7 +600,7 @@ TEST(LasReader, Las14Format7EightBitColoursAnd64BitCount) {
   std::vector<LasPoint> pts;
   for (int i = 0; i < 10; ++i)
     pts.push_back({i * 1000, -i, i * 7, std::uint16_t(i * 20), std::uint16_t(255 - i), std::uint16_t(i)});
-  auto src = ps::open_point_source(write_file("f7.las", las_bytes(spec, pts)));
+  auto src = ps::open_point_source(write_scratch_file("f7.las", las_bytes(spec, pts)));
   EXPECT_EQ(src->info().declared_count, 10u);
   EXPECT_TRUE(src->info().has_colors);
   PointSet batch;
@@ -636,20 +625,20 @@ TEST(LasReader, MalformedRejected) {
     LasSpec laz = spec;
     laz.format = 0x83;
     laz.record_length = 34;
-    expect_read_error(write_file("laz.las", las_bytes(laz, pts)), "LAZ");
+    expect_read_error(write_scratch_file("laz.las", las_bytes(laz, pts)), "LAZ");
   }
-  expect_read_error(write_file("compressed.laz", las_bytes(spec, pts)), "LAZ");
+  expect_read_error(write_scratch_file("compressed.laz", las_bytes(spec, pts)), "LAZ");
   {
     std::string b = las_bytes(spec, pts);
     b[0] = 'X';
-    expect_read_error(write_file("magic.las", b), "'LASF'");
+    expect_read_error(write_scratch_file("magic.las", b), "'LASF'");
   }
-  expect_read_error(write_file("tiny.las", "LASF\x01\x02"), "LAS public header");
+  expect_read_error(write_scratch_file("tiny.las", "LASF\x01\x02"), "LAS public header");
   {
     LasSpec s = spec;
     s.count = 5;
     const std::string b = las_bytes(s, pts);
-    const InputError e = expect_input_error([&] { read_path(write_file("short.las", b)); }, tmp_path("short.las"),
+    const InputError e = expect_input_error([&] { read_path(write_scratch_file("short.las", b)); }, scratch_for_test("short.las"),
                                             "file ends after 2 of 5 points");
     EXPECT_EQ(e.offset(), b.size());
   }
@@ -657,34 +646,34 @@ TEST(LasReader, MalformedRejected) {
     LasSpec s = spec;
     s.format = 3;
     s.record_length = 30;
-    expect_read_error(write_file("reclen.las", las_bytes(s, pts)), "record length of at least 34");
+    expect_read_error(write_scratch_file("reclen.las", las_bytes(s, pts)), "record length of at least 34");
   }
   {
     LasSpec s = spec;
     s.format = 11;
     s.record_length = 40;
-    expect_read_error(write_file("fmt.las", las_bytes(s, pts)), "format 0 to 10");
+    expect_read_error(write_scratch_file("fmt.las", las_bytes(s, pts)), "format 0 to 10");
   }
   {
     LasSpec s = spec;
     s.scale = {0.01, 0.0, 0.01};
-    expect_read_error(write_file("scale.las", las_bytes(s, pts)), "scale");
+    expect_read_error(write_scratch_file("scale.las", las_bytes(s, pts)), "scale");
   }
   {
     std::string b = las_bytes(spec, pts);
     b[25] = 9;
-    expect_read_error(write_file("version.las", b), "version 1.0 to 1.4");
+    expect_read_error(write_scratch_file("version.las", b), "version 1.0 to 1.4");
   }
 }
 
 // ---- dispatch -----------------------------------------------------------------------------------
 
 TEST(OpenPointSource, UnknownExtensionAndMissingFile) {
-  const std::string path = write_file("points.csv", "1,2,3\n");
+  const std::string path = write_scratch_file("points.csv", "1,2,3\n");
   expect_input_error([&] { ps::open_point_source(path); }, path, "unknown input format");
-  const std::string none = tmp_path("does_not_exist.ply");
+  const std::string none = scratch_for_test("does_not_exist.ply");
   expect_input_error([&] { ps::open_point_source(none); }, none, "No such file or directory");
-  const std::string dir = tmp_path("a_directory.xyz");
+  const std::string dir = scratch_for_test("a_directory.xyz");
   std::filesystem::create_directories(dir);
   expect_input_error([&] { read_path(dir); }, dir, "directory");
 }

@@ -1,9 +1,16 @@
-// A scratch folder per test process: ctest runs the tests of one file in parallel processes, which must
-// not share file names.
+// Scratch files and command runs for the tests. A scratch folder per test process: ctest runs the tests
+// of one file in parallel processes, which must not share file names.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace ps::test {
@@ -13,6 +20,39 @@ inline std::string scratch(const std::string& name) {
   const std::string dir = std::string(PHONGSPLAT_TEST_TMP) + "/" + std::to_string(getpid());
   std::filesystem::create_directories(dir);
   return dir + "/" + name;
+}
+
+/// scratch("<suite>.<test>.<name>") for the running test ('/' of parameterized names replaced by '_').
+inline std::string scratch_for_test(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string unique = std::string(info->test_suite_name()) + "." + info->name() + "." + name;
+  std::replace(unique.begin(), unique.end(), '/', '_');
+  return scratch(unique);
+}
+
+/// Writes `bytes` to scratch_for_test(name) and returns the path.
+inline std::string write_scratch_file(const std::string& name, const std::string& bytes) {
+  const std::string path = scratch_for_test(name);
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), std::streamsize(bytes.size()));
+  return path;
+}
+
+/// The whole file as bytes ("" when it cannot be read).
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+struct CommandResult {
+  int status = -1;  ///< exit status; -1 when the command did not exit normally
+  std::string out, err;
+};
+
+/// Runs a shell command line with stdout and stderr captured in scratch files named after `tag`.
+inline CommandResult run_command(const std::string& command, const std::string& tag = "command") {
+  const std::string o = scratch(tag + "_stdout.txt"), e = scratch(tag + "_stderr.txt");
+  const int rc = std::system((command + " >" + o + " 2>" + e).c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
 }
 
 }  // namespace ps::test

@@ -5,6 +5,8 @@
 #include "splat/compact_splat.h"
 #include "splat/cover.h"
 
+#include "compact_fixture.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -216,42 +218,10 @@ void measure(const Splat& s, const NodeFrame& f, std::uint8_t octant, RoundTrip&
   }
 }
 
-// Splats of a cover placed in the cells of an octree over their centres, `depth` levels down; each
-// keeps the child octant its centre lies in. Colours are random, to check that they survive.
-struct Placed {
-  Splat splat;
-  NodeFrame frame;
-  std::uint8_t octant;
-};
-std::vector<Placed> place(const std::vector<Splat>& splats, int depth, std::uint64_t seed) {
-  glm::dvec3 lo(1e300), hi(-1e300);
-  for (const Splat& s : splats) lo = glm::min(lo, s.center), hi = glm::max(hi, s.center);
-  const double size = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}) * 1.01;
-  const glm::dvec3 origin = 0.5 * (lo + hi) - 0.5 * size;
-  const double cell = size / double(1 << depth);
-  SplitMix64 rng(seed);
-  std::vector<Placed> out;
-  for (Splat s : splats) {
-    const glm::dvec3 i = glm::clamp(glm::floor((s.center - origin) / cell), 0.0, double((1 << depth) - 1));
-    const NodeFrame f{origin + i * cell, origin + (i + 1.0) * cell};
-    const glm::dvec3 mid = 0.5 * (f.min + f.max);
-    const int oct = int(s.center.x >= mid.x) | int(s.center.y >= mid.y) << 1 | int(s.center.z >= mid.z) << 2;
-    s.color = {std::uint8_t(rng.next()), std::uint8_t(rng.next()), std::uint8_t(rng.next())};
-    out.push_back({s, f, std::uint8_t(oct)});
-  }
-  return out;
-}
+using test::Placed;
+using test::place;
+using test::random_unit;
 
-glm::dvec3 random_unit(SplitMix64& rng) {
-  for (;;) {
-    const glm::dvec3 p(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-    if (glm::length(p) > 0.1 && glm::length(p) <= 1.0) return glm::normalize(p);
-  }
-}
-
-// Random splats over the extremes: tiny to huge radii for the node, aspect up to 1000, axis-aligned and
-// random frames, n-bar up to 89 degrees off the plane normal, tilts from 0 to 1000, clip lines anywhere
-// from through the centre to the rim, inactive ones, all octants; nodes from 1e-2 to 1e3 at up to 1e6.
 Placed random_splat(SplitMix64& rng) {
   Placed p;
   const double size = std::pow(10.0, rng.uniform(-2, 3)), offset = rng.uniform(-1e6, 1e6);

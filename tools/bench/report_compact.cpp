@@ -11,6 +11,8 @@
 #include "splat/compact_splat.h"
 #include "splat/cover.h"
 
+#include "compact_fixture.h"  // tests/: the placements the test measures
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,11 +29,7 @@ namespace {
 using namespace ps;
 constexpr double kPi = std::numbers::pi, kDeg = 180.0 / std::numbers::pi;
 
-struct Placed {
-  Splat splat;
-  NodeFrame frame;
-  std::uint8_t octant;
-};
+using test::Placed;
 
 struct Stat {
   double max = 0.0, sum2 = 0.0;
@@ -142,34 +140,9 @@ Errors round_trip(const std::vector<Placed>& placed) {
 }
 
 // Octree cells `depth` levels below the cube around the centres; random colours.
-std::vector<Placed> place(const std::vector<Splat>& splats, int depth) {
-  glm::dvec3 lo(1e300), hi(-1e300);
-  for (const Splat& s : splats) lo = glm::min(lo, s.center), hi = glm::max(hi, s.center);
-  const double size = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}) * 1.01;
-  const glm::dvec3 origin = 0.5 * (lo + hi) - 0.5 * size;
-  const double cell = size / double(1 << depth);
-  SplitMix64 rng(11);
-  std::vector<Placed> out;
-  for (Splat s : splats) {
-    const glm::dvec3 i = glm::clamp(glm::floor((s.center - origin) / cell), 0.0, double((1 << depth) - 1));
-    const NodeFrame f{origin + i * cell, origin + (i + 1.0) * cell};
-    const glm::dvec3 mid = 0.5 * (f.min + f.max);
-    const int oct = int(s.center.x >= mid.x) | int(s.center.y >= mid.y) << 1 | int(s.center.z >= mid.z) << 2;
-    s.color = {std::uint8_t(rng.next()), std::uint8_t(rng.next()), std::uint8_t(rng.next())};
-    out.push_back({s, f, std::uint8_t(oct)});
-  }
-  return out;
-}
+std::vector<Placed> place(const std::vector<Splat>& splats, int depth) { return test::place(splats, depth, 11); }
+using test::random_unit;
 
-glm::dvec3 random_unit(SplitMix64& rng) {
-  for (;;) {
-    const glm::dvec3 p(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-    if (glm::length(p) > 0.1 && glm::length(p) <= 1.0) return glm::normalize(p);
-  }
-}
-
-// As in the test: radii 1e-6..10 node sizes, aspect to 1000, n-bar to 89 degrees, tilts to 1000, clip
-// lines from the centre to the rim, nodes 1e-2..1e3 at up to 1e6.
 std::vector<Placed> synthetic(std::size_t count) {
   SplitMix64 rng(2024);
   std::vector<Placed> out(count);

@@ -1,0 +1,50 @@
+// Splats placed in octree nodes, for the compact encoding's test (tests/test_splat_compact.cpp) and its
+// report (tools/bench/report_compact.cpp), which must measure the same placements.
+#pragma once
+
+#include "geom/random.h"
+#include "splat/compact_splat.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+namespace ps::test {
+
+/// A splat with the node it is encoded relative to and the child octant its centre lies in.
+struct Placed {
+  Splat splat;
+  NodeFrame frame;
+  std::uint8_t octant;
+};
+
+/// Splats of a cover placed in the cells of an octree over their centres, `depth` levels down; each
+/// keeps the child octant its centre lies in. Colours are random (from `seed`), to check that they survive.
+inline std::vector<Placed> place(const std::vector<Splat>& splats, int depth, std::uint64_t seed) {
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (const Splat& s : splats) lo = glm::min(lo, s.center), hi = glm::max(hi, s.center);
+  const double size = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z}) * 1.01;
+  const glm::dvec3 origin = 0.5 * (lo + hi) - 0.5 * size;
+  const double cell = size / double(1 << depth);
+  SplitMix64 rng(seed);
+  std::vector<Placed> out;
+  for (Splat s : splats) {
+    const glm::dvec3 i = glm::clamp(glm::floor((s.center - origin) / cell), 0.0, double((1 << depth) - 1));
+    const NodeFrame f{origin + i * cell, origin + (i + 1.0) * cell};
+    const glm::dvec3 mid = 0.5 * (f.min + f.max);
+    const int oct = int(s.center.x >= mid.x) | int(s.center.y >= mid.y) << 1 | int(s.center.z >= mid.z) << 2;
+    s.color = {std::uint8_t(rng.next()), std::uint8_t(rng.next()), std::uint8_t(rng.next())};
+    out.push_back({s, f, std::uint8_t(oct)});
+  }
+  return out;
+}
+
+/// A random unit vector (rejection sampling in the unit ball).
+inline glm::dvec3 random_unit(SplitMix64& rng) {
+  for (;;) {
+    const glm::dvec3 p(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    if (glm::length(p) > 0.1 && glm::length(p) <= 1.0) return glm::normalize(p);
+  }
+}
+
+}  // namespace ps::test

@@ -6,6 +6,8 @@
 #include "splat/compact_splat.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -38,6 +40,18 @@ inline std::vector<Placed> place(const std::vector<Splat>& splats, int depth, st
   }
   return out;
 }
+
+/// Largest value and root mean square of a series of errors.
+struct Stat {
+  double max = 0.0, sum2 = 0.0;
+  std::size_t n = 0;
+  void add(double x) {
+    max = std::max(max, x);
+    sum2 += x * x;
+    ++n;
+  }
+  double rms() const { return n ? std::sqrt(sum2 / double(n)) : 0.0; }
+};
 
 /// A random unit vector (rejection sampling in the unit ball).
 inline glm::dvec3 random_unit(SplitMix64& rng) {

@@ -4,6 +4,7 @@
 #include "io/input_error.h"
 #include "io/mesh.h"
 #include "io/point_source.h"
+#include "input_error_expect.h"
 #include "test_tmp.h"
 
 #include <gtest/gtest.h>
@@ -26,26 +27,9 @@ using ps::Mesh;
 using ps::PointSet;
 using Tri = std::array<std::uint32_t, 3>;
 
+using ps::test::expect_input_error;
 using ps::test::scratch_for_test;
 using ps::test::write_scratch_file;
-
-template <class Fn>
-InputError expect_input_error(Fn&& fn, const std::string& path, const std::string& needle) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(path), std::string::npos) << what;
-    EXPECT_NE(what.find("byte"), std::string::npos) << what;
-    EXPECT_NE(what.find(needle), std::string::npos) << "expected '" << needle << "' in: " << what;
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got: " << e.what();
-    return InputError(path, 0, 0, "wrong exception");
-  }
-  ADD_FAILURE() << "expected InputError containing '" << needle << "', nothing was thrown";
-  return InputError(path, 0, 0, "no exception");
-}
 
 // The unit cube centred at the origin, as quads (OFF text).
 const char* kCubeOff = R"(OFF

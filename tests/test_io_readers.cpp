@@ -2,6 +2,7 @@
 // values from fixtures written here, batching, statistics, rejection of malformed files, real data.
 #include "io/input_error.h"
 #include "io/point_source.h"
+#include "input_error_expect.h"
 #include "test_tmp.h"
 
 #include <gtest/gtest.h>
@@ -105,25 +106,7 @@ PointSet read_path(const std::string& path) {
   return ps::read_all(*src);
 }
 
-// Expects `fn` to throw InputError whose message names the file, a byte offset and `needle`.
-template <class Fn>
-InputError expect_input_error(Fn&& fn, const std::string& path, const std::string& needle) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(path), std::string::npos) << what;
-    EXPECT_NE(what.find("byte"), std::string::npos) << what;
-    EXPECT_NE(what.find(needle), std::string::npos) << "expected '" << needle << "' in: " << what;
-    EXPECT_EQ(e.file(), path);
-    return e;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got " << typeid(e).name() << ": " << e.what();
-    return InputError(path, 0, 0, "wrong exception");
-  }
-  ADD_FAILURE() << "expected InputError containing '" << needle << "', nothing was thrown";
-  return InputError(path, 0, 0, "no exception");
-}
+using ps::test::expect_input_error;
 
 void expect_read_error(const std::string& path, const std::string& needle) {
   expect_input_error([&] { read_path(path); }, path, needle);

@@ -102,16 +102,7 @@ double wrapped(double x) {
   return std::abs(std::remainder(x, 2.0 * kPi));
 }
 
-struct Stat {
-  double max = 0.0, sum2 = 0.0;
-  std::size_t n = 0;
-  void add(double x) {
-    max = std::max(max, x);
-    sum2 += x * x;
-    ++n;
-  }
-  double rms() const { return n ? std::sqrt(sum2 / double(n)) : 0.0; }
-};
+using test::Stat;
 
 struct RoundTrip {
   Stat centre, radius, plane, u_axis, nbar, field, clip;

@@ -31,16 +31,7 @@ constexpr double kPi = std::numbers::pi, kDeg = 180.0 / std::numbers::pi;
 
 using test::Placed;
 
-struct Stat {
-  double max = 0.0, sum2 = 0.0;
-  std::size_t n = 0;
-  void add(double x) {
-    max = std::max(max, x);
-    sum2 += x * x;
-    ++n;
-  }
-  double rms() const { return n ? std::sqrt(sum2 / double(n)) : 0.0; }
-};
+using test::Stat;
 
 struct Errors {
   Stat centre, centre_by_radius, radius, plane, u_axis, nbar, field, clip;

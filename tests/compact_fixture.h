@@ -41,6 +41,20 @@ inline std::vector<Placed> place(const std::vector<Splat>& splats, int depth, st
   return out;
 }
 
+/// The angle between two vectors, accurate near 0 and pi.
+inline double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
+  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+/// A float vector as a unit double vector.
+inline glm::dvec3 dir(const glm::vec3& v) { return glm::normalize(glm::dvec3(v)); }
+/// The node scale S of the compact encoding, derived independently of it: the power of two with
+/// S/2 <= largest extent < S.
+inline double scale_of(const NodeFrame& f) {
+  const glm::dvec3 e = f.max - f.min;
+  const double m = std::max({e.x, e.y, e.z});
+  return m > 0.0 ? std::exp2(std::floor(std::log2(m)) + 1.0) : 1.0;
+}
+
 /// Largest value and root mean square of a series of errors.
 struct Stat {
   double max = 0.0, sum2 = 0.0;

@@ -56,17 +56,9 @@ const double kRadiusRel = std::ldexp(1.0, -12) + std::ldexp(1.0, -22);
 const double kClipOut = step(8) + 3e-5, kClipIn = 1e-4 + 3e-5;  // + the float rounding of measured ends
 constexpr double kPi = std::numbers::pi;
 
-double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
-  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-}
-glm::dvec3 dir(const glm::vec3& v) {
-  return glm::normalize(glm::dvec3(v));
-}
-double scale_of(const NodeFrame& f) {
-  const glm::dvec3 e = f.max - f.min;
-  const double m = std::max({e.x, e.y, e.z});
-  return m > 0.0 ? std::exp2(std::floor(std::log2(m)) + 1.0) : 1.0;
-}
+using test::angle_between;
+using test::dir;
+using test::scale_of;
 double half_bound(double x) {
   return std::max(std::abs(x) * std::ldexp(1.0, -11), std::ldexp(1.0, -25));
 }

@@ -39,18 +39,9 @@ struct Errors {
   double tiny_radius_abs = 0.0, clip_inward = 0.0, encode_ns = 0.0, decode_ns = 0.0;
 };
 
-double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
-  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-}
-glm::dvec3 dir(const glm::vec3& v) {
-  return glm::normalize(glm::dvec3(v));
-}
-// The node scale S: the power of two with S/2 <= largest extent < S.
-double scale_of(const NodeFrame& f) {
-  const glm::dvec3 e = f.max - f.min;
-  const double m = std::max({e.x, e.y, e.z});
-  return m > 0.0 ? std::exp2(std::floor(std::log2(m)) + 1.0) : 1.0;
-}
+using test::angle_between;
+using test::dir;
+using test::scale_of;
 
 // Clip line -> the arc of the unit circle it keeps (centre psi, half-width beta); beta < 0: no clipping.
 glm::dvec2 arc_of(const ClipLine& l) {

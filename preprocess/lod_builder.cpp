@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 
 namespace ps {
@@ -134,17 +135,29 @@ struct Builder {
     NodeOutput best = fit(key, reps, tolerance, spacing);
     if (params.reduction <= 0.0) return best;
     const double budget = double(child_splats) / params.reduction;
-    struct Attempt {
-      double scale;
-      bool creases;
-    };
-    static constexpr Attempt kSchedule[] = {{2, true}, {1, false}, {2, false}, {4, false}, {8, false}};
-    for (const Attempt& a : kSchedule) {
-      if (double(best.splats.size()) <= budget || a.scale * tolerance > size) break;
-      NodeOutput coarser = fit(key, reps, a.scale * tolerance, spacing, a.creases);
-      if (coarser.splats.size() < best.splats.size()) best = std::move(coarser);
+    auto within = [&](const NodeOutput& n) { return double(n.splats.size()) <= budget; };
+    if (within(best) || 2.0 * tolerance > size) return best;
+    NodeOutput wider = fit(key, reps, 2.0 * tolerance, spacing);
+    if (wider.splats.size() < best.splats.size()) best = std::move(wider);
+    if (within(best)) return best;
+    // Without sharp features the count falls as the tolerance grows: bisect for the smallest scale
+    // within budget (2 first, then 1 or 4, then 8: at most three fits instead of four).
+    static constexpr double kScales[] = {1.0, 2.0, 4.0, 8.0};
+    int lo = 0, hi = 3;
+    while (hi >= 0 && kScales[hi] * tolerance > size) --hi;
+    std::optional<NodeOutput> smallest;
+    while (lo <= hi) {
+      const int mid = (lo + hi) / 2;
+      NodeOutput loose = fit(key, reps, kScales[mid] * tolerance, spacing, false);
+      if (within(loose)) {
+        smallest = std::move(loose);
+        hi = mid - 1;
+      } else {
+        if (loose.splats.size() < best.splats.size()) best = std::move(loose);
+        lo = mid + 1;
+      }
     }
-    return best;
+    return smallest ? std::move(*smallest) : std::move(best);
   }
 };
 

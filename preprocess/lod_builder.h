@@ -27,8 +27,9 @@ struct LodParams {
   int leaf_level = 0;
   /// An inner node must replace its children by at most 1/reduction of their splats, or it is refitted:
   /// first at twice its tolerance, then without sharp features (creases neither stop clusters nor clip
-  /// them), then at 2, 4 and 8 times its tolerance; the first fit within budget is kept (else the one with
-  /// the fewest splats), and its tolerance is the node's geometric error. 0 = never refit. Such a node
+  /// them) at the smallest of 1, 2, 4, 8 times its tolerance that is within budget (found by bisection:
+  /// without creases the count falls as the tolerance grows); when none is, the fit with the fewest
+  /// splats is kept. Its tolerance is the node's geometric error. 0 = never refit. Such a node
   /// trades its sharp features and accuracy for its budget: the store's geometric errors say so, and
   /// the runtime descends to its children sooner.
   double reduction = 2.5;

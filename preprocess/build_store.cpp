@@ -43,8 +43,9 @@ std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::ui
     s << f << ':' << fs::file_size(f, ec) << ':' << fs::last_write_time(f, ec).time_since_epoch().count() << ';';
   }
   s << "eps=" << lod.epsilon << ";leaf=" << lod.leaf_max << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance
-    << ";crease=" << lod.cover.crease_angle_deg << ";reduction=" << lod.reduction << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
-    << ";density=" << inputs.sampling.density << ";seed=" << inputs.sampling.seed;
+    << ";crease=" << lod.cover.crease_angle_deg << ";reduction=" << lod.reduction << ";chunk=" << chunk_max
+    << ";samples=" << inputs.sampling.samples << ";density=" << inputs.sampling.density
+    << ";seed=" << inputs.sampling.seed;
   return s.str();
 }
 
@@ -52,10 +53,11 @@ void write_plan(const std::string& path, const ChunkPlan& plan, const InputScan&
   std::ostringstream j;
   j.precision(17);
   j << "{\"signature\":" << json_string(signature) << ",\"cube\":[" << plan.cube.origin.x << "," << plan.cube.origin.y
-    << "," << plan.cube.origin.z << "," << plan.cube.size << "],\"count_level\":" << plan.count_level << ",\"leaf_level\":" << plan.leaf_level
-    << ",\"points\":" << scan.points << ",\"skipped\":" << scan.stats.skipped_nonfinite << ",\"bounds\":["
-    << scan.bounds.min.x << "," << scan.bounds.min.y << "," << scan.bounds.min.z << "," << scan.bounds.max.x << ","
-    << scan.bounds.max.y << "," << scan.bounds.max.z << "],\"chunks\":[";
+    << "," << plan.cube.origin.z << "," << plan.cube.size << "],\"count_level\":" << plan.count_level
+    << ",\"leaf_level\":" << plan.leaf_level << ",\"points\":" << scan.points
+    << ",\"skipped\":" << scan.stats.skipped_nonfinite << ",\"bounds\":[" << scan.bounds.min.x << ","
+    << scan.bounds.min.y << "," << scan.bounds.min.z << "," << scan.bounds.max.x << "," << scan.bounds.max.y << ","
+    << scan.bounds.max.z << "],\"chunks\":[";
   for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
     const NodeKey& k = plan.chunks[i];
     j << (i ? "," : "") << "[" << int(k.level) << "," << k.x << "," << k.y << "," << k.z << "," << plan.counts[i]
@@ -302,8 +304,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       << "},\n"
       << "  \"bytes_per_splat\": 32,\n"
       << "  \"parameters\": {\"epsilon\": " << lod.epsilon << ", \"lod_tolerance\": " << lod.lod_tolerance
-      << ", \"leaf_max\": " << lod.leaf_max << ", \"leaf_level\": " << lod.leaf_level << ", \"reduction\": "
-      << lod.reduction << ", \"rep_grid\": " << lod.rep_grid
+      << ", \"leaf_max\": " << lod.leaf_max << ", \"leaf_level\": " << lod.leaf_level
+      << ", \"reduction\": " << lod.reduction << ", \"rep_grid\": " << lod.rep_grid
       << ", \"crease_angle\": " << lod.cover.crease_angle_deg << ", \"memory_bytes\": " << options.memory_bytes
       << ", \"chunk_max\": " << chunk_max << ", \"count_level\": " << plan.count_level
       << ", \"occupancy_level\": " << voxel_level << "},\n"

@@ -84,8 +84,8 @@ struct Builder {
     }
     const double size = cube.size / double(1ull << key.level);
     const double spacing = size / params.rep_grid;
-    const bool crowded = samples.size() > params.leaf_max ||
-                         (samples.size() > params.leaf_max / 16 && key.level < params.leaf_level);
+    const bool crowded =
+        samples.size() > params.leaf_max || (samples.size() > params.leaf_max / 16 && key.level < params.leaf_level);
     const bool split = (crowded && key.level < params.max_level) || has_terminal_below(key);
     if (!split) {
       if (samples.empty()) return {};

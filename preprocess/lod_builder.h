@@ -19,7 +19,7 @@ struct LodParams {
   /// hold about a quarter of the splats (2 would give a half).
   double level_growth = 4.0;
   double lod_tolerance = 0.5;
-  std::size_t leaf_max = 32768;   ///< a node with at most this many samples is a leaf ...
+  std::size_t leaf_max = 32768;  ///< a node with at most this many samples is a leaf ...
   /// ... unless it is above `leaf_level` and holds more than leaf_max / 16 samples: then it splits too, so
   /// that leaves sit at one depth wherever the sampling density is alike (a node that a surface only
   /// grazes holds few samples, and a leaf left one level up would be shared, at full detail, by the cuts

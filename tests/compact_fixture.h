@@ -46,7 +46,9 @@ inline double angle_between(const glm::dvec3& a, const glm::dvec3& b) {
   return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
 }
 /// A float vector as a unit double vector.
-inline glm::dvec3 dir(const glm::vec3& v) { return glm::normalize(glm::dvec3(v)); }
+inline glm::dvec3 dir(const glm::vec3& v) {
+  return glm::normalize(glm::dvec3(v));
+}
 /// The node scale S of the compact encoding, derived independently of it: the power of two with
 /// S/2 <= largest extent < S.
 inline double scale_of(const NodeFrame& f) {

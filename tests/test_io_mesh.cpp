@@ -1,10 +1,10 @@
 // Meshes: OFF / OBJ / PLY reading (exact vertices and fan-triangulated faces, malformed files),
 // crease-aware corner normals, area, and the area-weighted sampler (count, surface, normals,
 // stratification, determinism), plus the real fandisk.off.
+#include "input_error_expect.h"
 #include "io/input_error.h"
 #include "io/mesh.h"
 #include "io/point_source.h"
-#include "input_error_expect.h"
 #include "test_tmp.h"
 
 #include <gtest/gtest.h>
@@ -124,14 +124,16 @@ TEST(ReadMesh, OffCubeQuadsAreFanTriangulated) {
 }
 
 TEST(ReadMesh, OffVariants) {
-  const Mesh c = ps::read_mesh(write_scratch_file("c.off", "COFF 3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 128 0 255\n"
-                                                   "0 1 0 0.0 0.0 1.0 1.0\n3 0 1 2\n"));
+  const Mesh c = ps::read_mesh(write_scratch_file("c.off",
+                                                  "COFF 3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 128 0 255\n"
+                                                  "0 1 0 0.0 0.0 1.0 1.0\n3 0 1 2\n"));
   ASSERT_EQ(c.colors.size(), 3u);
   EXPECT_EQ(c.colors[0], glm::u8vec3(255, 0, 0));
   EXPECT_EQ(c.colors[1], glm::u8vec3(0, 128, 0));
   EXPECT_EQ(c.colors[2], glm::u8vec3(0, 0, 255));  // a '.' means [0, 1]
-  const Mesh n = ps::read_mesh(write_scratch_file("n.OFF", "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n"
-                                                   "5 0 1 2 0 1\n"));
+  const Mesh n = ps::read_mesh(write_scratch_file("n.OFF",
+                                                  "NOFF\n3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n"
+                                                  "5 0 1 2 0 1\n"));
   EXPECT_EQ(n.vertices[1], glm::dvec3(1, 0, 0));
   EXPECT_EQ(n.triangles.size(), 3u);  // pentagon (with repeats) -> 3 triangles
 }
@@ -175,8 +177,9 @@ TEST(ReadMesh, PlyAsciiAndBinaryFaces) {
                            "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
                            "element face 2\nproperty uchar flags\nproperty list uchar int vertex_indices\n"
                            "element edge 1\nproperty int a\nend_header\n";
-  const Mesh a = ps::read_mesh(write_scratch_file("a.ply", head + "0 0 0 1 2 3\n1 0 0 4 5 6\n1 1 0 7 8 9\n0 1 0 10 11 12\n"
-                                                          "0 4 0 1 2 3\n7 3 0 2 3\n"));
+  const Mesh a =
+      ps::read_mesh(write_scratch_file("a.ply", head + "0 0 0 1 2 3\n1 0 0 4 5 6\n1 1 0 7 8 9\n0 1 0 10 11 12\n"
+                                                       "0 4 0 1 2 3\n7 3 0 2 3\n"));
   ASSERT_EQ(a.vertices.size(), 4u);
   EXPECT_EQ(a.triangles, (std::vector<Tri>{{0, 1, 2}, {0, 2, 3}, {0, 2, 3}}));
   EXPECT_EQ(a.colors[3], glm::u8vec3(10, 11, 12));

@@ -1,8 +1,8 @@
 // Point readers (PLY ascii / binary LE / binary BE, XYZ/PWN, LAS) through open_point_source: exact
 // values from fixtures written here, batching, statistics, rejection of malformed files, real data.
+#include "input_error_expect.h"
 #include "io/input_error.h"
 #include "io/point_source.h"
-#include "input_error_expect.h"
 #include "test_tmp.h"
 
 #include <gtest/gtest.h>
@@ -294,11 +294,13 @@ TEST_P(PlyFormats, TruncatedListInVertexIsAnError) {
 TEST_P(PlyFormats, FaceElementMakesItAMeshUnlessEmpty) {
   Elem v{"vertex", {{"float", "x"}, {"float", "y"}, {"float", "z"}}, {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}};
   Elem f{"face", {{"int", "vertex_indices", "uchar"}}, {}};
-  const std::string cloud = write_scratch_file(std::string("cloud.") + ext_name(GetParam()), ply_bytes(GetParam(), {v, f}));
+  const std::string cloud =
+      write_scratch_file(std::string("cloud.") + ext_name(GetParam()), ply_bytes(GetParam(), {v, f}));
   auto a = ps::open_point_source(cloud);
   EXPECT_EQ(ps::read_all(*a).size(), 3u);  // "element face 0": still a point cloud
   f.rows = {{3, 0, 1, 2}};
-  const std::string mesh = write_scratch_file(std::string("mesh.") + ext_name(GetParam()), ply_bytes(GetParam(), {v, f}));
+  const std::string mesh =
+      write_scratch_file(std::string("mesh.") + ext_name(GetParam()), ply_bytes(GetParam(), {v, f}));
   ps::MeshSampling sampling;
   sampling.samples = 50;
   auto b = ps::open_point_source(mesh, sampling);
@@ -316,21 +318,22 @@ INSTANTIATE_TEST_SUITE_P(AllEncodings, PlyFormats, ::testing::Values(Fmt::Ascii,
 
 TEST(PlyReader, AsciiCrLfAndBlankLines) {
   const std::string path = write_scratch_file("crlf.ply",
-                                      "ply\r\nformat ascii 1.0\r\nelement vertex 2\r\nproperty float x\r\n"
-                                      "property float y\r\nproperty float z\r\nend_header\r\n1 2 3\r\n\r\n"
-                                      "  +4.5\t-5e-1 6  \r\n");
+                                              "ply\r\nformat ascii 1.0\r\nelement vertex 2\r\nproperty float x\r\n"
+                                              "property float y\r\nproperty float z\r\nend_header\r\n1 2 3\r\n\r\n"
+                                              "  +4.5\t-5e-1 6  \r\n");
   const PointSet p = read_path(path);
   ASSERT_EQ(p.size(), 2u);
   EXPECT_EQ(p.positions[1], glm::dvec3(4.5, -0.5, 6));
 }
 
 TEST(PlyReader, UppercaseExtensionAndAlternativeNames) {
-  const std::string path = write_scratch_file("alt.PLY",
-                                      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                                      "property float z\nproperty float normal_x\nproperty float normal_y\n"
-                                      "property float normal_z\nproperty uchar diffuse_red\nproperty uchar "
-                                      "diffuse_green\nproperty uchar diffuse_blue\nproperty uchar alpha\n"
-                                      "end_header\n1 2 3 0 1 0 9 8 7 6\n");
+  const std::string path =
+      write_scratch_file("alt.PLY",
+                         "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                         "property float z\nproperty float normal_x\nproperty float normal_y\n"
+                         "property float normal_z\nproperty uchar diffuse_red\nproperty uchar "
+                         "diffuse_green\nproperty uchar diffuse_blue\nproperty uchar alpha\n"
+                         "end_header\n1 2 3 0 1 0 9 8 7 6\n");
   const PointSet p = read_path(path);
   ASSERT_EQ(p.size(), 1u);
   EXPECT_EQ(p.normals[0], glm::vec3(0, 1, 0));
@@ -410,7 +413,8 @@ TEST(XyzReader, ThreeColumns) {
 TEST(XyzReader, SixColumnsPwnAndXyzn) {
   for (const char* ext : {"b.xyz", "b.pwn", "b.xyzn", "b.PWN"}) {
     SCOPED_TRACE(ext);
-    const std::string path = write_scratch_file(ext, "0.1 0.2 0.3 0 0 2\r\n1 1 1 3 4 0 extra columns\r\n2 2 2 0 0 0\r\n");
+    const std::string path =
+        write_scratch_file(ext, "0.1 0.2 0.3 0 0 2\r\n1 1 1 3 4 0 extra columns\r\n2 2 2 0 0 0\r\n");
     auto src = ps::open_point_source(path);
     EXPECT_TRUE(src->info().has_normals);
     const PointSet p = ps::read_all(*src);
@@ -445,7 +449,8 @@ TEST(XyzReader, BatchesOfThreeOverTenPoints) {
 }
 
 TEST(XyzReader, NonFiniteSkipped) {
-  auto src = ps::open_point_source(write_scratch_file("nan.xyz", "1 2 3\nnan 2 3\n1 inf 3\n1 2 -INF\n1e999 0 0\n4 5 6\n"));
+  auto src =
+      ps::open_point_source(write_scratch_file("nan.xyz", "1 2 3\nnan 2 3\n1 inf 3\n1 2 -INF\n1e999 0 0\n4 5 6\n"));
   const PointSet p = ps::read_all(*src);
   ASSERT_EQ(p.size(), 2u);
   EXPECT_EQ(p.positions[1], glm::dvec3(4, 5, 6));
@@ -621,8 +626,8 @@ TEST(LasReader, MalformedRejected) {
     LasSpec s = spec;
     s.count = 5;
     const std::string b = las_bytes(s, pts);
-    const InputError e = expect_input_error([&] { read_path(write_scratch_file("short.las", b)); }, scratch_for_test("short.las"),
-                                            "file ends after 2 of 5 points");
+    const InputError e = expect_input_error([&] { read_path(write_scratch_file("short.las", b)); },
+                                            scratch_for_test("short.las"), "file ends after 2 of 5 points");
     EXPECT_EQ(e.offset(), b.size());
   }
   {

@@ -201,8 +201,8 @@ void measure(const Splat& s, const NodeFrame& f, std::uint8_t octant, RoundTrip&
   }
 }
 
-using test::Placed;
 using test::place;
+using test::Placed;
 using test::random_unit;
 
 Placed random_splat(SplitMix64& rng) {

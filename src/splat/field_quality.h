@@ -25,9 +25,9 @@ FieldErrors knn_cluster_field_errors(const PointSet& points, std::size_t cluster
 /// How a set of splats (one level of a store, say) covers samples with known normals.
 struct CutCoverage {
   std::size_t samples = 0;
-  std::size_t uncovered = 0;     ///< samples farther than `epsilon` from every splat's plane, or outside its ellipse
-  double rms_linear = 0.0;       ///< radians, over covered samples: the covering splat's linear field (Eq. 2)
-  double rms_constant = 0.0;     ///< radians: the same splat's constant normal
+  std::size_t uncovered = 0;  ///< samples farther than `epsilon` from every splat's plane, or outside its ellipse
+  double rms_linear = 0.0;    ///< radians, over covered samples: the covering splat's linear field (Eq. 2)
+  double rms_constant = 0.0;  ///< radians: the same splat's constant normal
 };
 
 /// For each sample, the first splat (by centre distance) whose plane is within `epsilon` and whose

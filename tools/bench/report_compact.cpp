@@ -122,7 +122,9 @@ Errors round_trip(const std::vector<Placed>& placed) {
 }
 
 // Octree cells `depth` levels below the cube around the centres; random colours.
-std::vector<Placed> place(const std::vector<Splat>& splats, int depth) { return test::place(splats, depth, 11); }
+std::vector<Placed> place(const std::vector<Splat>& splats, int depth) {
+  return test::place(splats, depth, 11);
+}
 using test::random_unit;
 
 std::vector<Placed> synthetic(std::size_t count) {

@@ -21,7 +21,8 @@ namespace {
 
 // Every k-th sample of the inputs, k chosen so that at most `max_samples` remain.
 ps::PointSet read_every_kth(const std::string& path, std::uint64_t expected, std::uint64_t max_samples) {
-  const std::uint64_t k = std::max<std::uint64_t>(1, (expected + max_samples - 1) / std::max<std::uint64_t>(max_samples, 1));
+  const std::uint64_t k =
+      std::max<std::uint64_t>(1, (expected + max_samples - 1) / std::max<std::uint64_t>(max_samples, 1));
   auto source = ps::open_point_source(path);
   if (!source->info().has_normals) throw std::runtime_error(path + ": the samples need normals to be compared");
   ps::PointSet out, batch;
@@ -39,17 +40,20 @@ ps::PointSet read_every_kth(const std::string& path, std::uint64_t expected, std
 
 int main(int argc, char** argv) {
   if (argc < 2 || !std::strcmp(argv[1], "--help")) {
-    std::puts("usage: report_levels STORE [--samples INPUT] [--max-samples N]\n"
-              "Per level of STORE: splats, ratio to the level below, shared leaf splats, largest geometric error;\n"
-              "with --samples (a file with normals): uncovered samples and RMS normal error, linear vs constant.\n"
-              "--max-samples N: compare every k-th sample so that at most N are used (default: all).");
+    std::puts(
+        "usage: report_levels STORE [--samples INPUT] [--max-samples N]\n"
+        "Per level of STORE: splats, ratio to the level below, shared leaf splats, largest geometric error;\n"
+        "with --samples (a file with normals): uncovered samples and RMS normal error, linear vs constant.\n"
+        "--max-samples N: compare every k-th sample so that at most N are used (default: all).");
     return argc < 2 ? 2 : 0;
   }
   std::string samples_path;
   std::uint64_t max_samples = ~0ull;
   for (int i = 2; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--samples")) samples_path = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--max-samples")) max_samples = std::strtoull(argv[i + 1], nullptr, 10);
+    if (!std::strcmp(argv[i], "--samples"))
+      samples_path = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--max-samples"))
+      max_samples = std::strtoull(argv[i + 1], nullptr, 10);
     else {
       std::fprintf(stderr, "report_levels: unknown option %s\n", argv[i]);
       return 2;
@@ -58,7 +62,8 @@ int main(int argc, char** argv) {
   try {
     const ps::Store store(argv[1]);
     const std::uint64_t points = std::uint64_t(store.meta().find("counts")->find("points")->as_number());
-    const ps::PointSet samples = samples_path.empty() ? ps::PointSet{} : read_every_kth(samples_path, points, max_samples);
+    const ps::PointSet samples =
+        samples_path.empty() ? ps::PointSet{} : read_every_kth(samples_path, points, max_samples);
     const double deg = 180.0 / std::numbers::pi;
     std::vector<std::size_t> counts(std::size_t(store.depth()) + 1);
     std::vector<std::size_t> shared(counts.size());
@@ -72,8 +77,10 @@ int main(int argc, char** argv) {
       const std::size_t l = std::size_t(level);
       const double ratio = l + 1 < counts.size() ? double(counts[l]) / double(counts[l + 1]) : 0.0;
       worst_ratio = std::max(worst_ratio, ratio);
-      std::printf("{\"report\":\"levels\",\"level\":%d,\"splats\":%zu,\"ratio_to_finer\":%.4f,\"leaf_splats_shared_with_finer\":%zu",
-                  level, counts[l], ratio, l + 1 < counts.size() ? shared[l + 1] : 0);
+      std::printf(
+          "{\"report\":\"levels\",\"level\":%d,\"splats\":%zu,\"ratio_to_finer\":%.4f,\"leaf_splats_shared_with_"
+          "finer\":%zu",
+          level, counts[l], ratio, l + 1 < counts.size() ? shared[l + 1] : 0);
       double error = 0.0;
       const std::vector<ps::Splat> cut = store.read_cut(level, &error);
       std::printf(",\"geometric_error\":%.6g", error);
@@ -86,8 +93,9 @@ int main(int argc, char** argv) {
       std::printf("}\n");
       std::fflush(stdout);
     }
-    std::printf("{\"report\":\"levels_summary\",\"store\":\"%s\",\"levels\":%zu,\"finest_splats\":%zu,\"worst_ratio\":%.4f}\n",
-                argv[1], counts.size(), counts.back(), worst_ratio);
+    std::printf(
+        "{\"report\":\"levels_summary\",\"store\":\"%s\",\"levels\":%zu,\"finest_splats\":%zu,\"worst_ratio\":%.4f}\n",
+        argv[1], counts.size(), counts.back(), worst_ratio);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "report_levels: %s\n", e.what());
     return 1;

@@ -52,13 +52,15 @@ CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& point
   for (std::size_t i = 0; i < points.size(); ++i) {
     const glm::dvec3& p = points.positions[i];
     tree.radius(p, reach * 1.001, nb);
+    // The splat the sample lies on: of those whose clipped ellipse contains it, the one whose plane is
+    // nearest, if within epsilon. Near a crease the splat of the other face covers a strip of its samples
+    // too (within epsilon of its plane, often deeper inside its ellipse), but that is not their face.
     const Splat* hit = nullptr;
+    double best = epsilon;
     for (const Neighbor& x : nb) {
       const Splat& s = splats[x.index];
-      if (std::abs(s.plane_distance(p)) <= epsilon && s.covers(p, 1e-4)) {
-        hit = &s;
-        break;
-      }
+      const double d = std::abs(s.plane_distance(p));
+      if (d <= best && s.covers(p, 1e-4)) hit = &s, best = d;
     }
     if (!hit) {
       ++c.uncovered;

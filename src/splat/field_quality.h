@@ -30,8 +30,8 @@ struct CutCoverage {
   double rms_constant = 0.0;  ///< radians: the same splat's constant normal
 };
 
-/// For each sample, the first splat (by centre distance) whose plane is within `epsilon` and whose
-/// clipped ellipse contains it; the normal errors are measured against that splat. `points` must have
+/// For each sample, the splat it lies on: of those whose clipped ellipse contains it, the one whose plane
+/// is nearest, if within `epsilon`. The normal errors are measured against that splat. `points` must have
 /// normals (unoriented: angles are taken up to sign).
 CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& points, double epsilon);
 

@@ -8,6 +8,7 @@
 #include "io/point_source.h"
 #include "io/store_reader.h"
 #include "splat/field_quality.h"
+#include "preprocess/lod_builder.h"
 
 #include <algorithm>
 #include <cmath>
@@ -49,9 +50,12 @@ int main(int argc, char** argv) {
   }
   std::string samples_path;
   std::uint64_t max_samples = ~0ull;
+  bool against_reps = false;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--samples"))
       samples_path = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--against"))
+      against_reps = !std::strcmp(argv[i + 1], "representatives");
     else if (!std::strcmp(argv[i], "--max-samples"))
       max_samples = std::strtoull(argv[i + 1], nullptr, 10);
     else {
@@ -86,7 +90,11 @@ int main(int argc, char** argv) {
       std::printf(",\"geometric_error\":%.6g", error);
       if (!samples.empty()) {
         // Within the level's own error (5% slack for the float rounding of positions and the error).
-        const ps::CutCoverage c = ps::cut_coverage(cut, samples, error * 1.05);
+        const int rep_grid = int(store.meta().find("parameters")->find("rep_grid")->as_number());
+        const ps::PointSet reps = against_reps && level < store.depth()
+                                      ? ps::representatives(samples, store.cube(), ps::NodeKey{}, rep_grid << level)
+                                      : ps::PointSet{};
+        const ps::CutCoverage c = ps::cut_coverage(cut, reps.empty() ? samples : reps, error * 1.05);
         std::printf(",\"samples\":%zu,\"uncovered\":%zu,\"rms_deg_linear\":%.4f,\"rms_deg_constant\":%.4f", c.samples,
                     c.uncovered, c.rms_linear * deg, c.rms_constant * deg);
       }

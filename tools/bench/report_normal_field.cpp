@@ -1,29 +1,81 @@
-// Prints, for samples of analytic surfaces with exact normals, the RMS angle between the sample normals
-// and (a) the fitted linear normal fields (Eq. 2-4), (b) constant normals per splat, on the same clusters.
-// usage: report_normal_field [--samples N] [--cluster K]   one JSON line per surface.
+// Prints the RMS angle between sample normals and (a) the fitted linear normal fields (Eq. 2-4),
+// (b) constant normals per splat, on the same clusters of the K nearest samples, for analytic surfaces
+// with exact normals or for an input file with normals, at one or more cluster sizes. With a file, the
+// sizes show at what splat scale the linear field stops paying: where the normals vary at scales below
+// the splat's, neither model follows them.
+// usage: report_normal_field [--samples N] [--cluster K[,K...]] [--input FILE] [--clusters-per-size C]
+//        one JSON line per surface and cluster size.
 #include "geom/analytic_surfaces.h"
+#include "io/point_source.h"
 #include "splat/field_quality.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+void report(const char* name, const ps::PointSet& points, std::size_t cluster, std::size_t stride) {
+  const double deg = 180.0 / std::numbers::pi;
+  const ps::FieldErrors e = ps::knn_cluster_field_errors(points, cluster, stride);
+  std::printf("{\"report\":\"normal_field\",\"surface\":\"%s\",\"samples\":%zu,\"cluster\":%zu,\"clusters\":%zu,"
+              "\"rms_deg_linear\":%.5f,\"rms_deg_constant\":%.5f,\"ratio\":%.2f}\n",
+              name, points.size(), cluster, e.clusters, e.linear * deg, e.constant * deg, e.constant / e.linear);
+  std::fflush(stdout);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  std::size_t samples = 20000, cluster = 64;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--samples")) samples = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--cluster")) cluster = std::strtoull(argv[i + 1], nullptr, 10);
+  std::size_t samples = 20000, per_size = 0;
+  std::vector<std::size_t> clusters;
+  std::string input;
+  for (int i = 1; i < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--help") || i + 1 >= argc) {
+      std::puts(
+          "usage: report_normal_field [--samples N] [--cluster K[,K...]] [--input FILE] [--clusters-per-size C]\n"
+          "RMS normal error of linear (Eq. 2-4) versus constant normals on clusters of the K nearest samples:\n"
+          "analytic surfaces (N samples each; default 20000, K 64, every 97th sample a cluster seed) or, with\n"
+          "--input, the samples of FILE (which must have normals; C clusters per size, default 2000).");
+      return std::strcmp(argv[i], "--help") ? 2 : 0;
+    }
+    if (!std::strcmp(argv[i], "--samples")) {
+      samples = std::strtoull(argv[i + 1], nullptr, 10);
+    } else if (!std::strcmp(argv[i], "--cluster")) {
+      std::stringstream list(argv[i + 1]);
+      for (std::string k; std::getline(list, k, ',');) clusters.push_back(std::strtoull(k.c_str(), nullptr, 10));
+    } else if (!std::strcmp(argv[i], "--input")) {
+      input = argv[i + 1];
+    } else if (!std::strcmp(argv[i], "--clusters-per-size")) {
+      per_size = std::strtoull(argv[i + 1], nullptr, 10);
+    } else {
+      std::fprintf(stderr, "report_normal_field: unknown option %s\n", argv[i]);
+      return 2;
+    }
   }
-  const std::pair<ps::AnalyticSurface, const char*> surfaces[] = {
-      {ps::AnalyticSurface::sphere, "sphere"}, {ps::AnalyticSurface::cylinder, "cylinder"},
-      {ps::AnalyticSurface::saddle, "saddle"}, {ps::AnalyticSurface::torus, "torus"}};
-  const double deg = 180.0 / std::numbers::pi;
-  for (const auto& [surface, name] : surfaces) {
-    const ps::FieldErrors e = ps::knn_cluster_field_errors(ps::sample_analytic(surface, samples, 11), cluster, 97);
-    std::printf("{\"report\":\"normal_field\",\"surface\":\"%s\",\"samples\":%zu,\"cluster\":%zu,\"clusters\":%zu,"
-                "\"rms_deg_linear\":%.5f,\"rms_deg_constant\":%.5f,\"ratio\":%.2f}\n",
-                name, samples, cluster, e.clusters, e.linear * deg, e.constant * deg, e.constant / e.linear);
+  if (clusters.empty()) clusters.push_back(64);
+  try {
+    if (!input.empty()) {
+      auto source = ps::open_point_source(input);
+      const ps::PointSet points = ps::read_all(*source);
+      if (!points.has_normals()) throw std::runtime_error(input + ": the samples need normals to be compared");
+      const std::size_t stride = std::max<std::size_t>(1, points.size() / (per_size ? per_size : 2000));
+      for (std::size_t k : clusters) report(input.c_str(), points, k, stride);
+      return 0;
+    }
+    const std::pair<ps::AnalyticSurface, const char*> surfaces[] = {
+        {ps::AnalyticSurface::sphere, "sphere"}, {ps::AnalyticSurface::cylinder, "cylinder"},
+        {ps::AnalyticSurface::saddle, "saddle"}, {ps::AnalyticSurface::torus, "torus"}};
+    for (const auto& [surface, name] : surfaces)
+      for (std::size_t k : clusters) report(name, ps::sample_analytic(surface, samples, 11), k, 97);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "report_normal_field: %s\n", e.what());
+    return 1;
   }
   return 0;
 }

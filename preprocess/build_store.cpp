@@ -331,7 +331,10 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     fs::remove(chunks_dir + "/" + chunk_name(i) + ".reps");
   }
   if (options.force) fs::remove_all(output);
+  sync_tree(work);  // every byte on the device before the rename publishes the store (power loss too)
   fs::rename(work, output);
+  const std::string parent = fs::absolute(output).parent_path().string();
+  sync_path(parent);
   return report;
 }
 

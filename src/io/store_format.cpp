@@ -4,12 +4,16 @@
 #include "geom/morton.h"
 #include "io/input_error.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <bit>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 namespace ps {
@@ -192,12 +196,31 @@ void write_file_atomic(const std::string& path, const void* data, std::size_t by
   if (!f) throw std::runtime_error("cannot create " + partial + ": " + std::strerror(errno));
   bool ok = bytes == 0 || std::fwrite(data, 1, bytes, f) == bytes;
   ok = std::fflush(f) == 0 && ok;
+  ok = ::fsync(fileno(f)) == 0 && ok;
   ok = std::fclose(f) == 0 && ok;
   if (!ok || std::rename(partial.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(partial.c_str());
     throw std::runtime_error("cannot write " + path + ": " + why);
   }
+  const std::string folder = std::filesystem::path(path).parent_path().string();
+  sync_path(folder.empty() ? "." : folder);
+}
+
+void sync_path(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    const std::string why = std::strerror(errno);
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("cannot flush " + path + " to disk: " + why);
+  }
+  ::close(fd);
+}
+
+void sync_tree(const std::string& dir) {
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file() || e.is_directory()) sync_path(e.path().string());
+  sync_path(dir);
 }
 
 }  // namespace ps

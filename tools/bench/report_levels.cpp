@@ -3,7 +3,10 @@
 // leaves shared with the level below, the largest geometric error, and, given the input samples (with
 // normals), how many samples the level leaves uncovered within its own error and the RMS angle between
 // the sample normals and the splats' linear normal fields (Eq. 2) versus their constant normals.
-// usage: report_levels STORE [--samples INPUT] [--max-samples N]   one JSON line per level, then a summary.
+// With --against representatives, each coarser level is compared with what it was fitted to: the input's
+// representatives at that level's spacing (one per cell, the cell's mean normal), as the builder makes them.
+// usage: report_levels STORE [--samples INPUT] [--max-samples N] [--against samples|representatives]
+//        one JSON line per level, then a summary.
 #include "io/input_error.h"
 #include "io/point_source.h"
 #include "io/store_reader.h"
@@ -42,10 +45,12 @@ ps::PointSet read_every_kth(const std::string& path, std::uint64_t expected, std
 int main(int argc, char** argv) {
   if (argc < 2 || !std::strcmp(argv[1], "--help")) {
     std::puts(
-        "usage: report_levels STORE [--samples INPUT] [--max-samples N]\n"
+        "usage: report_levels STORE [--samples INPUT] [--max-samples N] [--against samples|representatives]\n"
         "Per level of STORE: splats, ratio to the level below, shared leaf splats, largest geometric error;\n"
         "with --samples (a file with normals): uncovered samples and RMS normal error, linear vs constant.\n"
-        "--max-samples N: compare every k-th sample so that at most N are used (default: all).");
+        "--max-samples N: compare every k-th sample so that at most N are used (default: all).\n"
+        "--against representatives: compare the levels above the finest with the representatives they were\n"
+        "fitted to (one per cell of the level's spacing, with the cell's mean normal) instead of the samples.");
     return argc < 2 ? 2 : 0;
   }
   std::string samples_path;
@@ -54,7 +59,8 @@ int main(int argc, char** argv) {
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--samples"))
       samples_path = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--against"))
+    else if (!std::strcmp(argv[i], "--against") &&
+             (!std::strcmp(argv[i + 1], "samples") || !std::strcmp(argv[i + 1], "representatives")))
       against_reps = !std::strcmp(argv[i + 1], "representatives");
     else if (!std::strcmp(argv[i], "--max-samples"))
       max_samples = std::strtoull(argv[i + 1], nullptr, 10);

@@ -35,4 +35,22 @@ struct CutCoverage {
 /// normals (unoriented: angles are taken up to sign).
 CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& points, double epsilon);
 
+/// How far a set of splats reaches beyond the samples it stands for: the "other side" of the geometric
+/// error, which bounds the samples' distance to the splats but not the splats' distance to the samples
+/// (an ellipse enclosing a rectangular face, or a crease-free splat over a corner, overhangs the edge).
+struct Overhang {
+  double area = 0.0;         ///< total area of the splats (clipped ellipses), object units squared
+  double area_beyond = 0.0;  ///< of which farther than `threshold` from every sample
+  double max_distance = 0.0; ///< largest distance of a splat point from the nearest sample
+  double p99_distance = 0.0; ///< 99th percentile of that distance, by area
+  double gap = 0.0;          ///< 99th percentile of the samples' nearest-neighbour distance (sample_gap)
+};
+
+/// Measures every splat at `rings` x 4*`rings` points spread evenly over its ellipse by area (those a clip
+/// line removes skipped), each the distance to the nearest of `points`, each weighted by its share of the
+/// splat's area. A point of the surface itself lies up to about the sample spacing from every sample, so
+/// a splat point counts as beyond when it is farther than `threshold` + the samples' gap (the 99th
+/// percentile of their nearest-neighbour distances): pass all the samples.
+Overhang splat_overhang(const std::vector<Splat>& splats, const PointSet& points, double threshold, int rings = 6);
+
 }  // namespace ps

@@ -103,6 +103,11 @@ int main(int argc, char** argv) {
         const ps::CutCoverage c = ps::cut_coverage(cut, reps.empty() ? samples : reps, error * 1.05);
         std::printf(",\"samples\":%zu,\"uncovered\":%zu,\"rms_deg_linear\":%.4f,\"rms_deg_constant\":%.4f", c.samples,
                     c.uncovered, c.rms_linear * deg, c.rms_constant * deg);
+        if (!against_reps) {
+          const ps::Overhang o = ps::splat_overhang(cut, samples, error);
+          std::printf(",\"sample_gap\":%.6g,\"area_beyond_error\":%.5f,\"overhang_p99\":%.6g,\"overhang_max\":%.6g",
+                      o.gap, o.area > 0.0 ? o.area_beyond / o.area : 0.0, o.p99_distance, o.max_distance);
+        }
       }
       std::printf("}\n");
       std::fflush(stdout);

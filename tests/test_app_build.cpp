@@ -8,6 +8,7 @@
 #include "io/splat_ply.h"
 #include "io/store_reader.h"
 
+#include "las_fixture.h"
 #include "test_tmp.h"
 
 #include <gtest/gtest.h>
@@ -155,6 +156,50 @@ TEST(BuildCommand, FolderOfMixedTilesBuildsIntoOneStoreAndExportsLevels) {
   EXPECT_FALSE(fs::exists(store + "/.building"));
   EXPECT_EQ(run("build " + dir + " -o " + store + kArgs + " --epsilon 0 --force"), 2);
   EXPECT_EQ(run("info " + dir), 1);
+}
+
+TEST(BuildCommand, FolderOfLasTilesBuildsIntoOneStoreWithColoursAndEstimatedNormals) {
+  // An aerial survey comes as LAS tiles without normals: four tiles of a unit sphere (one per quadrant
+  // of x, y), 1 mm integer coordinates, one RGB colour for all (format 2, 16-bit colour as LAS stores it).
+  const std::string dir = tmp("las_tiles");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const PointSet s = sample_analytic(AnalyticSurface::sphere, 24000, 12);
+  std::vector<test::LasPoint> tiles[4];
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const glm::dvec3& p = s.positions[i];
+    const glm::ivec3 q(glm::round(p * 1000.0));
+    tiles[(p.x >= 0.0 ? 1 : 0) + (p.y >= 0.0 ? 2 : 0)].push_back(
+        {q.x, q.y, q.z, std::uint16_t(40 * 257), std::uint16_t(120 * 257), std::uint16_t(220 * 257)});
+  }
+  test::LasSpec spec;
+  spec.format = 2;
+  spec.record_length = 26;
+  spec.scale = glm::dvec3(0.001);
+  for (int t = 0; t < 4; ++t) {
+    ASSERT_GT(tiles[t].size(), 1000u);
+    std::ofstream(dir + "/tile" + std::to_string(t) + ".las", std::ios::binary) << test::las_bytes(spec, tiles[t]);
+  }
+  const std::string store = tmp("las_tiles.store"), finest = tmp("las_tiles_finest.ply");
+  const test::CommandResult r = test::run_command(
+      std::string(PHONGSPLAT_BINARY) + " build " + dir + " -o " + store + kArgs + " --force", "app_build_las");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("\"normals_estimated\":24000,"), std::string::npos) << r.out;
+  const Store st(store);
+  EXPECT_EQ(st.meta().find("counts")->find("points")->as_number(), 24000.0);
+  EXPECT_EQ(st.meta().find("inputs")->as_array().size(), 4u);
+  EXPECT_GT(st.meta().find("counts")->find("chunks")->as_number(), 1.0) << "tiles and chunks should not coincide";
+  ASSERT_EQ(run("export " + store + " --level finest -o " + finest), 0);
+  const std::vector<Splat> splats = read_splat_ply(finest);
+  ASSERT_GT(splats.size(), 100u);
+  std::size_t radial = 0;
+  for (const Splat& sp : splats) {
+    // Every sample has the same colour, so every average of them is that colour (not the neutral grey).
+    EXPECT_EQ(glm::ivec3(sp.color), glm::ivec3(40, 120, 220));
+    // Estimated normals (unoriented) along the sphere's radius, across the tile borders too.
+    if (std::abs(glm::dot(glm::dvec3(sp.normal), glm::normalize(sp.center))) > std::cos(glm::radians(10.0))) ++radial;
+  }
+  EXPECT_GE(double(radial), 0.95 * double(splats.size()));
 }
 
 TEST(BuildCommand, MultiFileRealDataFromLibcgalDemo) {

@@ -57,6 +57,48 @@ TEST(Cover, FlatSquareNeedsFewSplats) {
   EXPECT_LT(c.splats.size(), 200u);
 }
 
+// The share of the splats' kept area (probed on a 41 x 41 grid over each ellipse, weighted by the
+// ellipse's area) that lies outside the square [-1, 1]^2 by more than `slack`.
+double area_outside_square(const std::vector<Splat>& splats, double slack) {
+  double outside = 0.0, total = 0.0;
+  for (const Splat& s : splats) {
+    const double w = s.radius_u() * s.radius_v();
+    for (int a = -20; a <= 20; ++a)
+      for (int b = -20; b <= 20; ++b) {
+        const double u = a / 20.0, v = b / 20.0;
+        if (u * u + v * v > 1.0 || !s.clip[0].keeps(u, v) || !s.clip[1].keeps(u, v)) continue;
+        const glm::dvec3 q = s.center + u * glm::dvec3(s.axis_u) + v * glm::dvec3(s.axis_v);
+        total += w;
+        if (std::max(std::abs(q.x), std::abs(q.y)) > 1.0 + slack) outside += w;
+      }
+  }
+  return total > 0.0 ? outside / total : 0.0;
+}
+
+TEST(Cover, SplatsAtTheEdgeOfTheDataAreClippedThere) {
+  // A flat square with no creases: the clusters that reach its edges are truncated disks, whose ellipses
+  // would hang over the edge; boundary clip lines cut that off, a margin outside the last samples.
+  PointSet pts;
+  SplitMix64 rng(5);
+  for (int i = 0; i < 10000; ++i) {
+    pts.positions.push_back({rng.uniform(-1, 1), rng.uniform(-1, 1), 0.0});
+    pts.normals.push_back({0, 0, 1});
+  }
+  CoverParams params;
+  params.epsilon = 1e-4;
+  const Cover c = cover_point_set(pts, params);
+  const double spacing = 2.0 / 100.0;  // 10000 samples over 2 x 2
+  const double outside = area_outside_square(c.splats, spacing);
+  std::cout << "flat square: " << c.splats.size() << " splats, " << c.stats.boundary_clip_lines
+            << " boundary clip lines, " << 100.0 * outside << "% of the splat area beyond the edges\n";
+  EXPECT_EQ(uncovered(pts, c.splats, 1e-4), 0u);
+  EXPECT_GT(c.stats.boundary_clip_lines, 0u);
+  EXPECT_EQ(c.stats.clip_lines, c.stats.boundary_clip_lines) << "no creases on a plane";
+  // Unclipped, the ellipses spill 19% of their area over the edges (measured with these lines disabled);
+  // two lines per splat cannot cut three edges, nor a corner's wedge exactly.
+  EXPECT_LT(outside, 0.05);
+}
+
 TEST(Cover, CubeCreasesAreClippedAndNothingPokesPastAnEdge) {
   const PointSet pts = sample_analytic(AnalyticSurface::cube, 24000, 8);
   CoverParams params;

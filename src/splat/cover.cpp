@@ -14,6 +14,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -62,6 +63,8 @@ class CoverBuilder {
         s = single_sample_splat(seed);
         covered_[seed] = 1;
         ++done;
+      } else {
+        out.stats.boundary_clip_lines += std::size_t(last_boundary_clips_);
       }
       if (m == 1) ++out.stats.single_sample_splats;
       out.splats.push_back(s);
@@ -209,7 +212,86 @@ class CoverBuilder {
     fo.min_radius = 0.0;
     s = fit_splat(pos_, nrm_, fo).splat;
     if (pts_.has_colors()) s.color = glm::u8vec3(glm::round(color / double(m)));
-    return add_crease_clips(s, m);
+    const bool held = add_crease_clips(s, m);
+    last_boundary_clips_ = add_boundary_clips(s, fo.margin);
+    return held;
+  }
+
+  // Where the ellipse reaches over a boundary of the data (the edge of a scan or a hole, a roof's edge
+  // once its creases were given up) it would stand for surface that is not there. A free clip slot takes
+  // the line that cuts off the largest empty part of the footprint, kept when it removes at least kMinCut
+  // of what the ellipse keeps. The line is the support line of the samples under the footprint (the
+  // cluster's and every other one mark_covered may count, within a radius of the plane), moved out by
+  // the margin, so coverage and the gap-closing overlap are unchanged; and it must have nothing beyond it
+  // out to 1.5 radii either, or the surface goes on there and the gap is only between samples.
+  int add_boundary_clips(Splat& s, double margin) {
+    constexpr int kDirections = 64;  // 5.6 degrees apart: a straight edge is cut within 2.8 degrees
+    constexpr double kMinCut = 0.05;
+    int added = 0;
+    if (s.clip_count() >= 2 || !(s.radius_u() > 0.0) || !(s.radius_v() > 0.0)) return added;
+    static const auto dirs = [] {
+      std::array<glm::dvec2, kDirections> d;
+      for (int k = 0; k < kDirections; ++k)
+        d[std::size_t(k)] = {std::cos(2.0 * std::numbers::pi * k / kDirections),
+                             std::sin(2.0 * std::numbers::pi * k / kDirections)};
+      return d;
+    }();
+    const glm::dvec3 np = s.plane_normal();
+    const double slab = std::max(params_.epsilon, std::max(s.radius_u(), s.radius_v()));
+    // inside[k]: how far the samples under the footprint reach along direction k (the line goes a margin
+    // beyond); around[k]: the same out to kAround times the larger radius, all round. Only where nothing lies beyond the line out
+    // there is the footprint at an edge of the data; on a surface that goes on, samples beyond the rim
+    // keep even the parts of an ellipse between its cluster and its rim.
+    constexpr double kAround = 1.5;
+    double inside[kDirections], around[kDirections];
+    std::fill(inside, inside + kDirections, -1e300);
+    std::fill(around, around + kDirections, -1e300);
+    // (and at least twice the 8th-neighbour distance, 4 margins: a splat of a few samples is no wider)
+    const double reach = std::max(kAround * std::max(s.radius_u(), s.radius_v()), 4.0 * margin);
+    tree_.radius(s.center, std::sqrt(reach * reach + slab * slab), near_);
+    for (const Neighbor& nb : near_) {
+      const glm::dvec3& p = pts_.positions[nb.index];
+      if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
+      const glm::dvec2 uv = s.params(p);
+      const glm::dvec2 xy = uv * glm::dvec2(s.radius_u(), s.radius_v());  // in the plane, object units
+      if (glm::dot(xy, xy) > reach * reach) continue;
+      const bool kept = s.covers(p);
+      for (int k = 0; k < kDirections; ++k) {
+        const double t = glm::dot(dirs[std::size_t(k)], uv);
+        around[k] = std::max(around[k], t);
+        if (kept) inside[k] = std::max(inside[k], t);
+      }
+    }
+    // What the ellipse keeps, on a fixed pattern of points spread evenly by area.
+    probe_.clear();
+    for (int i = 0; i < 12; ++i)
+      for (int j = 0; j < 32; ++j) {
+        const double r = std::sqrt((i + 0.5) / 12.0), t = 2.0 * std::numbers::pi * (j + 0.5 * (i & 1)) / 32.0;
+        const glm::dvec2 uv(r * std::cos(t), r * std::sin(t));
+        if (s.clip[0].keeps(uv.x, uv.y) && s.clip[1].keeps(uv.x, uv.y)) probe_.push_back(uv);
+      }
+    while (s.clip_count() < 2 && !probe_.empty()) {
+      int best = -1;
+      std::size_t best_cut = 0;
+      ClipLine best_line;
+      for (int k = 0; k < kDirections; ++k) {
+        if (inside[k] < -1.0) continue;  // nothing under the footprint (cannot happen for a fitted cluster)
+        const glm::dvec2 d = dirs[std::size_t(k)];
+        // The margin, an object-space distance, in the (u, v) units of this direction.
+        const double c = inside[k] + margin * glm::length(glm::dvec2(d.x / s.radius_u(), d.y / s.radius_v()));
+        if (c >= 1.0 || around[k] > c) continue;
+        const ClipLine line{float(-d.x), float(-d.y), float(c)};
+        std::size_t cut = 0;
+        for (const glm::dvec2& uv : probe_) cut += !line.keeps(uv.x, uv.y);
+        if (cut > best_cut) best = k, best_cut = cut, best_line = line;
+      }
+      if (best < 0 || double(best_cut) < kMinCut * double(probe_.size())) return added;
+      add_clip_line(s, best_line);
+      ++added;
+      std::erase_if(probe_, [&](const glm::dvec2& uv) { return !best_line.keeps(uv.x, uv.y); });
+      inside[best] = -1e300;
+    }
+    return added;
   }
 
   // Samples of other sides of a sharp feature under the splat's footprint (inside the ellipse, normal
@@ -289,9 +371,11 @@ class CoverBuilder {
   std::vector<std::uint32_t> stamp_, rank_;
   std::uint32_t cur_ = 0;
   std::vector<std::uint32_t> visit_, other_;
-  std::vector<Neighbor> found_;
+  std::vector<Neighbor> found_, near_;
   std::vector<glm::dvec3> pos_;
   std::vector<glm::vec3> nrm_;
+  std::vector<glm::dvec2> probe_;
+  int last_boundary_clips_ = 0;  // of the latest fit_cluster
 };
 
 }  // namespace

@@ -38,6 +38,7 @@ struct CoverStats {
   std::size_t splats = 0;
   std::size_t clipped_splats = 0;   ///< splats with at least one clip line
   std::size_t clip_lines = 0;
+  std::size_t boundary_clip_lines = 0;  ///< of clip_lines, those at boundaries of the data (not creases)
   std::size_t single_sample_splats = 0;
   double mean_cluster_size = 0.0;   ///< samples per cluster the splats were fitted to
 };
@@ -51,7 +52,9 @@ struct Cover {
 /// grows a disk over the k-nearest-neighbour graph (nearest to the seed first, never across a crease edge)
 /// while the least-squares plane of the disk's samples stays within epsilon of all of them, their normals
 /// stay within the crease angle of it, and the disk is not truncated by a boundary. The disk's samples
-/// get one splat (fit_splat), clipped where samples across a crease edge show the other side's plane.
+/// get one splat (fit_splat), clipped where samples across a crease edge show the other side's plane, and
+/// with the clip lines left free, where the ellipse reaches over a boundary of the data (no sample within
+/// epsilon of its plane beyond the line, which sits a margin outside the last ones).
 /// Splats may overlap (the samples of neighbouring clusters are shared, as in the paper).
 /// `points.normals` may be empty (flat splats, no creases) or hold zero (unknown) normals; colours are
 /// averaged per cluster when present. Deterministic. `progress(done, total)` is called now and then.

@@ -186,7 +186,11 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
                  [&](std::uint64_t n) { phase.update(n, scan.points); });
       phase.finish(scan.points);
     }
-    write_plan(plan_path, plan, scan, signature);
+    const std::vector<std::uint8_t> exterior = plan.exterior.encode();
+    write_file_atomic(points_dir + "/exterior.bin", exterior.data(), exterior.size());
+    write_plan(plan_path, plan, scan, signature);  // last: the mark that phases 1-3 are complete
+  } else {
+    plan.exterior = ExteriorGrid::decode(read_file_bytes(points_dir + "/exterior.bin"), points_dir + "/exterior.bin");
   }
   report.points = scan.points;
   report.skipped = scan.stats.skipped_nonfinite;
@@ -207,7 +211,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
           if (!chunk_result_complete(chunks_dir, chunk_name(i))) {
             ChunkResult r = build_chunk(read_raw(points_dir + "/" + chunk_name(i) + ".raw", true),
                                         read_raw(points_dir + "/" + chunk_name(i) + ".halo", false), plan.chunks[i],
-                                        plan.cube, lod, std::uint32_t(i + 1));
+                                        plan.cube, lod, std::uint32_t(i + 1), plan.exterior);
             estimated += r.normals_estimated;
             write_chunk_result(chunks_dir, chunk_name(i), r);
           }

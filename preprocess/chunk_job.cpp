@@ -31,14 +31,17 @@ void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, s
 }
 
 ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& key, const StoreCube& cube,
-                        const LodParams& params, std::uint32_t file_index) {
+                        const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior) {
   ChunkResult result;
   const std::size_t own = samples.size();
   result.normals_estimated = samples.has_normals() ? std::size_t(std::count(samples.normals.begin(), samples.normals.end(),
                                                                             glm::vec3(0.0f)))
                                                    : own;
   samples.append(halo);
-  estimate_normals(samples, NormalEstimation{});
+  NormalEstimation estimation;
+  if (exterior.known())
+    estimation.side = [&exterior](const glm::dvec3& p, const glm::dvec3& n) { return exterior.side(p, n); };
+  estimate_normals(samples, estimation);
   if (samples.size() > own) {  // the halo only lent its neighbourhood
     samples.positions.resize(own);
     samples.normals.resize(own);

@@ -3,6 +3,7 @@
 // chunks out to other machines.
 #pragma once
 
+#include "preprocess/exterior_grid.h"
 #include "preprocess/lod_builder.h"
 
 #include <string>
@@ -18,10 +19,11 @@ struct ChunkResult {
 };
 
 /// Estimates missing normals (in core, over the chunk's samples plus `halo`, the samples of neighbouring
-/// chunks near its border), builds the chunk's subtree from its own samples (lod_builder.h) and encodes
-/// every node's splats relative to its box. `file_index` goes into the records.
+/// chunks near its border; oriented to the outside that `exterior` knows, if it knows one), builds the
+/// chunk's subtree from its own samples (lod_builder.h) and encodes every node's splats relative to its
+/// box. `file_index` goes into the records.
 ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& key, const StoreCube& cube,
-                        const LodParams& params, std::uint32_t file_index);
+                        const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior = {});
 
 /// Encodes finished nodes into records + payload (shared by chunks and the levels above them).
 void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, std::uint32_t file_index,

@@ -35,11 +35,21 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
                       const std::function<void(std::uint64_t)>& progress) {
   ChunkPlan plan;
   plan.cube = cube_around(scan.bounds);
+  OccupancyPyramid occupancy(plan.cube);
+  bool first_pass = true;
   for (int level = initial_count_level(scan.points, chunk_max);; ++level) {
     SparseIntGrid counts(0);
     stream_inputs(inputs, [&](const PointSet& batch) {
-      for (const auto& p : batch.positions) counts.add(cell_of(plan.cube.key_at(p, level)), 1);
+      for (const auto& p : batch.positions) {
+        counts.add(cell_of(plan.cube.key_at(p, level)), 1);
+        if (first_pass) occupancy.add(p);
+      }
     }, progress);
+    if (first_pass) {
+      // 16 samples per occupied cell: about 4 sample spacings across a cell of a surface.
+      plan.exterior = ExteriorGrid::flood(occupancy, occupancy.choose_level(scan.points, 16.0));
+      first_pass = false;
+    }
     std::int32_t worst = 0;
     std::map<NodeKey, std::uint64_t> cells;
     counts.for_each_active([&](const glm::ivec3& c, std::int32_t n) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "io/store_format.h"
+#include "preprocess/exterior_grid.h"
 #include "preprocess/inputs.h"
 
 #include <functional>
@@ -20,6 +21,9 @@ struct ChunkPlan {
   /// leaf_max samples, extrapolated below the counting level at a quarter of the samples per level (a
   /// surface). The maximum over the counting cells.
   int leaf_level = 0;
+  /// The empty space outside the data, flooded on the occupancy the counting pass saw (exterior_grid.h):
+  /// how chunks agree on the outside of estimated normals. Unknown when no level is dense enough.
+  ExteriorGrid exterior;
 };
 
 /// The root cube around `bounds`: a cube a little larger than the box's longest side, centred on it.

@@ -230,7 +230,7 @@ double fraction_within_10_degrees(AnalyticSurface surface, const std::string& na
   EXPECT_EQ(r.normals_estimated, pts.size());
   EXPECT_GT(r.chunks, 4u);
   const Store store(o.output);
-  std::size_t good = 0, counted = 0;
+  std::size_t good = 0, counted = 0, oriented = 0;
   for (const Splat& s : store.read_cut(-1)) {
     const glm::dvec3 truth = analytic_normal(surface, s.center);
     if (surface == AnalyticSurface::cube) {  // sharp edges excepted: centres within 0.02 of an edge
@@ -241,7 +241,11 @@ double fraction_within_10_degrees(AnalyticSurface surface, const std::string& na
     }
     ++counted;
     good += std::abs(glm::dot(glm::dvec3(s.normal), truth)) > std::cos(10.0 * std::numbers::pi / 180.0);
+    oriented += glm::dot(glm::dvec3(s.normal), truth) > 0.0;
   }
+  // A closed surface has one outside, which the exterior grid shows every chunk: the estimated normals
+  // point out of it in all of them (each chunk alone guessed its own side: fandisk was 71% outward).
+  EXPECT_GE(double(oriented), 0.99 * double(counted)) << name << ": splats whose normal points inwards";
   const double fraction = double(good) / double(std::max<std::size_t>(counted, 1));
   std::cout << name << ": " << 100.0 * fraction << "% of " << counted << " splats within 10 degrees, " << r.chunks
             << " chunks\n";
@@ -279,7 +283,7 @@ TEST(Build, NormalsEstimatedOutOfCoreOnFandisk) {
   const KdTree tree(truth.positions);
   std::vector<Neighbor> nb;
   const Store store(o.output);
-  std::size_t good = 0, counted = 0;
+  std::size_t good = 0, counted = 0, oriented = 0;
   for (const Splat& s : store.read_cut(-1)) {
     tree.radius(s.center, std::max(s.radius_u(), s.radius_v()), nb);
     if (nb.empty()) tree.knn(s.center, 1, nb);
@@ -290,7 +294,9 @@ TEST(Build, NormalsEstimatedOutOfCoreOnFandisk) {
     if (sharp) continue;
     ++counted;
     good += std::abs(glm::dot(glm::dvec3(s.normal), t)) > std::cos(10.0 * std::numbers::pi / 180.0);
+    oriented += glm::dot(glm::dvec3(s.normal), t) > 0.0;
   }
+  EXPECT_GE(double(oriented), 0.99 * double(counted)) << "fandisk: splats whose normal points inwards";
   const double fraction = double(good) / double(std::max<std::size_t>(counted, 1));
   std::cout << "fandisk: " << 100.0 * fraction << "% of " << counted
             << " splats away from sharp edges within 10 degrees, " << r.chunks << " chunks\n";

@@ -36,13 +36,15 @@ constexpr const char* kBuildHelp =
     "Progress: a status line on a terminal, else one JSON line per finished phase on stderr.\n"
     "\n"
     "usage: phongsplat build --chunk RAW --key L,X,Y,Z --cube OX,OY,OZ,SIZE --epsilon E -o OUT\n"
-    "                        [--halo RAW] [--memory SIZE] [--leaf-level L]\n"
+    "                        [--halo RAW] [--exterior FILE] [--memory SIZE] [--leaf-level L]\n"
     "\n"
     "The per-chunk step alone, a pure function of its inputs (for distributed builds): reads the chunk's raw\n"
     "samples (40-byte records, docs/FORMAT.md) and writes OUT.bin (payloads), OUT.reps (the chunk root's\n"
     "representatives) and OUT.nodes (node records), exactly as a full build does for that chunk.\n"
     "--leaf-level is the store's parameters.leaf_level (meta.json): nodes above it split while they hold\n"
-    "more than 1/16 of a leaf's samples, so that leaves sit at one depth (default 0: no such rule).\n";
+    "more than 1/16 of a leaf's samples, so that leaves sit at one depth (default 0: no such rule).\n"
+    "--exterior is the build's points/exterior.bin (docs/FORMAT.md): the outside of the whole input, which\n"
+    "orients estimated normals the same way in every chunk (without it, each chunk guesses its own).\n";
 
 std::uint64_t parse_size(const std::string& s) {
   std::size_t used = 0;
@@ -87,6 +89,7 @@ int build_one_chunk(Args& args, const std::string& raw) {
   const auto key = args.value("key"), cube = args.value("cube"), output = args.value("output", "-o");
   const auto epsilon = args.number("epsilon", 0.0, 1e300);
   const auto halo = args.value("halo");
+  const auto exterior_path = args.value("exterior");
   const int leaf_level = int(args.integer("leaf-level", 0, LodParams{}.max_level).value_or(0));
   const std::uint64_t memory = parse_size(args.value_or("memory", "1G"));
   if (!key || !cube || !output || !epsilon) throw UsageError("--chunk needs --key, --cube, --epsilon and -o");
@@ -110,7 +113,9 @@ int build_one_chunk(Args& args, const std::string& raw) {
     const std::vector<std::uint8_t> bytes = read_file_bytes(path);
     return decode_raw_points(bytes.data(), bytes.size());
   };
-  const ChunkResult r = build_chunk(load(raw), halo ? load(*halo) : PointSet{}, node, store_cube, lod, 1);
+  const ExteriorGrid exterior =
+      exterior_path ? ExteriorGrid::decode(read_file_bytes(*exterior_path), *exterior_path) : ExteriorGrid{};
+  const ChunkResult r = build_chunk(load(raw), halo ? load(*halo) : PointSet{}, node, store_cube, lod, 1, exterior);
   const std::filesystem::path out(*output);
   write_chunk_result(out.parent_path().empty() ? "." : out.parent_path().string(), out.filename().string(), r);
   std::printf("{\"chunk\":%s,\"nodes\":%zu,\"payload_bytes\":%zu}\n", json_string(node.name()).c_str(), r.nodes.size(),

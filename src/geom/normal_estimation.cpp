@@ -217,7 +217,7 @@ NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation&
       break;
     case NormalOrientation::outward:
     case NormalOrientation::upward:
-      detail::orient_along_spanning_tree(graph, params.orientation, f.normal, stats);
+      detail::orient_along_spanning_tree(graph, params.orientation, f.normal, stats, params.side);
       break;
     case NormalOrientation::toward_viewpoint:
       for (std::size_t a = 0; a < samples.size(); ++a) {

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace ps {
@@ -46,6 +47,12 @@ struct NormalEstimation {
   NormalOrientation orientation = NormalOrientation::outward;
   /// Sensor position for NormalOrientation::toward_viewpoint, same frame as the positions.
   glm::dvec3 viewpoint{0.0};
+  /// Optional, for the propagating orientations: which side of the surface is outside, when known from
+  /// elsewhere (the preprocessor's exterior grid, which sees the whole input while one chunk sees only
+  /// its part). side(p, n) is +1 when n at sample p points out of the data, -1 when into it, 0 unknown.
+  /// Each component of the graph without anchors is flipped as a whole when its samples vote -1 more
+  /// often than +1; with no votes its root decides, as without this.
+  std::function<int(const glm::dvec3& p, const glm::dvec3& n)> side;
 };
 
 /// What estimate_normals() did.
@@ -56,6 +63,8 @@ struct NormalEstimationStats {
   std::uint64_t components = 0;  ///< connected components of the k-NN graph over the estimated samples
                                  ///< (0 unless the orientation propagates along a spanning tree)
   std::uint64_t anchored = 0;    ///< of those, components oriented from given normals instead of a root
+  std::uint64_t sided = 0;       ///< of those, components whose sign NormalEstimation::side decided
+  std::uint64_t side_flipped = 0;///< of those, components it reversed
   std::uint64_t unreliable = 0;  ///< degenerate neighbourhoods (coincident or collinear points): the
                                  ///< normal was borrowed from a neighbour, or is +z / the perpendicular
                                  ///< to the line nearest +z
@@ -104,7 +113,8 @@ struct NormalGraph {
 
 /// Flips `normals` (one unit normal per estimated sample) to a consistent orientation along minimum
 /// spanning trees (mode outward or upward); fills stats.flipped, components and anchored.
-void orient_along_spanning_tree(const NormalGraph& graph, NormalOrientation mode,
-                                std::vector<glm::dvec3>& normals, NormalEstimationStats& stats);
+void orient_along_spanning_tree(
+    const NormalGraph& graph, NormalOrientation mode, std::vector<glm::dvec3>& normals, NormalEstimationStats& stats,
+    const std::function<int(const glm::dvec3&, const glm::dvec3&)>& side = {});
 
 }  // namespace ps::detail

@@ -9,6 +9,7 @@
 #include "geom/normal_estimation.h"
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace ps::detail {
@@ -139,8 +140,9 @@ class SymmetricGraph {
 
 }  // namespace
 
-void orient_along_spanning_tree(const NormalGraph& g, NormalOrientation mode,
-                                std::vector<glm::dvec3>& normals, NormalEstimationStats& stats) {
+void orient_along_spanning_tree(const NormalGraph& g, NormalOrientation mode, std::vector<glm::dvec3>& normals,
+                                NormalEstimationStats& stats,
+                                const std::function<int(const glm::dvec3&, const glm::dvec3&)>& side) {
   const std::size_t count = g.samples.size();
   const SymmetricGraph graph(g);
 
@@ -169,6 +171,7 @@ void orient_along_spanning_tree(const NormalGraph& g, NormalOrientation mode,
   // Connected components (breadth first, in index order); a root for each one without a source.
   std::vector<std::uint32_t> component(count, kNone);
   std::vector<glm::dvec3> root_ref;  // per component: the direction its root's normal must face
+  std::vector<bool> free_component;  // per component: no anchors (its root, or `side`, decides)
   std::vector<std::uint32_t> members;
   members.reserve(count);
   for (std::size_t start = 0; start < count; ++start) {
@@ -188,6 +191,7 @@ void orient_along_spanning_tree(const NormalGraph& g, NormalOrientation mode,
       });
     }
     root_ref.emplace_back(0, 0, 1);
+    free_component.push_back(!anchored);
     if (anchored) {
       ++stats.anchored;
       continue;
@@ -239,6 +243,18 @@ void orient_along_spanning_tree(const NormalGraph& g, NormalOrientation mode,
       }
     });
   }
+
+  // The outside, where known, overrules a free component's root (whose choice sees only this component).
+  if (!side) return;
+  std::vector<std::int64_t> votes(root_ref.size(), 0);
+  for (std::size_t a = 0; a < count; ++a)
+    if (free_component[component[a]]) votes[component[a]] += side(g.positions[g.samples[a]], normals[a]);
+  for (std::size_t c = 0; c < votes.size(); ++c) {
+    stats.sided += votes[c] != 0;
+    stats.side_flipped += votes[c] < 0;
+  }
+  for (std::size_t a = 0; a < count; ++a)
+    if (votes[component[a]] < 0) normals[a] = -normals[a];
 }
 
 }  // namespace ps::detail

@@ -1,0 +1,138 @@
+#include "preprocess/exterior_grid.h"
+
+#include "io/input_error.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace ps {
+namespace {
+
+std::size_t cell_index(const glm::uvec3& c, int level) {
+  return (std::size_t(c.z) << (2 * level)) | (std::size_t(c.y) << level) | std::size_t(c.x);
+}
+
+bool bit(const std::vector<std::uint64_t>& bits, std::size_t i) { return bits[i >> 6] >> (i & 63) & 1u; }
+void set_bit(std::vector<std::uint64_t>& bits, std::size_t i) { bits[i >> 6] |= std::uint64_t(1) << (i & 63); }
+
+constexpr char kMagic[8] = {'P', 'S', 'E', 'X', 'T', '0', '0', '1'};
+
+}  // namespace
+
+OccupancyPyramid::OccupancyPyramid(const StoreCube& cube) : cube_(cube) {
+  for (int l = kMinLevel; l <= kMaxLevel; ++l) bits_.emplace_back(((std::size_t(1) << (3 * l)) + 63) / 64, 0);
+}
+
+void OccupancyPyramid::add(const glm::dvec3& p) {
+  const NodeKey k = cube_.key_at(p, kMaxLevel);
+  for (int l = kMinLevel; l <= kMaxLevel; ++l) {
+    const int shift = kMaxLevel - l;
+    set_bit(bits_[std::size_t(l - kMinLevel)], cell_index(glm::uvec3(k.x, k.y, k.z) >> glm::uvec3(shift), l));
+  }
+}
+
+bool OccupancyPyramid::occupied(int level, const glm::uvec3& cell) const {
+  return bit(bits_[std::size_t(level - kMinLevel)], cell_index(cell, level));
+}
+
+std::uint64_t OccupancyPyramid::occupied_count(int level) const {
+  std::uint64_t n = 0;
+  for (const std::uint64_t w : bits_[std::size_t(level - kMinLevel)]) n += std::uint64_t(__builtin_popcountll(w));
+  return n;
+}
+
+int OccupancyPyramid::choose_level(std::uint64_t points, double per_cell) const {
+  for (int l = kMaxLevel; l >= kMinLevel; --l) {
+    const std::uint64_t n = occupied_count(l);
+    if (n > 0 && double(points) >= per_cell * double(n)) return l;
+  }
+  return -1;
+}
+
+ExteriorGrid ExteriorGrid::flood(const OccupancyPyramid& occupancy, int level) {
+  ExteriorGrid g;
+  if (level < OccupancyPyramid::kMinLevel || level > OccupancyPyramid::kMaxLevel) return g;
+  g.cube_ = occupancy.cube();
+  g.level_ = level;
+  const std::uint32_t n = 1u << level;
+  const std::size_t cells = std::size_t(1) << (3 * level);
+  g.outside_.assign((cells + 63) / 64, 0);
+  std::vector<std::uint32_t> queue;
+  auto visit = [&](const glm::uvec3& c) {
+    const std::size_t i = cell_index(c, level);
+    if (bit(g.outside_, i) || occupancy.occupied(level, c)) return;
+    set_bit(g.outside_, i);
+    queue.push_back(std::uint32_t(i));
+  };
+  for (std::uint32_t a = 0; a < n; ++a)
+    for (std::uint32_t b = 0; b < n; ++b) {
+      visit({0, a, b}), visit({n - 1, a, b});
+      visit({a, 0, b}), visit({a, n - 1, b});
+      visit({a, b, 0}), visit({a, b, n - 1});
+    }
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::uint32_t i = queue[head];
+    const glm::uvec3 c(i & (n - 1), (i >> level) & (n - 1), i >> (2 * level));
+    if (c.x > 0) visit(c - glm::uvec3(1, 0, 0));
+    if (c.x + 1 < n) visit(c + glm::uvec3(1, 0, 0));
+    if (c.y > 0) visit(c - glm::uvec3(0, 1, 0));
+    if (c.y + 1 < n) visit(c + glm::uvec3(0, 1, 0));
+    if (c.z > 0) visit(c - glm::uvec3(0, 0, 1));
+    if (c.z + 1 < n) visit(c + glm::uvec3(0, 0, 1));
+  }
+  g.enclosed_ = cells - occupancy.occupied_count(level) - queue.size();
+  return g;
+}
+
+bool ExteriorGrid::outside(const glm::dvec3& p) const {
+  if (!known()) return false;
+  const glm::dvec3 q = (p - cube_.origin) / cube_.size;
+  if (q.x < 0.0 || q.y < 0.0 || q.z < 0.0 || q.x >= 1.0 || q.y >= 1.0 || q.z >= 1.0) return true;
+  const NodeKey k = cube_.key_at(p, level_);
+  return bit(outside_, cell_index({k.x, k.y, k.z}, level_));
+}
+
+int ExteriorGrid::side(const glm::dvec3& p, const glm::dvec3& n) const {
+  if (!known() || enclosed_ == 0) return 0;
+  const double step = 1.5 * cube_.size / double(1u << level_);
+  const bool ahead = outside(p + step * n), behind = outside(p - step * n);
+  return ahead == behind ? 0 : ahead ? 1 : -1;
+}
+
+std::vector<std::uint8_t> ExteriorGrid::encode() const {
+  std::vector<std::uint8_t> out(kMagic, kMagic + 8);
+  auto put = [&](const void* v, std::size_t bytes) {
+    const auto* b = static_cast<const std::uint8_t*>(v);
+    out.insert(out.end(), b, b + bytes);
+  };
+  const std::int32_t level = level_;
+  put(&level, 4);
+  put(&enclosed_, 8);
+  put(&cube_.origin, 24);
+  put(&cube_.size, 8);
+  put(outside_.data(), outside_.size() * 8);
+  return out;
+}
+
+ExteriorGrid ExteriorGrid::decode(const std::vector<std::uint8_t>& bytes, const std::string& path) {
+  ExteriorGrid g;
+  constexpr std::size_t header = 8 + 4 + 8 + 24 + 8;
+  if (bytes.size() < header || std::memcmp(bytes.data(), kMagic, 8) != 0)
+    throw InputError(path, 0, 0, "an exterior grid (PSEXT001 header)");
+  std::int32_t level = 0;
+  std::memcpy(&level, bytes.data() + 8, 4);
+  std::memcpy(&g.enclosed_, bytes.data() + 12, 8);
+  std::memcpy(&g.cube_.origin, bytes.data() + 20, 24);
+  std::memcpy(&g.cube_.size, bytes.data() + 44, 8);
+  if (level < 0) return ExteriorGrid{};
+  if (level < OccupancyPyramid::kMinLevel || level > OccupancyPyramid::kMaxLevel)
+    throw InputError(path, 8, 0, "a level between 3 and 7");
+  const std::size_t words = ((std::size_t(1) << (3 * level)) + 63) / 64;
+  if (bytes.size() != header + 8 * words) throw InputError(path, bytes.size(), 0, "the exterior grid's cells");
+  g.level_ = level;
+  g.outside_.resize(words);
+  std::memcpy(g.outside_.data(), bytes.data() + header, 8 * words);
+  return g;
+}
+
+}  // namespace ps

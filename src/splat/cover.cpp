@@ -239,10 +239,29 @@ class CoverBuilder {
     const glm::dvec3 np = s.plane_normal();
     const double slab = std::max(params_.epsilon, std::max(s.radius_u(), s.radius_v()));
     // inside[k]: how far the samples under the footprint reach along direction k (the line goes a margin
-    // beyond); around[k]: the same out to kAround times the larger radius, all round. Only where nothing lies beyond the line out
-    // there is the footprint at an edge of the data; on a surface that goes on, samples beyond the rim
-    // keep even the parts of an ellipse between its cluster and its rim.
+    // beyond); around[k]: the same out to kAround times the larger radius, all round. Only where nothing
+    // lies beyond the line out there is the footprint at an edge of the data; on a surface that goes on,
+    // samples beyond the rim keep even the parts of an ellipse between its cluster and its rim.
     constexpr double kAround = 1.5;
+    auto margin_in_uv = [&](const glm::dvec2& d) {  // the margin, an object-space distance, in (u, v) units
+      return margin * glm::length(glm::dvec2(d.x / s.radius_u(), d.y / s.radius_v()));
+    };
+    // Most splats have no cut to make: bound `inside` from below with the samples of found_ (a subset of
+    // those counted below) and stop when even that leaves every line so near the rim (c > 0.85) that it
+    // would cut under 3.4% of an unclipped ellipse. Saves the wider search for most splats, same result.
+    if (s.clip_count() == 0) {
+      double low[kDirections];
+      std::fill(low, low + kDirections, -1e300);
+      for (const Neighbor& nb : found_) {
+        const glm::dvec3& p = pts_.positions[nb.index];
+        if (std::abs(glm::dot(np, p - s.center)) > slab || !s.covers(p)) continue;
+        const glm::dvec2 uv = s.params(p);
+        for (int k = 0; k < kDirections; ++k) low[k] = std::max(low[k], glm::dot(dirs[std::size_t(k)], uv));
+      }
+      bool any = false;
+      for (int k = 0; k < kDirections && !any; ++k) any = low[k] + margin_in_uv(dirs[std::size_t(k)]) <= 0.85;
+      if (!any) return added;
+    }
     double inside[kDirections], around[kDirections];
     std::fill(inside, inside + kDirections, -1e300);
     std::fill(around, around + kDirections, -1e300);
@@ -277,8 +296,7 @@ class CoverBuilder {
       for (int k = 0; k < kDirections; ++k) {
         if (inside[k] < -1.0) continue;  // nothing under the footprint (cannot happen for a fitted cluster)
         const glm::dvec2 d = dirs[std::size_t(k)];
-        // The margin, an object-space distance, in the (u, v) units of this direction.
-        const double c = inside[k] + margin * glm::length(glm::dvec2(d.x / s.radius_u(), d.y / s.radius_v()));
+        const double c = inside[k] + margin_in_uv(d);
         if (c >= 1.0 || around[k] > c) continue;
         const ClipLine line{float(-d.x), float(-d.y), float(c)};
         std::size_t cut = 0;

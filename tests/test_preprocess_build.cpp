@@ -121,8 +121,16 @@ void expect_levels_shrink(const std::string& name, const PointSet& samples) {
     const std::vector<Splat> cut = store.read_cut(level, &err);
     counts.push_back(cut.size());
     const CutCoverage c = cut_coverage(cut, samples, err * 1.05);
+    // The other side of the error: how much of the splats' area lies farther than it (plus the samples'
+    // own gaps) from every sample. Crease-free coarse splats overhang roofs and the tile's edge unless
+    // boundary clip lines cut them back (1M city, level 0: 3% of the area, 58 m at the 99th percentile
+    // for a 31 m error, before them).
+    const Overhang over = splat_overhang(cut, samples, err * 1.05);
     std::cout << name << " level " << level << ": " << cut.size() << " splats, error " << err << ", uncovered "
-              << c.uncovered << "\n";
+              << c.uncovered << ", area beyond the error " << 100.0 * over.area_beyond / over.area << "%\n";
+    if (level < store.depth()) {
+      EXPECT_LE(over.area_beyond, 0.01 * over.area) << name << " level " << level;
+    }
     if (level == store.depth()) {
       EXPECT_EQ(c.uncovered, 0u) << name << ": the finest level";
     }

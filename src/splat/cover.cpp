@@ -227,6 +227,7 @@ class CoverBuilder {
   int add_boundary_clips(Splat& s, double margin) {
     constexpr int kDirections = 64;  // 5.6 degrees apart: a straight edge is cut within 2.8 degrees
     constexpr double kMinCut = 0.05;
+    constexpr double kProbes = 12 * 32;
     int added = 0;
     if (s.clip_count() >= 2 || !(s.radius_u() > 0.0) || !(s.radius_v() > 0.0)) return added;
     static const auto dirs = [] {
@@ -246,10 +247,24 @@ class CoverBuilder {
     auto margin_in_uv = [&](const glm::dvec2& d) {  // the margin, an object-space distance, in (u, v) units
       return margin * glm::length(glm::dvec2(d.x / s.radius_u(), d.y / s.radius_v()));
     };
+    // What the ellipse keeps, on a fixed pattern of points spread evenly by area.
+    static const auto pattern = [] {
+      std::vector<glm::dvec2> p;
+      for (int i = 0; i < 12; ++i)
+        for (int j = 0; j < 32; ++j) {
+          const double r = std::sqrt((i + 0.5) / 12.0), t = 2.0 * std::numbers::pi * (j + 0.5 * (i & 1)) / 32.0;
+          p.emplace_back(r * std::cos(t), r * std::sin(t));
+        }
+      return p;
+    }();
+    probe_.clear();
+    for (const glm::dvec2& uv : pattern)
+      if (s.clip[0].keeps(uv.x, uv.y) && s.clip[1].keeps(uv.x, uv.y)) probe_.push_back(uv);
     // Most splats have no cut to make: bound `inside` from below with the samples of found_ (a subset of
-    // those counted below) and stop when even that leaves every line so near the rim (c > 0.85) that it
-    // would cut under 3.4% of an unclipped ellipse. Saves the wider search for most splats, same result.
-    if (s.clip_count() == 0) {
+    // those counted below) and stop when even that leaves every line so near the rim that its cap of the
+    // whole disc, acos c - c sqrt(1 - c^2) over pi, is under half of kMinCut of what the ellipse keeps
+    // (the other half covers the probe pattern's rounding). Saves the wider search for most splats, same result.
+    {
       double low[kDirections];
       std::fill(low, low + kDirections, -1e300);
       for (const Neighbor& nb : found_) {
@@ -258,8 +273,12 @@ class CoverBuilder {
         const glm::dvec2 uv = s.params(p);
         for (int k = 0; k < kDirections; ++k) low[k] = std::max(low[k], glm::dot(dirs[std::size_t(k)], uv));
       }
+      const double kept = double(probe_.size()) / kProbes;
       bool any = false;
-      for (int k = 0; k < kDirections && !any; ++k) any = low[k] + margin_in_uv(dirs[std::size_t(k)]) <= 0.85;
+      for (int k = 0; k < kDirections && !any; ++k) {
+        const double c = std::clamp(low[k] + margin_in_uv(dirs[std::size_t(k)]), -1.0, 1.0);
+        any = (std::acos(c) - c * std::sqrt(1.0 - c * c)) / std::numbers::pi >= 0.5 * kMinCut * kept;
+      }
       if (!any) return added;
     }
     double inside[kDirections], around[kDirections];
@@ -281,14 +300,6 @@ class CoverBuilder {
         if (kept) inside[k] = std::max(inside[k], t);
       }
     }
-    // What the ellipse keeps, on a fixed pattern of points spread evenly by area.
-    probe_.clear();
-    for (int i = 0; i < 12; ++i)
-      for (int j = 0; j < 32; ++j) {
-        const double r = std::sqrt((i + 0.5) / 12.0), t = 2.0 * std::numbers::pi * (j + 0.5 * (i & 1)) / 32.0;
-        const glm::dvec2 uv(r * std::cos(t), r * std::sin(t));
-        if (s.clip[0].keeps(uv.x, uv.y) && s.clip[1].keeps(uv.x, uv.y)) probe_.push_back(uv);
-      }
     while (s.clip_count() < 2 && !probe_.empty()) {
       int best = -1;
       std::size_t best_cut = 0;

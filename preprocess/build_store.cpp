@@ -202,6 +202,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   {
     Phase phase(progress, report, "chunks");
     std::atomic<std::uint64_t> done{0}, estimated{0};
+    const bool need_estimates = !scan.all_normals || scan.stats.normals_invalid > 0;
     std::mutex error_mutex;
     std::exception_ptr error;
     // At most kConcurrentChunks chunks in memory at once; the threads also work inside each chunk.
@@ -214,6 +215,9 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
                                         plan.cube, lod, std::uint32_t(i + 1), plan.exterior);
             estimated += r.normals_estimated;
             write_chunk_result(chunks_dir, chunk_name(i), r);
+          } else if (need_estimates) {  // finished by an earlier run: count what it estimated
+            const PointSet own = read_raw(points_dir + "/" + chunk_name(i) + ".raw", true);
+            estimated += std::uint64_t(std::count(own.normals.begin(), own.normals.end(), glm::vec3(0.0f)));
           }
           phase.update(done += plan.counts[i], scan.points);
         } catch (...) {

@@ -77,6 +77,24 @@ std::size_t count_files(const std::string& dir, const std::string& ext) {
   return n;
 }
 
+// Runs `cmd` and sends it SIGKILL once `reached()` holds; false when it exited before that.
+bool killed_when(const std::string& cmd, const std::function<bool()>& reached) {
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd + " 2>/dev/null >/dev/null").c_str(), nullptr);
+    _exit(127);
+  }
+  int status = 0;
+  while (!reached()) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return !WIFEXITED(status);
+}
+
 TEST(BuildCommand, KilledBuildsNeverOpenAndResumeFinishesThemIdentically) {
   const std::string reference = tmp("reference.store"), store = tmp("killed.store"), work = store + ".building";
   ASSERT_EQ(run("build " + input() + " -o " + reference + kArgs + " --force"), 0);
@@ -95,26 +113,7 @@ TEST(BuildCommand, KilledBuildsNeverOpenAndResumeFinishesThemIdentically) {
     fs::remove_all(store);
     fs::remove_all(work);
     const std::string cmd = std::string(PHONGSPLAT_BINARY) + " build " + input() + " -o " + store + kArgs;
-    const pid_t pid = fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      execl("/bin/sh", "sh", "-c", ("exec " + cmd + " 2>/dev/null >/dev/null").c_str(), nullptr);
-      _exit(127);
-    }
-    int status = 0;
-    bool exited = false;
-    while (!reached()) {
-      if (waitpid(pid, &status, WNOHANG) == pid) {
-        exited = true;
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    if (!exited) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-    }
-    if (WIFEXITED(status)) continue;  // finished before that moment: nothing to check
+    if (!killed_when(cmd, reached)) continue;  // finished before that moment: nothing to check
     ++interrupted;
     EXPECT_THROW(Store s(store), InputError) << "an interrupted build opened as a store (killed " << name << ")";
     ASSERT_EQ(run("build " + input() + " -o " + store + kArgs + " --resume"), 0) << "resume after kill " << name;
@@ -200,6 +199,22 @@ TEST(BuildCommand, FolderOfLasTilesBuildsIntoOneStoreWithColoursAndEstimatedNorm
     if (std::abs(glm::dot(glm::dvec3(sp.normal), glm::normalize(sp.center))) > std::cos(glm::radians(10.0))) ++radial;
   }
   EXPECT_GE(double(radial), 0.95 * double(splats.size()));
+
+  // Interrupted after some chunks and resumed, the build still reports every normal it estimated (the
+  // chunks of the first run included) and writes the same store.
+  const std::string again = tmp("las_tiles_resumed.store");
+  fs::remove_all(again);
+  fs::remove_all(again + ".building");
+  const std::string cmd = std::string(PHONGSPLAT_BINARY) + " build " + dir + " -o " + again + kArgs;
+  if (killed_when(cmd, [&] { return count_files(again + ".building/chunks", ".nodes") >= 1; })) {
+    const test::CommandResult resumed = test::run_command(cmd + " --resume", "app_build_las_resume");
+    ASSERT_EQ(resumed.status, 0) << resumed.err;
+    EXPECT_NE(resumed.out.find("\"resumed\":true"), std::string::npos) << resumed.out;
+    EXPECT_NE(resumed.out.find("\"normals_estimated\":24000,"), std::string::npos) << resumed.out;
+    EXPECT_TRUE(files_of(again) == files_of(store));
+  } else {
+    std::cout << "the LAS build finished before it could be interrupted; resume not checked\n";
+  }
 }
 
 TEST(BuildCommand, MultiFileRealDataFromLibcgalDemo) {

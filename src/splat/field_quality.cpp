@@ -35,7 +35,9 @@ FieldErrors knn_cluster_field_errors(const PointSet& points, std::size_t cluster
   return e;
 }
 
-CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& points, double epsilon) {
+CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& points, double epsilon,
+                         double crease_angle_deg) {
+  const double cos_crease = std::cos(crease_angle_deg * 3.14159265358979323846 / 180.0);
   CutCoverage c;
   c.samples = points.size();
   if (splats.empty()) {
@@ -52,22 +54,29 @@ CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& point
   for (std::size_t i = 0; i < points.size(); ++i) {
     const glm::dvec3& p = points.positions[i];
     tree.radius(p, reach * 1.001, nb);
-    // The splat the sample lies on: of those whose clipped ellipse contains it, the one whose plane is
-    // nearest, if within epsilon. Near a crease the splat of the other face covers a strip of its samples
-    // too (within epsilon of its plane, often deeper inside its ellipse), but that is not their face.
+    // The splat the sample was fitted to, as near as the splats tell: the one with the nearest centre
+    // (clusters grow around their seeds) among those that cover it within epsilon and whose plane is
+    // within the crease angle of its normal (a cluster never takes a sample across a crease); near a
+    // crease the splat of the other face covers a strip of samples too, within epsilon of its plane.
+    // When none is compatible (a splat that gave up its creases), the nearest covering one.
     const Splat* hit = nullptr;
-    double best = epsilon;
+    const Splat* compatible = nullptr;
+    const glm::dvec3 truth(points.normals[i]);
     for (const Neighbor& x : nb) {
       const Splat& s = splats[x.index];
-      const double d = std::abs(s.plane_distance(p));
-      if (d <= best && s.covers(p, 1e-4)) hit = &s, best = d;
+      if (std::abs(s.plane_distance(p)) > epsilon || !s.covers(p, 1e-4)) continue;
+      if (!hit) hit = &s;
+      if (std::abs(glm::dot(s.plane_normal(), truth)) >= cos_crease) {
+        compatible = &s;
+        break;
+      }
     }
+    if (compatible) hit = compatible;
     if (!hit) {
       ++c.uncovered;
       continue;
     }
     const glm::dvec2 uv = hit->params(p);
-    const glm::dvec3 truth(points.normals[i]);
     const double a = std::acos(std::min(1.0, std::abs(glm::dot(hit->normal_at(uv.x, uv.y), truth))));
     const double b = std::acos(std::min(1.0, std::abs(glm::dot(glm::dvec3(hit->normal), truth))));
     lin += a * a, con += b * b, ++n;

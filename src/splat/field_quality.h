@@ -30,10 +30,13 @@ struct CutCoverage {
   double rms_constant = 0.0;  ///< radians: the same splat's constant normal
 };
 
-/// For each sample, the splat it lies on: of those whose clipped ellipse contains it, the one whose plane
-/// is nearest, if within `epsilon`. The normal errors are measured against that splat. `points` must have
-/// normals (unoriented: angles are taken up to sign).
-CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& points, double epsilon);
+/// For each sample, the splat it was fitted to as near as the splats tell: of those whose plane is within
+/// `epsilon` and whose clipped ellipse contains it, the one with the nearest centre among those whose plane
+/// normal is within `crease_angle_deg` of the sample's (the cover never grows a cluster across a crease),
+/// else the one with the nearest centre. The normal errors are measured against that splat. `points` must
+/// have normals (unoriented: angles are taken up to sign).
+CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& points, double epsilon,
+                         double crease_angle_deg = 40.0);
 
 /// How far a set of splats reaches beyond the samples it stands for: the "other side" of the geometric
 /// error, which bounds the samples' distance to the splats but not the splats' distance to the samples

@@ -39,12 +39,15 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
   bool first_pass = true;
   for (int level = initial_count_level(scan.points, chunk_max);; ++level) {
     SparseIntGrid counts(0);
-    stream_inputs(inputs, [&](const PointSet& batch) {
-      for (const auto& p : batch.positions) {
-        counts.add(cell_of(plan.cube.key_at(p, level)), 1);
-        if (first_pass) occupancy.add(p);
-      }
-    }, progress);
+    stream_inputs(
+        inputs,
+        [&](const PointSet& batch) {
+          for (const auto& p : batch.positions) {
+            counts.add(cell_of(plan.cube.key_at(p, level)), 1);
+            if (first_pass) occupancy.add(p);
+          }
+        },
+        progress);
     if (first_pass) {
       // 16 samples per occupied cell: about 4 sample spacings across a cell of a surface.
       plan.exterior = ExteriorGrid::flood(occupancy, occupancy.choose_level(scan.points, 16.0));

@@ -12,8 +12,12 @@ std::size_t cell_index(const glm::uvec3& c, int level) {
   return (std::size_t(c.z) << (2 * level)) | (std::size_t(c.y) << level) | std::size_t(c.x);
 }
 
-bool bit(const std::vector<std::uint64_t>& bits, std::size_t i) { return bits[i >> 6] >> (i & 63) & 1u; }
-void set_bit(std::vector<std::uint64_t>& bits, std::size_t i) { bits[i >> 6] |= std::uint64_t(1) << (i & 63); }
+bool bit(const std::vector<std::uint64_t>& bits, std::size_t i) {
+  return bits[i >> 6] >> (i & 63) & 1u;
+}
+void set_bit(std::vector<std::uint64_t>& bits, std::size_t i) {
+  bits[i >> 6] |= std::uint64_t(1) << (i & 63);
+}
 
 constexpr char kMagic[8] = {'P', 'S', 'E', 'X', 'T', '0', '0', '1'};
 

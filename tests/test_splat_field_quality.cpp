@@ -39,8 +39,7 @@ TEST(CutCoverage, ASampleIsMeasuredOnTheFaceItLiesOn) {
 PointSet unit_square_grid(int n) {  // n x n samples over [-1, 1]^2 at z = 0
   PointSet p;
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      p.positions.push_back({-1.0 + 2.0 * i / (n - 1), -1.0 + 2.0 * j / (n - 1), 0.0});
+    for (int j = 0; j < n; ++j) p.positions.push_back({-1.0 + 2.0 * i / (n - 1), -1.0 + 2.0 * j / (n - 1), 0.0});
   return p;
 }
 

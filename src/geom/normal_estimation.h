@@ -64,7 +64,7 @@ struct NormalEstimationStats {
                                  ///< (0 unless the orientation propagates along a spanning tree)
   std::uint64_t anchored = 0;    ///< of those, components oriented from given normals instead of a root
   std::uint64_t sided = 0;       ///< of those, components whose sign NormalEstimation::side decided
-  std::uint64_t side_flipped = 0;///< of those, components it reversed
+  std::uint64_t side_flipped = 0;  ///< of those, components it reversed
   std::uint64_t unreliable = 0;  ///< degenerate neighbourhoods (coincident or collinear points): the
                                  ///< normal was borrowed from a neighbour, or is +z / the perpendicular
                                  ///< to the line nearest +z
@@ -113,8 +113,8 @@ struct NormalGraph {
 
 /// Flips `normals` (one unit normal per estimated sample) to a consistent orientation along minimum
 /// spanning trees (mode outward or upward); fills stats.flipped, components and anchored.
-void orient_along_spanning_tree(
-    const NormalGraph& graph, NormalOrientation mode, std::vector<glm::dvec3>& normals, NormalEstimationStats& stats,
-    const std::function<int(const glm::dvec3&, const glm::dvec3&)>& side = {});
+void orient_along_spanning_tree(const NormalGraph& graph, NormalOrientation mode, std::vector<glm::dvec3>& normals,
+                                NormalEstimationStats& stats,
+                                const std::function<int(const glm::dvec3&, const glm::dvec3&)>& side = {});
 
 }  // namespace ps::detail

@@ -25,6 +25,32 @@ namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
+// The support function max_i d_k . p_i of a planar point set in each of `dirs`, through its convex
+// hull (Andrew's monotone chain): n log n + |dirs| x hull instead of |dirs| x n. `pts` is reordered.
+template <std::size_t K>
+void support_along(std::vector<glm::dvec2>& pts, const std::array<glm::dvec2, K>& dirs, double* out) {
+  std::fill(out, out + K, -1e300);
+  if (pts.empty()) return;
+  std::sort(pts.begin(), pts.end(), [](const glm::dvec2& a, const glm::dvec2& b) {
+    return a.x < b.x || (a.x == b.x && a.y < b.y);
+  });
+  std::vector<glm::dvec2> hull;
+  hull.reserve(2 * pts.size());
+  auto cross = [](const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::size_t base = hull.size();
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const glm::dvec2& p = pass == 0 ? pts[i] : pts[pts.size() - 1 - i];
+      while (hull.size() >= base + 2 && cross(hull[hull.size() - 2], hull.back(), p) <= 0.0) hull.pop_back();
+      hull.push_back(p);
+    }
+  }
+  for (std::size_t k = 0; k < K; ++k)
+    for (const glm::dvec2& h : hull) out[k] = std::max(out[k], glm::dot(dirs[k], h));
+}
+
 class CoverBuilder {
  public:
   CoverBuilder(const PointSet& points, const CoverParams& params)
@@ -266,13 +292,12 @@ class CoverBuilder {
     // (the other half covers the probe pattern's rounding). Saves the wider search for most splats, same result.
     {
       double low[kDirections];
-      std::fill(low, low + kDirections, -1e300);
+      uv_in_.clear();
       for (const Neighbor& nb : found_) {
         const glm::dvec3& p = pts_.positions[nb.index];
-        if (std::abs(glm::dot(np, p - s.center)) > slab || !s.covers(p)) continue;
-        const glm::dvec2 uv = s.params(p);
-        for (int k = 0; k < kDirections; ++k) low[k] = std::max(low[k], glm::dot(dirs[std::size_t(k)], uv));
+        if (std::abs(glm::dot(np, p - s.center)) <= slab && s.covers(p)) uv_in_.push_back(s.params(p));
       }
+      support_along(uv_in_, dirs, low);
       const double kept = double(probe_.size()) / kProbes;
       bool any = false;
       for (int k = 0; k < kDirections && !any; ++k) {
@@ -282,24 +307,22 @@ class CoverBuilder {
       if (!any) return added;
     }
     double inside[kDirections], around[kDirections];
-    std::fill(inside, inside + kDirections, -1e300);
-    std::fill(around, around + kDirections, -1e300);
     // (and at least twice the 8th-neighbour distance, 4 margins: a splat of a few samples is no wider)
     const double reach = std::max(kAround * std::max(s.radius_u(), s.radius_v()), 4.0 * margin);
     tree_.radius(s.center, std::sqrt(reach * reach + slab * slab), near_);
+    uv_in_.clear();
+    uv_around_.clear();
     for (const Neighbor& nb : near_) {
       const glm::dvec3& p = pts_.positions[nb.index];
       if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
       const glm::dvec2 uv = s.params(p);
       const glm::dvec2 xy = uv * glm::dvec2(s.radius_u(), s.radius_v());  // in the plane, object units
       if (glm::dot(xy, xy) > reach * reach) continue;
-      const bool kept = s.covers(p);
-      for (int k = 0; k < kDirections; ++k) {
-        const double t = glm::dot(dirs[std::size_t(k)], uv);
-        around[k] = std::max(around[k], t);
-        if (kept) inside[k] = std::max(inside[k], t);
-      }
+      uv_around_.push_back(uv);
+      if (s.covers(p)) uv_in_.push_back(uv);
     }
+    support_along(uv_in_, dirs, inside);
+    support_along(uv_around_, dirs, around);
     while (s.clip_count() < 2 && !probe_.empty()) {
       int best = -1;
       std::size_t best_cut = 0;
@@ -403,7 +426,7 @@ class CoverBuilder {
   std::vector<Neighbor> found_, near_;
   std::vector<glm::dvec3> pos_;
   std::vector<glm::vec3> nrm_;
-  std::vector<glm::dvec2> probe_;
+  std::vector<glm::dvec2> probe_, uv_in_, uv_around_;
   int last_boundary_clips_ = 0;  // of the latest fit_cluster
 };
 

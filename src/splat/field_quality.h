@@ -42,11 +42,11 @@ CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& point
 /// error, which bounds the samples' distance to the splats but not the splats' distance to the samples
 /// (an ellipse enclosing a rectangular face, or a crease-free splat over a corner, overhangs the edge).
 struct Overhang {
-  double area = 0.0;         ///< total area of the splats (clipped ellipses), object units squared
-  double area_beyond = 0.0;  ///< of which farther than `threshold` from every sample
-  double max_distance = 0.0; ///< largest distance of a splat point from the nearest sample
-  double p99_distance = 0.0; ///< 99th percentile of that distance, by area
-  double gap = 0.0;          ///< 99th percentile of the samples' nearest-neighbour distance (sample_gap)
+  double area = 0.0;          ///< total area of the splats (clipped ellipses), object units squared
+  double area_beyond = 0.0;   ///< of which farther than `threshold` from every sample
+  double max_distance = 0.0;  ///< largest distance of a splat point from the nearest sample
+  double p99_distance = 0.0;  ///< 99th percentile of that distance, by area
+  double gap = 0.0;           ///< 99th percentile of the samples' nearest-neighbour distance (sample_gap)
 };
 
 /// Measures every splat at `rings` x 4*`rings` points spread evenly over its ellipse by area (those a clip

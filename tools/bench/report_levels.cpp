@@ -10,8 +10,8 @@
 #include "io/input_error.h"
 #include "io/point_source.h"
 #include "io/store_reader.h"
-#include "splat/field_quality.h"
 #include "preprocess/lod_builder.h"
+#include "splat/field_quality.h"
 
 #include <algorithm>
 #include <cmath>

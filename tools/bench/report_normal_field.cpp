@@ -23,9 +23,10 @@ namespace {
 void report(const char* name, const ps::PointSet& points, std::size_t cluster, std::size_t stride) {
   const double deg = 180.0 / std::numbers::pi;
   const ps::FieldErrors e = ps::knn_cluster_field_errors(points, cluster, stride);
-  std::printf("{\"report\":\"normal_field\",\"surface\":\"%s\",\"samples\":%zu,\"cluster\":%zu,\"clusters\":%zu,"
-              "\"rms_deg_linear\":%.5f,\"rms_deg_constant\":%.5f,\"ratio\":%.2f}\n",
-              name, points.size(), cluster, e.clusters, e.linear * deg, e.constant * deg, e.constant / e.linear);
+  std::printf(
+      "{\"report\":\"normal_field\",\"surface\":\"%s\",\"samples\":%zu,\"cluster\":%zu,\"clusters\":%zu,"
+      "\"rms_deg_linear\":%.5f,\"rms_deg_constant\":%.5f,\"ratio\":%.2f}\n",
+      name, points.size(), cluster, e.clusters, e.linear * deg, e.constant * deg, e.constant / e.linear);
   std::fflush(stdout);
 }
 
@@ -68,9 +69,10 @@ int main(int argc, char** argv) {
       for (std::size_t k : clusters) report(input.c_str(), points, k, stride);
       return 0;
     }
-    const std::pair<ps::AnalyticSurface, const char*> surfaces[] = {
-        {ps::AnalyticSurface::sphere, "sphere"}, {ps::AnalyticSurface::cylinder, "cylinder"},
-        {ps::AnalyticSurface::saddle, "saddle"}, {ps::AnalyticSurface::torus, "torus"}};
+    const std::pair<ps::AnalyticSurface, const char*> surfaces[] = {{ps::AnalyticSurface::sphere, "sphere"},
+                                                                    {ps::AnalyticSurface::cylinder, "cylinder"},
+                                                                    {ps::AnalyticSurface::saddle, "saddle"},
+                                                                    {ps::AnalyticSurface::torus, "torus"}};
     for (const auto& [surface, name] : surfaces)
       for (std::size_t k : clusters) report(name, ps::sample_analytic(surface, samples, 11), k, 97);
   } catch (const std::exception& e) {

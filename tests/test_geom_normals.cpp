@@ -284,6 +284,22 @@ TEST(GeomNormals, SeparateComponentsEachOutward) {
   EXPECT_GE(measure(s).oriented, 99.0);
 }
 
+TEST(GeomNormals, SideVotesOverruleTheRootOfEachComponent) {
+  // Told from outside that the inside of the sphere is "out" (as an exterior grid would say of a
+  // sphere's inner face), every component turns inwards; a side that never decides changes nothing.
+  Samples s = sphere(5000, 8);
+  ps::NormalEstimation params;
+  params.side = [](const dvec3& p, const dvec3& n) { return glm::dot(n, p) < 0.0 ? 1 : -1; };
+  const ps::NormalEstimationStats stats = ps::estimate_normals(s.points, params);
+  EXPECT_EQ(stats.sided, stats.components);
+  EXPECT_EQ(stats.side_flipped, stats.components) << "the outward root rule chose the other side";
+  EXPECT_EQ(measure(s).oriented, 0.0);
+  s.points.normals.clear();
+  params.side = [](const dvec3&, const dvec3&) { return 0; };
+  EXPECT_EQ(ps::estimate_normals(s.points, params).sided, 0u);
+  EXPECT_GE(measure(s).oriented, 99.0);
+}
+
 TEST(GeomNormals, UpwardAndViewpointModes) {
   Samples s = sphere(5000, 7);
   ps::NormalEstimation params;

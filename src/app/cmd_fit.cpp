@@ -71,10 +71,10 @@ int cmd_fit(Args& args) {
 
   std::printf("{\"input\":%s,\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"
               "\"normals_estimated\":%llu,\"splats_written\":%zu,\"clip_lined_splats\":%zu,\"clip_lines\":%zu,"
-              "\"splats_per_sample\":%.5f,\"epsilon\":%.9g,\"seconds\":%.3f}\n",
+              "\"boundary_clip_lines\":%zu,\"splats_per_sample\":%.5f,\"epsilon\":%.9g,\"seconds\":%.3f}\n",
               json_string(inputs[0]).c_str(), (unsigned long long)read.accepted, (unsigned long long)read.skipped_nonfinite,
               (unsigned long long)read.normals_invalid, (unsigned long long)nstats.estimated, result.splats.size(),
-              result.stats.clipped_splats, result.stats.clip_lines,
+              result.stats.clipped_splats, result.stats.clip_lines, result.stats.boundary_clip_lines,
               double(result.splats.size()) / double(points.size()), cover.epsilon, seconds_since(t0));
   return 0;
 }

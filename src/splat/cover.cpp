@@ -83,6 +83,9 @@ class CoverBuilder {
       std::size_t m = grow(seed);
       Splat s;
       while (!fit_cluster(m, s) && m > 1) m = std::max<std::size_t>(1, m * 3 / 4);
+      // Only for the fit that stays (found_ still holds its neighbourhood): a cluster that needed fewer
+      // samples to fit two crease lines would waste the search.
+      last_boundary_clips_ = add_boundary_clips(s, last_margin_);
       cluster_total += m;
       done += mark_covered(s);
       if (!covered_[seed]) {  // cannot happen for a sound fit; a cover must never leave its seed behind
@@ -239,7 +242,7 @@ class CoverBuilder {
     s = fit_splat(pos_, nrm_, fo).splat;
     if (pts_.has_colors()) s.color = glm::u8vec3(glm::round(color / double(m)));
     const bool held = add_crease_clips(s, m);
-    last_boundary_clips_ = add_boundary_clips(s, fo.margin);
+    last_margin_ = fo.margin;
     return held;
   }
 
@@ -427,7 +430,8 @@ class CoverBuilder {
   std::vector<glm::dvec3> pos_;
   std::vector<glm::vec3> nrm_;
   std::vector<glm::dvec2> probe_, uv_in_, uv_around_;
-  int last_boundary_clips_ = 0;  // of the latest fit_cluster
+  int last_boundary_clips_ = 0;  // of the latest cluster
+  double last_margin_ = 0.0;      // the gap-closing margin of the latest fit_cluster
 };
 
 }  // namespace

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 
 namespace ps {
@@ -42,13 +44,31 @@ TEST(Cover, SphereEverySampleWithinEpsilon) {
   }
 }
 
-TEST(Cover, FlatSquareNeedsFewSplats) {
+// 10000 random samples of the square [-1, 1]^2 at z = 0, normals +z.
+PointSet flat_square(std::uint64_t seed) {
   PointSet pts;
-  SplitMix64 rng(4);
+  SplitMix64 rng(seed);
   for (int i = 0; i < 10000; ++i) {
     pts.positions.push_back({rng.uniform(-1, 1), rng.uniform(-1, 1), 0.0});
     pts.normals.push_back({0, 0, 1});
   }
+  return pts;
+}
+
+// The points of a 41 x 41 grid over the splat's (u, v) square that its clipped ellipse keeps.
+std::vector<glm::dvec3> kept_points(const Splat& s) {
+  std::vector<glm::dvec3> out;
+  for (int a = -20; a <= 20; ++a)
+    for (int b = -20; b <= 20; ++b) {
+      const double u = a / 20.0, v = b / 20.0;
+      if (u * u + v * v > 1.0 || !s.kept_by_clips(u, v)) continue;
+      out.push_back(s.center + u * glm::dvec3(s.axis_u) + v * glm::dvec3(s.axis_v));
+    }
+  return out;
+}
+
+TEST(Cover, FlatSquareNeedsFewSplats) {
+  const PointSet pts = flat_square(4);
   CoverParams params;
   params.epsilon = 1e-4;
   const Cover c = cover_point_set(pts, params);
@@ -57,20 +77,16 @@ TEST(Cover, FlatSquareNeedsFewSplats) {
   EXPECT_LT(c.splats.size(), 200u);
 }
 
-// The share of the splats' kept area (probed on a 41 x 41 grid over each ellipse, weighted by the
-// ellipse's area) that lies outside the square [-1, 1]^2 by more than `slack`.
+// The share of the splats' kept area (kept_points, weighted by the ellipse's area) that lies outside the
+// square [-1, 1]^2 by more than `slack`.
 double area_outside_square(const std::vector<Splat>& splats, double slack) {
   double outside = 0.0, total = 0.0;
   for (const Splat& s : splats) {
     const double w = s.radius_u() * s.radius_v();
-    for (int a = -20; a <= 20; ++a)
-      for (int b = -20; b <= 20; ++b) {
-        const double u = a / 20.0, v = b / 20.0;
-        if (u * u + v * v > 1.0 || !s.clip[0].keeps(u, v) || !s.clip[1].keeps(u, v)) continue;
-        const glm::dvec3 q = s.center + u * glm::dvec3(s.axis_u) + v * glm::dvec3(s.axis_v);
-        total += w;
-        if (std::max(std::abs(q.x), std::abs(q.y)) > 1.0 + slack) outside += w;
-      }
+    for (const glm::dvec3& q : kept_points(s)) {
+      total += w;
+      if (std::max(std::abs(q.x), std::abs(q.y)) > 1.0 + slack) outside += w;
+    }
   }
   return total > 0.0 ? outside / total : 0.0;
 }
@@ -78,12 +94,7 @@ double area_outside_square(const std::vector<Splat>& splats, double slack) {
 TEST(Cover, SplatsAtTheEdgeOfTheDataAreClippedThere) {
   // A flat square with no creases: the clusters that reach its edges are truncated disks, whose ellipses
   // would hang over the edge; boundary clip lines cut that off, a margin outside the last samples.
-  PointSet pts;
-  SplitMix64 rng(5);
-  for (int i = 0; i < 10000; ++i) {
-    pts.positions.push_back({rng.uniform(-1, 1), rng.uniform(-1, 1), 0.0});
-    pts.normals.push_back({0, 0, 1});
-  }
+  const PointSet pts = flat_square(5);
   CoverParams params;
   params.epsilon = 1e-4;
   const Cover c = cover_point_set(pts, params);
@@ -112,16 +123,11 @@ TEST(Cover, CubeCreasesAreClippedAndNothingPokesPastAnEdge) {
   // fraction of the sample spacing (~0.004 here).
   std::size_t poking = 0;
   for (const Splat& s : c.splats) {
-    bool pokes = false;
-    for (int a = -20; a <= 20 && !pokes; ++a)
-      for (int b = -20; b <= 20 && !pokes; ++b) {
-        const double u = a / 20.0, v = b / 20.0;
-        if (u * u + v * v > 1.0 || !s.clip[0].keeps(u, v) || !s.clip[1].keeps(u, v)) continue;
-        const glm::dvec3 q = s.center + u * glm::dvec3(s.axis_u) + v * glm::dvec3(s.axis_v);
-        const glm::dvec3 aq = glm::abs(q);
-        pokes = std::max({aq.x, aq.y, aq.z}) > 0.5 + 2e-3;
-      }
-    poking += pokes;
+    const std::vector<glm::dvec3> kept = kept_points(s);
+    poking += std::any_of(kept.begin(), kept.end(), [](const glm::dvec3& q) {
+      const glm::dvec3 aq = glm::abs(q);
+      return std::max({aq.x, aq.y, aq.z}) > 0.5 + 2e-3;
+    });
   }
   EXPECT_EQ(poking, 0u) << "splats whose kept part crosses a cube edge";
 }

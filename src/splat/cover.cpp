@@ -256,7 +256,6 @@ class CoverBuilder {
   int add_boundary_clips(Splat& s, double margin) {
     constexpr int kDirections = 64;  // 5.6 degrees apart: a straight edge is cut within 2.8 degrees
     constexpr double kMinCut = 0.05;
-    constexpr double kProbes = 12 * 32;
     int added = 0;
     if (s.clip_count() >= 2 || !(s.radius_u() > 0.0) || !(s.radius_v() > 0.0)) return added;
     static const auto dirs = [] {
@@ -277,18 +276,10 @@ class CoverBuilder {
       return margin * glm::length(glm::dvec2(d.x / s.radius_u(), d.y / s.radius_v()));
     };
     // What the ellipse keeps, on a fixed pattern of points spread evenly by area.
-    static const auto pattern = [] {
-      std::vector<glm::dvec2> p;
-      for (int i = 0; i < 12; ++i)
-        for (int j = 0; j < 32; ++j) {
-          const double r = std::sqrt((i + 0.5) / 12.0), t = 2.0 * std::numbers::pi * (j + 0.5 * (i & 1)) / 32.0;
-          p.emplace_back(r * std::cos(t), r * std::sin(t));
-        }
-      return p;
-    }();
+    static const std::vector<glm::dvec2> pattern = unit_disc_points(12, 32);
     probe_.clear();
     for (const glm::dvec2& uv : pattern)
-      if (s.clip[0].keeps(uv.x, uv.y) && s.clip[1].keeps(uv.x, uv.y)) probe_.push_back(uv);
+      if (s.kept_by_clips(uv.x, uv.y)) probe_.push_back(uv);
     // Most splats have no cut to make: bound `inside` from below with the samples of found_ (a subset of
     // those counted below) and stop when even that leaves every line so near the rim that its cap of the
     // whole disc, acos c - c sqrt(1 - c^2) over pi, is under half of kMinCut of what the ellipse keeps
@@ -301,7 +292,7 @@ class CoverBuilder {
         if (std::abs(glm::dot(np, p - s.center)) <= slab && s.covers(p)) uv_in_.push_back(s.params(p));
       }
       support_along(uv_in_, dirs, low);
-      const double kept = double(probe_.size()) / kProbes;
+      const double kept = double(probe_.size()) / double(pattern.size());
       bool any = false;
       for (int k = 0; k < kDirections && !any; ++k) {
         const double c = std::clamp(low[k] + margin_in_uv(dirs[std::size_t(k)]), -1.0, 1.0);

@@ -106,27 +106,21 @@ Overhang splat_overhang(const std::vector<Splat>& splats, const PointSet& points
   }
   const double beyond = threshold + o.gap;
   std::vector<std::pair<double, double>> weighted;  // (distance, area)
-  const int spokes = 4 * rings;
-  const double pi = 3.14159265358979323846;
+  const std::vector<glm::dvec2> pattern = unit_disc_points(rings, 4 * rings);
   for (const Splat& s : splats) {
     const double ru = s.radius_u(), rv = s.radius_v();
     if (!(ru > 0.0) || !(rv > 0.0)) continue;
     const glm::dvec3 U = glm::dvec3(s.axis_u) / ru, V = glm::dvec3(s.axis_v) / rv;
-    const double share = pi * ru * rv / double(rings * spokes);
-    for (int i = 0; i < rings; ++i) {
-      const double r = std::sqrt((i + 0.5) / rings);  // equal-area rings
-      for (int j = 0; j < spokes; ++j) {
-        const double t = 2.0 * pi * (j + 0.5 * (i & 1)) / spokes;
-        const double u = r * std::cos(t), v = r * std::sin(t);
-        if (!s.clip[0].keeps(u, v) || !s.clip[1].keeps(u, v)) continue;
-        const glm::dvec3 q = s.center + u * ru * U + v * rv * V;
-        tree.knn(q, 1, nb);
-        const double d = std::sqrt(nb.front().distance_sq);
-        weighted.push_back({d, share});
-        o.area += share;
-        if (d > beyond) o.area_beyond += share;
-        o.max_distance = std::max(o.max_distance, d);
-      }
+    const double share = 3.14159265358979323846 * ru * rv / double(pattern.size());
+    for (const glm::dvec2& uv : pattern) {
+      if (!s.kept_by_clips(uv.x, uv.y)) continue;
+      const glm::dvec3 q = s.center + uv.x * ru * U + uv.y * rv * V;
+      tree.knn(q, 1, nb);
+      const double d = std::sqrt(nb.front().distance_sq);
+      weighted.push_back({d, share});
+      o.area += share;
+      if (d > beyond) o.area_beyond += share;
+      o.max_distance = std::max(o.max_distance, d);
     }
   }
   std::sort(weighted.begin(), weighted.end());

@@ -1,6 +1,9 @@
 // Eq. 1 and Eq. 2 of Botsch, Spernat, Kobbelt 2004 evaluated on the CPU (tests, fitting, cover checks).
 #include "splat/splat.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace ps {
 
 glm::dvec3 Splat::plane_normal() const {
@@ -31,7 +34,20 @@ bool Splat::covers(const glm::dvec3& q, double tol) const {
   if (radius_u() <= 0.0 || radius_v() <= 0.0) return false;
   const glm::dvec2 uv = params(q);
   if (glm::dot(uv, uv) > 1.0 + tol) return false;
-  return clip[0].keeps(uv.x, uv.y) && clip[1].keeps(uv.x, uv.y);
+  return kept_by_clips(uv.x, uv.y);
+}
+
+std::vector<glm::dvec2> unit_disc_points(int rings, int spokes) {
+  std::vector<glm::dvec2> out;
+  out.reserve(std::size_t(std::max(rings, 0)) * std::size_t(std::max(spokes, 0)));
+  for (int i = 0; i < rings; ++i) {
+    const double r = std::sqrt((i + 0.5) / rings);
+    for (int j = 0; j < spokes; ++j) {
+      const double t = 2.0 * 3.14159265358979323846 * (j + 0.5 * (i & 1)) / spokes;
+      out.emplace_back(r * std::cos(t), r * std::sin(t));
+    }
+  }
+  return out;
 }
 
 }  // namespace ps

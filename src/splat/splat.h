@@ -6,6 +6,7 @@
 #include <glm/gtc/type_precision.hpp>
 
 #include <array>
+#include <vector>
 
 namespace ps {
 
@@ -46,7 +47,13 @@ struct Splat {
   /// True where q projects inside the ellipse (with relative slack `tol` on u^2+v^2) and no clip line
   /// removes it.
   bool covers(const glm::dvec3& q, double tol = 0.0) const;
+  /// True where neither clip line removes the point with parameters (u, v) (the ellipse is not tested).
+  bool kept_by_clips(double u, double v) const { return clip[0].keeps(u, v) && clip[1].keeps(u, v); }
   int clip_count() const { return int(clip[0].active()) + int(clip[1].active()); }
 };
+
+/// `rings` x `spokes` points spread evenly by area over the unit disc of (u, v): ring i at radius
+/// sqrt((i + 1/2) / rings), odd rings turned by half a spoke. Each stands for 1 / (rings * spokes) of it.
+std::vector<glm::dvec2> unit_disc_points(int rings, int spokes);
 
 }  // namespace ps

@@ -163,6 +163,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   if (!(lod.epsilon > 0.0))
     throw std::runtime_error("epsilon must be positive (all samples coincide? then pass --epsilon)");
   lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_max);
+  const bool estimates_normals = !scan.all_normals || scan.stats.normals_invalid > 0;
   const std::string signature = plan_signature(inputs, lod, chunk_max);
   const std::string plan_path = work + "/plan.json";
   report.resumed = options.resume && read_plan(plan_path, signature, plan, scan);
@@ -180,8 +181,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       Phase phase(progress, report, "distribute");
       // Inputs with missing normals need neighbours from across chunk borders: a halo of 1/8 counting cell
       // (the 16 nearest neighbours of a cell's samples lie within it unless the cell holds under ~64).
-      const bool need_halo = !scan.all_normals || scan.stats.normals_invalid > 0;
-      const double halo = need_halo ? plan.cube.size / double(1ull << plan.count_level) / 8.0 : 0.0;
+      const double halo = estimates_normals ? plan.cube.size / double(1ull << plan.count_level) / 8.0 : 0.0;
       distribute(inputs, plan, points_dir, std::size_t(options.memory_bytes / 4), halo,
                  [&](std::uint64_t n) { phase.update(n, scan.points); });
       phase.finish(scan.points);
@@ -202,7 +202,6 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   {
     Phase phase(progress, report, "chunks");
     std::atomic<std::uint64_t> done{0}, estimated{0};
-    const bool need_estimates = !scan.all_normals || scan.stats.normals_invalid > 0;
     std::mutex error_mutex;
     std::exception_ptr error;
     // At most kConcurrentChunks chunks in memory at once; the threads also work inside each chunk.
@@ -215,7 +214,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
                                         plan.cube, lod, std::uint32_t(i + 1), plan.exterior);
             estimated += r.normals_estimated;
             write_chunk_result(chunks_dir, chunk_name(i), r);
-          } else if (need_estimates) {  // finished by an earlier run: count what it estimated
+          } else if (estimates_normals) {  // finished by an earlier run: count what it estimated
             const PointSet own = read_raw(points_dir + "/" + chunk_name(i) + ".raw", true);
             estimated += std::uint64_t(std::count(own.normals.begin(), own.normals.end(), glm::vec3(0.0f)));
           }
@@ -339,7 +338,10 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     fs::remove(chunks_dir + "/" + chunk_name(i) + ".reps");
   }
   if (options.force) fs::remove_all(output);
-  sync_tree(work);  // every byte on the device before the rename publishes the store (power loss too)
+  // Every file was synced as it was written (write_file_atomic); the deletions above changed these two
+  // folders, which must reach the device before the rename publishes the store (power loss too).
+  sync_path(chunks_dir);
+  sync_path(work);
   fs::rename(work, output);
   const std::string parent = fs::absolute(output).parent_path().string();
   sync_path(parent);

@@ -217,10 +217,4 @@ void sync_path(const std::string& path) {
   ::close(fd);
 }
 
-void sync_tree(const std::string& dir) {
-  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
-    if (e.is_regular_file() || e.is_directory()) sync_path(e.path().string());
-  sync_path(dir);
-}
-
 }  // namespace ps

@@ -82,8 +82,6 @@ std::vector<std::uint8_t> read_file_bytes(const std::string& path);
 /// Writes `path`.partial, flushes it to the device (fsync), renames it to `path` and syncs the folder, so
 /// that after a crash or power loss `path` is either absent or whole.
 void write_file_atomic(const std::string& path, const void* data, std::size_t bytes);
-/// fsync of every file and folder under `dir` (and `dir` itself): before a rename that publishes them.
-void sync_tree(const std::string& dir);
 /// fsync of one file or folder; throws std::runtime_error with the path when it fails.
 void sync_path(const std::string& path);
 

@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
     const ps::PointSet samples =
         samples_path.empty() ? ps::PointSet{} : read_every_kth(samples_path, points, max_samples);
     const double deg = 180.0 / std::numbers::pi;
+    const int rep_grid = against_reps ? int(store.meta().find("parameters")->find("rep_grid")->as_number()) : 0;
     std::vector<std::size_t> counts(std::size_t(store.depth()) + 1);
     std::vector<std::size_t> shared(counts.size());
     for (int level = 0; level <= store.depth(); ++level)
@@ -96,7 +97,6 @@ int main(int argc, char** argv) {
       std::printf(",\"geometric_error\":%.6g", error);
       if (!samples.empty()) {
         // Within the level's own error (5% slack for the float rounding of positions and the error).
-        const int rep_grid = int(store.meta().find("parameters")->find("rep_grid")->as_number());
         const ps::PointSet reps = against_reps && level < store.depth()
                                       ? ps::representatives(samples, store.cube(), ps::NodeKey{}, rep_grid << level)
                                       : ps::PointSet{};

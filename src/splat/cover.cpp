@@ -85,7 +85,7 @@ class CoverBuilder {
       while (!fit_cluster(m, s) && m > 1) m = std::max<std::size_t>(1, m * 3 / 4);
       // Only for the fit that stays (found_ still holds its neighbourhood): a cluster that needed fewer
       // samples to fit two crease lines would waste the search.
-      last_boundary_clips_ = add_boundary_clips(s, last_margin_);
+      const int boundary_clips = add_boundary_clips(s, last_margin_);
       cluster_total += m;
       done += mark_covered(s);
       if (!covered_[seed]) {  // cannot happen for a sound fit; a cover must never leave its seed behind
@@ -93,7 +93,7 @@ class CoverBuilder {
         covered_[seed] = 1;
         ++done;
       } else {
-        out.stats.boundary_clip_lines += std::size_t(last_boundary_clips_);
+        out.stats.boundary_clip_lines += std::size_t(boundary_clips);
       }
       if (m == 1) ++out.stats.single_sample_splats;
       out.splats.push_back(s);
@@ -421,7 +421,6 @@ class CoverBuilder {
   std::vector<glm::dvec3> pos_;
   std::vector<glm::vec3> nrm_;
   std::vector<glm::dvec2> probe_, uv_in_, uv_around_;
-  int last_boundary_clips_ = 0;  // of the latest cluster
   double last_margin_ = 0.0;      // the gap-closing margin of the latest fit_cluster
 };
 

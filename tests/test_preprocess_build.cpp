@@ -115,6 +115,7 @@ void expect_levels_shrink(const std::string& name, const PointSet& samples) {
   const BuildReport r = build_store(o);
   EXPECT_GT(r.chunks, 4u);
   const Store store(o.output);
+  const OverhangMeter overhang(samples);
   std::vector<std::size_t> counts;
   for (int level = 0; level <= store.depth(); ++level) {
     double err = 0.0;
@@ -125,7 +126,7 @@ void expect_levels_shrink(const std::string& name, const PointSet& samples) {
     // own gaps) from every sample. Crease-free coarse splats overhang roofs and the tile's edge unless
     // boundary clip lines cut them back (1M city, level 0: 3% of the area, 58 m at the 99th percentile
     // for a 31 m error, before them).
-    const Overhang over = splat_overhang(cut, samples, err * 1.05);
+    const Overhang over = overhang.measure(cut, err * 1.05);
     std::cout << name << " level " << level << ": " << cut.size() << " splats, error " << err << ", uncovered "
               << c.uncovered << ", area beyond the error " << 100.0 * over.area_beyond / over.area << "%\n";
     if (level < store.depth()) {

@@ -86,24 +86,33 @@ CutCoverage cut_coverage(const std::vector<Splat>& splats, const PointSet& point
   return c;
 }
 
-Overhang splat_overhang(const std::vector<Splat>& splats, const PointSet& points, double threshold, int rings) {
-  Overhang o;
-  if (points.empty() || splats.empty() || rings < 1) return o;
-  const KdTree tree(points.positions);
+OverhangMeter::OverhangMeter(const PointSet& points) : tree_(std::make_unique<KdTree>(points.positions)) {
   std::vector<Neighbor> nb;
-  {
-    std::vector<double> nearest;
-    nearest.reserve(points.size());
-    for (const glm::dvec3& p : points.positions) {
-      tree.knn(p, 2, nb);
-      if (nb.size() == 2) nearest.push_back(std::sqrt(nb[1].distance_sq));
-    }
-    if (!nearest.empty()) {
-      auto at = nearest.begin() + std::ptrdiff_t(0.99 * double(nearest.size() - 1));
-      std::nth_element(nearest.begin(), at, nearest.end());
-      o.gap = *at;
-    }
+  std::vector<double> nearest;
+  nearest.reserve(points.size());
+  for (const glm::dvec3& p : points.positions) {
+    tree_->knn(p, 2, nb);
+    if (nb.size() == 2) nearest.push_back(std::sqrt(nb[1].distance_sq));
   }
+  if (!nearest.empty()) {
+    auto at = nearest.begin() + std::ptrdiff_t(0.99 * double(nearest.size() - 1));
+    std::nth_element(nearest.begin(), at, nearest.end());
+    gap_ = *at;
+  }
+}
+
+OverhangMeter::~OverhangMeter() = default;
+
+Overhang splat_overhang(const std::vector<Splat>& splats, const PointSet& points, double threshold, int rings) {
+  if (points.empty() || splats.empty() || rings < 1) return {};
+  return OverhangMeter(points).measure(splats, threshold, rings);
+}
+
+Overhang OverhangMeter::measure(const std::vector<Splat>& splats, double threshold, int rings) const {
+  Overhang o;
+  o.gap = gap_;
+  if (rings < 1) return o;
+  std::vector<Neighbor> nb;
   const double beyond = threshold + o.gap;
   std::vector<std::pair<double, double>> weighted;  // (distance, area)
   const std::vector<glm::dvec2> pattern = unit_disc_points(rings, 4 * rings);
@@ -115,7 +124,7 @@ Overhang splat_overhang(const std::vector<Splat>& splats, const PointSet& points
     for (const glm::dvec2& uv : pattern) {
       if (!s.kept_by_clips(uv.x, uv.y)) continue;
       const glm::dvec3 q = s.center + uv.x * ru * U + uv.y * rv * V;
-      tree.knn(q, 1, nb);
+      tree_->knn(q, 1, nb);
       const double d = std::sqrt(nb.front().distance_sq);
       weighted.push_back({d, share});
       o.area += share;

@@ -6,9 +6,12 @@
 #include "splat/splat_fit.h"
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace ps {
+
+class KdTree;
 
 /// RMS angles in radians, over all samples of all clusters, measured at the samples.
 struct FieldErrors {
@@ -49,11 +52,27 @@ struct Overhang {
   double gap = 0.0;           ///< 99th percentile of the samples' nearest-neighbour distance (sample_gap)
 };
 
-/// Measures every splat at `rings` x 4*`rings` points spread evenly over its ellipse by area (those a clip
-/// line removes skipped), each the distance to the nearest of `points`, each weighted by its share of the
-/// splat's area. A point of the surface itself lies up to about the sample spacing from every sample, so
-/// a splat point counts as beyond when it is farther than `threshold` + the samples' gap (the 99th
-/// percentile of their nearest-neighbour distances): pass all the samples.
+/// The samples, indexed once for measuring the overhang of several sets of splats (the levels of a store).
+class OverhangMeter {
+ public:
+  /// `points` must not be empty and must outlive the meter. Builds a k-d tree and the samples' gap.
+  explicit OverhangMeter(const PointSet& points);
+  ~OverhangMeter();
+  double gap() const { return gap_; }  ///< 99th percentile of the samples' nearest-neighbour distance
+  /// Measures every splat at `rings` x 4*`rings` points spread evenly over its ellipse by area (those a
+  /// clip line removes skipped), each the distance to the nearest sample, each weighted by its share of
+  /// the splat's area. A point of the surface itself lies up to about the sample spacing from every
+  /// sample, so a splat point counts as beyond when it is farther than `threshold` + gap(): pass all the
+  /// samples.
+  Overhang measure(const std::vector<Splat>& splats, double threshold, int rings = 6) const;
+
+ private:
+  std::unique_ptr<KdTree> tree_;
+  double gap_ = 0.0;
+};
+
+/// OverhangMeter(points).measure(splats, threshold, rings); nothing (all zero) when there are no points,
+/// no splats or no rings.
 Overhang splat_overhang(const std::vector<Splat>& splats, const PointSet& points, double threshold, int rings = 6);
 
 }  // namespace ps

@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <numbers>
 #include <string>
 
@@ -75,6 +76,9 @@ int main(int argc, char** argv) {
     const ps::PointSet samples =
         samples_path.empty() ? ps::PointSet{} : read_every_kth(samples_path, points, max_samples);
     const double deg = 180.0 / std::numbers::pi;
+    // The samples indexed once for every level's overhang.
+    const std::unique_ptr<ps::OverhangMeter> overhang =
+        samples.empty() || against_reps ? nullptr : std::make_unique<ps::OverhangMeter>(samples);
     const int rep_grid = against_reps ? int(store.meta().find("parameters")->find("rep_grid")->as_number()) : 0;
     std::vector<std::size_t> counts(std::size_t(store.depth()) + 1);
     std::vector<std::size_t> shared(counts.size());
@@ -104,7 +108,7 @@ int main(int argc, char** argv) {
         std::printf(",\"samples\":%zu,\"uncovered\":%zu,\"rms_deg_linear\":%.4f,\"rms_deg_constant\":%.4f", c.samples,
                     c.uncovered, c.rms_linear * deg, c.rms_constant * deg);
         if (!against_reps) {
-          const ps::Overhang o = ps::splat_overhang(cut, samples, error);
+          const ps::Overhang o = overhang->measure(cut, error);
           std::printf(",\"sample_gap\":%.6g,\"area_beyond_error\":%.5f,\"overhang_p99\":%.6g,\"overhang_max\":%.6g",
                       o.gap, o.area > 0.0 ? o.area_beyond / o.area : 0.0, o.p99_distance, o.max_distance);
         }

@@ -30,7 +30,7 @@ find_package(OpenVDB REQUIRED)
 
 set(PHONGSPLAT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
-# One static library per module; arrows only point down: geom <- splat <- io <- render <- app.
+# One static library per module; arrows only point down: geom <- splat <- io <- stream <- render <- app.
 # (src/app is a library too, so that its tests link the code itself; main.cpp is the executable.)
 function(phongsplat_module name dir)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
@@ -51,6 +51,10 @@ target_link_libraries(ps_splat PUBLIC ps_geom)
 phongsplat_module(ps_io src/io)
 target_link_libraries(ps_io PUBLIC ps_splat)
 
+# The streaming runtime: selection, loaders, caches. No GL, so that it is testable alone.
+phongsplat_module(ps_stream src/stream)
+target_link_libraries(ps_stream PUBLIC ps_io)
+
 # Shaders are embedded into the binary (cmake/embed_shaders.cmake); the render module owns them.
 file(GLOB shader_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*.glsl ${CMAKE_SOURCE_DIR}/shaders/*.h)
 set(embedded_shaders ${CMAKE_BINARY_DIR}/generated/shader_sources.cpp)
@@ -62,7 +66,7 @@ add_custom_command(OUTPUT ${embedded_shaders}
 phongsplat_module(ps_render src/render)
 target_sources(ps_render PRIVATE ${embedded_shaders})
 target_include_directories(ps_render PUBLIC ${CMAKE_SOURCE_DIR}/shaders)
-target_link_libraries(ps_render PUBLIC ps_io PkgConfig::EPOXY PkgConfig::EGL glfw PRIVATE PkgConfig::STB)
+target_link_libraries(ps_render PUBLIC ps_stream PkgConfig::EPOXY PkgConfig::EGL glfw PRIVATE PkgConfig::STB)
 
 # The out-of-core preprocessor: OpenVDB stays inside preprocess/vdb_grids.cpp.
 phongsplat_module(ps_preprocess preprocess)

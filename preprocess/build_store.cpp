@@ -42,10 +42,10 @@ std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::ui
     std::error_code ec;
     s << f << ':' << fs::file_size(f, ec) << ':' << fs::last_write_time(f, ec).time_since_epoch().count() << ';';
   }
-  s << "eps=" << lod.epsilon << ";leaf=" << lod.leaf_max << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance
-    << ";crease=" << lod.cover.crease_angle_deg << ";reduction=" << lod.reduction << ";chunk=" << chunk_max
-    << ";samples=" << inputs.sampling.samples << ";density=" << inputs.sampling.density
-    << ";seed=" << inputs.sampling.seed;
+  s << "format=" << kStoreFormatVersion << ";eps=" << lod.epsilon << ";leaf=" << lod.leaf_max
+    << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance << ";crease=" << lod.cover.crease_angle_deg
+    << ";reduction=" << lod.reduction << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
+    << ";density=" << inputs.sampling.density << ";seed=" << inputs.sampling.seed;
   return s.str();
 }
 
@@ -235,7 +235,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     Phase phase(progress, report, "top");
     Terminals roots;
     for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
-      std::vector<NodeRecord> nodes = read_chunk_nodes(chunks_dir, chunk_name(i));
+      std::vector<NodeRecord> nodes = read_chunk_nodes(chunks_dir, chunk_name(i), plan.cube);
       for (NodeRecord& r : nodes) r.file = std::uint32_t(i + 1);  // also for chunks built by `build --chunk`
       records.insert(records.end(), nodes.begin(), nodes.end());
       roots[plan.chunks[i]] = [&, i] { return read_chunk_root(chunks_dir, chunk_name(i), plan.cube, lod); };
@@ -269,7 +269,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   }
   for (const auto& [level, summary] : levels) report.levels.push_back(summary);
   report.nodes = records.size();
-  write_hierarchy(work + "/hierarchy.bin", records);
+  write_hierarchy(work + "/hierarchy.bin", records, plan.cube);
 
   // Phase 7: the occupancy grid at 4 voxels per side of the deepest leaf, each voxel naming its leaf. Its
   // memory grows with the surface area over the voxel size squared, so it stays coarse.

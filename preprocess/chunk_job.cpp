@@ -4,9 +4,26 @@
 #include "splat/compact_splat.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 
 namespace ps {
+namespace {
+
+// Grows `box` by the splat's whole ellipse: per axis, c +- sqrt(axis_u[i]^2 + axis_v[i]^2) is the exact
+// extent of c + cos t axis_u + sin t axis_v; the relative 1e-15 and the step outwards cover the rounding
+// of this bound and of points computed on the rim in double.
+void extend_by_ellipse(Bounds& box, const Splat& s) {
+  const glm::dvec3 u(s.axis_u), v(s.axis_v);
+  const glm::dvec3 half = glm::sqrt(u * u + v * v) * (1.0 + 1e-15);
+  for (int k = 0; k < 3; ++k) {
+    box.min[k] = std::min(box.min[k], std::nextafter(s.center[k] - half[k], -std::numeric_limits<double>::infinity()));
+    box.max[k] = std::max(box.max[k], std::nextafter(s.center[k] + half[k], std::numeric_limits<double>::infinity()));
+  }
+}
+
+}  // namespace
 
 void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, std::uint32_t file_index,
                   std::vector<NodeRecord>& records, std::vector<std::uint8_t>& payload) {
@@ -21,9 +38,13 @@ void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, s
     r.spacing = n.spacing;
     const Bounds box = cube.box(n.key);
     const NodeFrame frame{box.min, box.max};
+    r.bounds = n.splats.empty() ? Bounds{box.min, box.min} : Bounds{};
     for (std::size_t i = 0; i < n.splats.size(); ++i) {
       const CompactSplat c = encode_splat(n.splats[i], frame, n.octants[i]);
       payload.insert(payload.end(), c.bytes, c.bytes + sizeof c.bytes);
+      std::uint8_t octant = 0;
+      extend_by_ellipse(r.bounds, decode_splat(c, frame, &octant));
+      ++r.octant_count[octant];
     }
     r.checksum = crc32(payload.data() + r.offset, payload.size() - r.offset);
     records.push_back(r);
@@ -49,6 +70,7 @@ ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& k
   }
   SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params);
   encode_nodes(tree.nodes, cube, file_index, result.nodes, result.payload);
+  result.cube = cube;
   result.root = std::move(tree.root);
   return result;
 }
@@ -58,7 +80,7 @@ void write_chunk_result(const std::string& dir, const std::string& name, const C
   std::vector<std::uint8_t> reps;
   append_raw_points(reps, result.root.representatives, 0, result.root.representatives.size());
   write_file_atomic(dir + "/" + name + ".reps", reps.data(), reps.size());
-  const std::vector<std::uint8_t> nodes = encode_node_records(result.nodes);
+  const std::vector<std::uint8_t> nodes = encode_node_records(result.nodes, result.cube);
   write_file_atomic(dir + "/" + name + ".nodes", nodes.data(), nodes.size());
 }
 
@@ -66,9 +88,9 @@ bool chunk_result_complete(const std::string& dir, const std::string& name) {
   return std::filesystem::exists(dir + "/" + name + ".nodes");
 }
 
-std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::string& name) {
+std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::string& name, const StoreCube& cube) {
   const std::string path = dir + "/" + name + ".nodes";
-  return decode_node_records(read_file_bytes(path), path);
+  return decode_node_records(read_file_bytes(path), path, cube);
 }
 
 SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name, const StoreCube& cube,
@@ -77,7 +99,7 @@ SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name, con
   const std::vector<std::uint8_t> reps = read_file_bytes(dir + "/" + name + ".reps");
   root.representatives = decode_raw_points(reps.data(), reps.size());
   // The chunk root is the chunk's shallowest node; its record holds the tolerance it was fitted at.
-  std::vector<NodeRecord> nodes = read_chunk_nodes(dir, name);
+  std::vector<NodeRecord> nodes = read_chunk_nodes(dir, name, cube);
   std::sort(nodes.begin(), nodes.end(), [](const NodeRecord& a, const NodeRecord& c) { return a.key < c.key; });
   if (!nodes.empty()) {
     root.tolerance = nodes.front().geometric_error;

@@ -16,6 +16,7 @@ struct ChunkResult {
   std::vector<std::uint8_t> payload;  ///< the nodes' compact splats (32 bytes each), in node order
   SubtreeRoot root;                   ///< the chunk root's representatives and tolerance, for the levels above
   std::uint64_t normals_estimated = 0;
+  StoreCube cube;  ///< the root cube the nodes' boxes (and record bounds) refer to
 };
 
 /// Estimates missing normals (in core, over the chunk's samples plus `halo`, the samples of neighbouring
@@ -25,17 +26,19 @@ struct ChunkResult {
 ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& key, const StoreCube& cube,
                         const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior = {});
 
-/// Encodes finished nodes into records + payload (shared by chunks and the levels above them).
+/// Encodes finished nodes into records + payload (shared by chunks and the levels above them). Each
+/// record gets its octant counts and the bounds of its splats as decoded from the payload
+/// (NodeRecord::bounds), so that they bound what a renderer draws.
 void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, std::uint32_t file_index,
                   std::vector<NodeRecord>& records, std::vector<std::uint8_t>& payload);
 
 /// Writes `<dir>/<name>.bin` (payload), `<dir>/<name>.reps` (raw records) and, last, as the commit mark,
-/// `<dir>/<name>.nodes` (records). Each file is atomic.
+/// `<dir>/<name>.nodes` (records, bounds relative to `result.cube`). Each file is atomic.
 void write_chunk_result(const std::string& dir, const std::string& name, const ChunkResult& result);
 /// True when the commit mark of a chunk exists.
 bool chunk_result_complete(const std::string& dir, const std::string& name);
-/// Reads back a finished chunk's node records. Throws InputError.
-std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::string& name);
+/// Reads back a finished chunk's node records (`cube`: the build's root cube). Throws InputError.
+std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::string& name, const StoreCube& cube);
 /// Reads back a finished chunk's root representatives, tolerance, splat count and natural tolerance (of
 /// `params`). Throws InputError.
 SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name, const StoreCube& cube,

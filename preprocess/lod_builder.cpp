@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <unordered_map>
@@ -68,12 +69,48 @@ struct Builder {
     node.splats = cover_point_set(samples, cp).splats;
     const double extent = cube.size / double(1ull << key.level);
     for (Splat& s : node.splats) reserve_for_quantization(s, extent);
-    node.octants.reserve(node.splats.size());
-    for (const Splat& s : node.splats)  // the one cell rule of the store (StoreCube::key_at), as for samples
-      node.octants.push_back(std::uint8_t(cube.key_at(s.center, key.level + 1).octant_in_parent()));
     node.geometric_error = float(epsilon);
     node.spacing = float(spacing);
     return node;
+  }
+
+  // The store's octant rule (NodeRecord::octant_count): a splat belongs to the child octant its centre
+  // lies in (StoreCube::key_at's cell rule, the one the samples were split by; a centre beyond the
+  // node's cell counts in the nearer half on that axis). In an inner node, a splat whose octant has no
+  // child goes to the existing child whose cell is nearest to its centre (ties: the lowest octant), so
+  // that a node whose children are all drawn draws nothing. Then a stable sort by octant.
+  void group_by_octant(NodeOutput& node) const {
+    const NodeKey& key = node.key;
+    const glm::uvec3 first(2 * key.x, 2 * key.y, 2 * key.z);
+    node.octants.resize(node.splats.size());
+    for (std::size_t i = 0; i < node.splats.size(); ++i) {
+      const glm::dvec3& c = node.splats[i].center;
+      const NodeKey cell = cube.key_at(c, key.level + 1);
+      const glm::uvec3 index(cell.x, cell.y, cell.z);
+      int octant = 0;
+      for (int a = 0; a < 3; ++a) octant |= int(std::clamp(index[a], first[a], first[a] + 1) - first[a]) << a;
+      if (node.child_mask && !(node.child_mask >> octant & 1)) {
+        double nearest = std::numeric_limits<double>::infinity();
+        for (int o = 0; o < 8; ++o) {
+          if (!(node.child_mask >> o & 1)) continue;
+          const Bounds b = cube.box(key.child(o));
+          const glm::dvec3 d = glm::max(glm::max(b.min - c, c - b.max), glm::dvec3(0.0));
+          const double d2 = glm::dot(d, d);
+          if (d2 < nearest) nearest = d2, octant = o;
+        }
+      }
+      node.octants[i] = std::uint8_t(octant);
+    }
+    std::vector<std::size_t> order(node.splats.size());
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return node.octants[a] < node.octants[b]; });
+    std::vector<Splat> splats(order.size());
+    std::vector<std::uint8_t> octants(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+      splats[i] = node.splats[order[i]], octants[i] = node.octants[order[i]];
+    node.splats = std::move(splats);
+    node.octants = std::move(octants);
   }
 
   // Returns the representatives of the node and its tolerance (for its parent).
@@ -90,6 +127,7 @@ struct Builder {
     if (!split) {
       if (samples.empty()) return {};
       NodeOutput leaf = fit(key, samples, params.epsilon, spacing);
+      group_by_octant(leaf);
       const std::size_t count = leaf.splats.size();
       out.push_back(std::move(leaf));
       return {representatives(samples, cube, key, params.rep_grid), params.epsilon, count, params.epsilon};
@@ -124,6 +162,7 @@ struct Builder {
     const double natural = std::max(params.level_growth * child_natural, params.lod_tolerance * spacing);
     NodeOutput node = fit_inner(key, reps, std::max(natural, child_tolerance), spacing, size, child_splats);
     node.child_mask = mask;
+    group_by_octant(node);
     SubtreeRoot root{std::move(reps), node.geometric_error, node.splats.size(), natural};
     out.push_back(std::move(node));
     return root;

@@ -38,11 +38,15 @@ struct LodParams {
   CoverParams cover;              ///< crease angle, neighbours, margins (epsilon is set per node)
 };
 
-/// A finished node: its splats (with the child octant each lies in) and what the hierarchy records.
+/// A finished node: its splats with the child octant of each, and what the hierarchy records.
 struct NodeOutput {
   NodeKey key;
+  /// Sorted by octant (stable: deterministic). A splat's octant is the child cell its centre lies in;
+  /// in an inner node, a splat whose centre's octant has no child belongs to the existing child whose
+  /// cell is nearest to the centre (ties: the lowest octant), so every octant that holds splats has a
+  /// child and a node whose children are all drawn draws none of its own (docs/FORMAT.md, "Store").
   std::vector<Splat> splats;
-  std::vector<std::uint8_t> octants;
+  std::vector<std::uint8_t> octants;  ///< per splat, 0..7 (bit 0 = +x half, 1 = +y, 2 = +z)
   std::uint8_t child_mask = 0;
   float geometric_error = 0.0f;
   float spacing = 0.0f;

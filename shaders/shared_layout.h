@@ -14,6 +14,12 @@
 #define PS_ATTR_CLIP0 6   // vec3: clip line (a, b, c)
 #define PS_ATTR_CLIP1 7   // vec3
 
+// Compact splats straight from the store (COMPACT_INPUT): one instance per 32-byte record, read as two
+// uvec4 (docs/FORMAT.md "Compact splat"), decoded in the vertex stage (compact_splat.glsl).
+#define PS_ATTR_COMPACT0 0  // uvec4: bytes 0..15
+#define PS_ATTR_COMPACT1 1  // uvec4: bytes 16..31
+#define PS_COMPACT_STRIDE 32
+
 // Mesh vertex attributes.
 #define PS_ATTR_MESH_POSITION 0  // vec3 relative to the batch origin
 #define PS_ATTR_MESH_NORMAL 1    // vec3
@@ -21,6 +27,10 @@
 
 #define PS_UBO_FRAME 0  // uniform block Frame
 #define PS_SSBO_COUNTERS 0  // buffer Counters { uint drawn; }: splats that produced a quad
+#define PS_SSBO_NODE_DRAWS 1  // buffer NodeDraws { NodeDraw draws[]; }: one per indirect draw (gl_DrawIDARB)
+
+// std430 NodeDraw: vec4 cell_min_eye (xyz: R (cell min - eye), w: node scale S), vec4 extent (xyz).
+#define PS_NODE_DRAW_SIZE 32
 
 // Accumulation targets.
 #define PS_OUT_COLOR 0   // rgb = sum w * lit colour (linear), a = sum w

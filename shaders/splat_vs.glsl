@@ -1,4 +1,7 @@
 #version 450 core
+#ifdef COMPACT_INPUT
+#extension GL_ARB_shader_draw_parameters : require
+#endif
 // Phong splat passes, vertex stage (Botsch, Spernat, Kobbelt 2004, Sec. 4.1): one instance per splat, drawn
 // as a 4-vertex strip that covers the exact screen bounding box of the splat's projected ellipse. No point
 // size is involved, so a splat covering the whole viewport is fine (the paper sized point sprites by
@@ -9,8 +12,21 @@
 // T (u, v, 1) with u^2 + v^2 = 1, a conic with matrix D = diag(1, 1, -1). A screen line x = X is tangent
 // to it iff (X t_w - t_x) D (X t_w - t_x)^T = 0, a quadratic in X (Sigg et al. 2006, Weyrich et al. 2007).
 // Every vertex of the instance computes the same box (cheaper on llvmpipe than a geometry shader).
+// COMPACT_INPUT: the instance is a 32-byte compact splat of a store node, decoded here (compact_splat.glsl);
+// the node's cell minimum relative to the eye (computed in double on the CPU) and its extent and scale
+// come from the NodeDraws entry of this indirect draw (gl_DrawIDARB), so the GPU holds 32 bytes a splat.
 #include "frame.glsl"
 
+#ifdef COMPACT_INPUT
+#include "compact_splat.glsl"
+layout(location = PS_ATTR_COMPACT0) in uvec4 a_words0;
+layout(location = PS_ATTR_COMPACT1) in uvec4 a_words1;
+struct NodeDraw {
+  vec4 cell_min_eye;  // xyz: R (cell min - eye); w: node scale S
+  vec4 extent;        // xyz: cell max - cell min
+};
+layout(std430, binding = PS_SSBO_NODE_DRAWS) readonly buffer NodeDraws { NodeDraw draws[]; } node_draws;
+#else
 layout(location = PS_ATTR_CENTER) in vec3 a_center;
 layout(location = PS_ATTR_AXIS_U) in vec3 a_axis_u;
 layout(location = PS_ATTR_AXIS_V) in vec3 a_axis_v;
@@ -19,8 +35,9 @@ layout(location = PS_ATTR_TILT) in vec2 a_tilt;
 layout(location = PS_ATTR_COLOR) in vec4 a_color;
 layout(location = PS_ATTR_CLIP0) in vec3 a_clip0;
 layout(location = PS_ATTR_CLIP1) in vec3 a_clip1;
+#endif
 
-uniform vec3 origin_eye;       // batch origin - camera eye, rotated into eye space
+uniform vec3 origin_eye;       // batch origin - camera eye, rotated into eye space (batches only)
 uniform bool cull_backfaces;
 
 flat out vec3 f_center;
@@ -54,8 +71,21 @@ bool extent(vec3 ts, vec3 tw, out vec2 range) {
 
 void main() {
   mat3 r = mat3(frame.view_rot);
+#ifdef COMPACT_INPUT
+  NodeDraw node = node_draws.draws[gl_DrawIDARB];
+  CompactSplat s = decode_compact_splat(a_words0, a_words1, node.extent.xyz, node.cell_min_eye.w);
+  vec3 c = r * s.center + node.cell_min_eye.xyz, U = r * s.axis_u, V = r * s.axis_v;
+  vec3 nrm = r * s.normal;
+  vec2 tilt = s.tilt;
+  vec4 color = vec4(s.color, 1.0);
+  vec3 clip0 = s.clip0, clip1 = s.clip1;
+#else
   vec3 c = r * a_center + origin_eye, U = r * a_axis_u, V = r * a_axis_v;
   vec3 nrm = r * a_normal;
+  vec2 tilt = a_tilt;
+  vec4 color = a_color;
+  vec3 clip0 = a_clip0, clip1 = a_clip1;
+#endif
   float ru = length(U), rv = length(V);
   gl_Position = vec4(2.0, 2.0, 0.0, 1.0);  // all four corners off screen: the splat is culled
   if (ru <= 0.0 || rv <= 0.0) return;
@@ -84,10 +114,10 @@ void main() {
   f_unit_u = U / ru;
   f_unit_v = V / rv;
   f_normal = nrm;
-  f_tilt = a_tilt;
-  f_color = a_color;
-  f_clip0 = a_clip0;
-  f_clip1 = a_clip1;
+  f_tilt = tilt;
+  f_color = color;
+  f_clip0 = clip0;
+  f_clip1 = clip1;
   f_radius = max(ru, rv);
   // z = 0 is infinitely far in reversed Z: the quad itself is never clipped; fragments write their depth.
   vec2 corner = vec2(gl_VertexID & 1, gl_VertexID >> 1);

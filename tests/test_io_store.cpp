@@ -1,11 +1,22 @@
-// The store's binary formats: node keys and their order, record round trips, CRC-32, corrupt files.
+// The store's binary formats and reader: node keys and their order, record layout and round trips (bounds
+// rounded outwards, octant counts), CRC-32, corrupt files, validation on open, damaged payloads, PayloadFiles.
+#include "geom/random.h"
 #include "io/input_error.h"
 #include "io/store_format.h"
+#include "io/store_reader.h"
+
+#include "test_tmp.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
+#include <thread>
 
 namespace ps {
 namespace {
@@ -38,6 +49,7 @@ TEST(StoreFormat, NodeKeysNestAndOrderByLevelThenMorton) {
 }
 
 TEST(StoreFormat, HierarchyRoundTripAndCorruptionIsCaught) {
+  const StoreCube cube{{-1, -1, -1}, 2.0};
   std::vector<NodeRecord> nodes(3);
   nodes[1].key = {1, 1, 0, 1};
   nodes[1].child_mask = 0x81;
@@ -46,12 +58,13 @@ TEST(StoreFormat, HierarchyRoundTripAndCorruptionIsCaught) {
   nodes[1].splat_count = 12345;
   nodes[1].checksum = 0xdeadbeef;
   nodes[1].geometric_error = 0.25f;
+  nodes[1].octant_count = {12000, 0, 0, 0, 0, 0, 0, 345};
+  nodes[1].bounds = {{0.25, -1.5, 0.0}, {1.5, -0.25, 0.75}};
   nodes[2].key = {3, 7, 6, 5};
-  std::filesystem::create_directories(PHONGSPLAT_TEST_TMP);
-  const std::string path = std::string(PHONGSPLAT_TEST_TMP) + "/hierarchy.bin";
-  write_hierarchy(path, nodes);
-  EXPECT_EQ(std::filesystem::file_size(path), 16 + 3 * kNodeRecordBytes + 4);
-  const std::vector<NodeRecord> back = read_hierarchy(path);
+  const std::string path = test::scratch_for_test("hierarchy.bin");
+  write_hierarchy(path, nodes, cube);
+  EXPECT_EQ(std::filesystem::file_size(path), 16 + 3 * 104 + 4);
+  const std::vector<NodeRecord> back = read_hierarchy(path, cube);
   ASSERT_EQ(back.size(), 3u);
   EXPECT_EQ(back[1].key, nodes[1].key);
   EXPECT_EQ(back[1].child_mask, 0x81);
@@ -59,13 +72,20 @@ TEST(StoreFormat, HierarchyRoundTripAndCorruptionIsCaught) {
   EXPECT_EQ(back[1].splat_count, 12345u);
   EXPECT_EQ(back[1].checksum, 0xdeadbeefu);
   EXPECT_EQ(back[1].geometric_error, 0.25f);
+  EXPECT_EQ(back[1].octant_count, nodes[1].octant_count);
+  EXPECT_EQ(back[1].octant_begin(7), 12000u);
+  EXPECT_EQ(back[1].bounds.min, nodes[1].bounds.min);  // dyadic offsets from the cell: exact in float
+  EXPECT_EQ(back[1].bounds.max, nodes[1].bounds.max);
+  // A node without splats stores its cell minimum as both corners, whatever its bounds said.
+  EXPECT_EQ(back[2].bounds.min, cube.box(nodes[2].key).min);
+  EXPECT_EQ(back[2].bounds.max, cube.box(nodes[2].key).min);
   {  // flip one byte of a record: the CRC catches it
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
-    f.seekp(16 + 48 + 28);
+    f.seekp(16 + 104 + 28);
     f.put('\x7f');
   }
   try {
-    read_hierarchy(path);
+    read_hierarchy(path, cube);
     FAIL() << "a corrupt hierarchy was accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("CRC"), std::string::npos) << e.what();
@@ -74,7 +94,320 @@ TEST(StoreFormat, HierarchyRoundTripAndCorruptionIsCaught) {
     std::ofstream f(path, std::ios::binary | std::ios::trunc);
     f << "PSHIER01";
   }
-  EXPECT_THROW(read_hierarchy(path), InputError);
+  EXPECT_THROW(read_hierarchy(path, cube), InputError);
+}
+
+template <class T>
+T field(const std::vector<std::uint8_t>& bytes, std::size_t offset) {
+  T v;
+  std::memcpy(&v, bytes.data() + offset, sizeof v);
+  return v;
+}
+
+// The byte layout of docs/FORMAT.md, field by field.
+TEST(StoreFormat, NodeRecordBytesAreTheDocumentedLayout) {
+  EXPECT_EQ(kStoreFormatVersion, 2u);
+  EXPECT_EQ(kNodeRecordBytes, 104u);
+  const StoreCube cube{{10.0, 20.0, 30.0}, 16.0};
+  NodeRecord n;
+  n.key = {2, 3, 1, 2};  // cell minimum (22, 24, 38), size 4
+  n.child_mask = 0x24;
+  n.file = 7;
+  n.offset = 0x0102030405060708ull;
+  n.splat_count = 10;
+  n.checksum = 0xcafef00d;
+  n.geometric_error = 0.125f;
+  n.spacing = 0.03125f;
+  n.octant_count = {0, 0, 6, 0, 0, 4, 0, 0};
+  n.bounds = {{21.5, 24.25, 38.0}, {26.0, 27.75, 42.5}};
+  const std::vector<std::uint8_t> b = encode_node_records({n}, cube);
+  ASSERT_EQ(b.size(), 104u);
+  EXPECT_EQ(b[0], 2);
+  EXPECT_EQ(b[1], 0x24);
+  EXPECT_EQ(field<std::uint16_t>(b, 2), 0);
+  EXPECT_EQ(field<std::uint32_t>(b, 4), 3u);
+  EXPECT_EQ(field<std::uint32_t>(b, 8), 1u);
+  EXPECT_EQ(field<std::uint32_t>(b, 12), 2u);
+  EXPECT_EQ(field<std::uint32_t>(b, 16), 7u);
+  EXPECT_EQ(field<std::uint64_t>(b, 20), 0x0102030405060708ull);
+  EXPECT_EQ(field<std::uint32_t>(b, 28), 10u);
+  EXPECT_EQ(field<std::uint32_t>(b, 32), 0xcafef00du);
+  EXPECT_EQ(field<float>(b, 36), 0.125f);
+  EXPECT_EQ(field<float>(b, 40), 0.03125f);
+  EXPECT_EQ(field<std::uint32_t>(b, 44), 0u);
+  for (std::size_t o = 0; o < 8; ++o) EXPECT_EQ(field<std::uint32_t>(b, 48 + 4 * o), n.octant_count[o]) << o;
+  const float expected[6] = {-0.5f, 0.25f, 0.0f, 4.0f, 3.75f, 4.5f};  // relative to the cell minimum
+  for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(field<float>(b, 80 + 4 * k), expected[k]) << k;
+  const std::vector<NodeRecord> back = decode_node_records(b, "test", cube);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].bounds.min, n.bounds.min);
+  EXPECT_EQ(back[0].bounds.max, n.bounds.max);
+  EXPECT_EQ(back[0].octant_begin(0), 0u);
+  EXPECT_EQ(back[0].octant_begin(3), 6u);
+  EXPECT_EQ(back[0].octant_begin(6), 10u);
+  EXPECT_EQ(back[0].octant_begin(8), 10u);
+  EXPECT_THROW(decode_node_records(std::vector<std::uint8_t>(b.begin(), b.end() - 1), "test", cube), InputError);
+}
+
+// Bounds are floats relative to the cell: rounded outwards, the decoded double box still holds the box
+// it was given, and is only float rounding larger. Far from the origin (6.4e6) and with values that no
+// float holds, nearest rounding would cut into the box about half the time.
+TEST(StoreFormat, DecodedBoundsContainTheEncodedOnes) {
+  const StoreCube cube{{6.4e6 + 0.1, -3.3e6, 17.0}, 1000.0 / 3.0};
+  SplitMix64 rng(11);
+  std::vector<NodeRecord> nodes(3000);
+  for (NodeRecord& n : nodes) {
+    n.key.level = std::uint8_t(rng.next() % 8);
+    const std::uint32_t cells = 1u << n.key.level;
+    n.key.x = std::uint32_t(rng.next() % cells), n.key.y = std::uint32_t(rng.next() % cells);
+    n.key.z = std::uint32_t(rng.next() % cells);
+    n.splat_count = 1;
+    const Bounds cell = cube.box(n.key);
+    const double size = cell.max.x - cell.min.x;
+    for (int k = 0; k < 3; ++k) {
+      const double a = cell.min[k] + size * rng.uniform(-0.5, 1.5), b = cell.min[k] + size * rng.uniform(-0.5, 1.5);
+      n.bounds.min[k] = std::min(a, b), n.bounds.max[k] = std::max(a, b);
+    }
+  }
+  const std::vector<NodeRecord> back = decode_node_records(encode_node_records(nodes, cube), "test", cube);
+  ASSERT_EQ(back.size(), nodes.size());
+  std::size_t outside = 0, loose = 0;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const double size = cube.size / double(1u << nodes[i].key.level);
+    for (int k = 0; k < 3; ++k) {
+      outside += back[i].bounds.min[k] > nodes[i].bounds.min[k] || back[i].bounds.max[k] < nodes[i].bounds.max[k];
+      // |offset| < 1.5 sizes: a float step there is below 2^-23 * 2 * size; two steps at most.
+      loose += nodes[i].bounds.min[k] - back[i].bounds.min[k] > 5e-7 * size ||
+               back[i].bounds.max[k] - nodes[i].bounds.max[k] > 5e-7 * size;
+    }
+  }
+  EXPECT_EQ(outside, 0u);
+  EXPECT_EQ(loose, 0u);
+}
+
+// A small store written by hand: a root (chunks/top.bin) over two leaves (chunks/0.bin), payloads of
+// arbitrary bytes (every 32-byte pattern is a valid compact splat) with their CRC-32s.
+struct MiniStore {
+  std::string dir;
+  StoreCube cube{{-2.0, 1.0, 6.4e6}, 8.0};
+  std::vector<NodeRecord> nodes;
+  std::vector<std::uint8_t> top, chunk;
+
+  explicit MiniStore(const std::string& name) : dir(test::scratch_for_test(name)) {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir + "/chunks");
+    std::ofstream(dir + "/meta.json") << R"({"format": "phongsplat-store", "format_version": 2,
+      "cube": {"origin": [-2.0, 1.0, 6400000.0], "size": 8.0}, "counts": {"chunks": 1, "nodes": 3}})";
+    SplitMix64 rng(5);
+    auto add = [&](NodeKey key, std::uint8_t mask, std::uint32_t file, std::array<std::uint32_t, 8> counts) {
+      NodeRecord n;
+      n.key = key;
+      n.child_mask = mask;
+      n.file = file;
+      std::vector<std::uint8_t>& payload = file == 0 ? top : chunk;
+      n.offset = payload.size();
+      for (std::uint32_t c : counts) n.splat_count += c;
+      n.octant_count = counts;
+      for (std::uint32_t i = 0; i < 32 * n.splat_count; ++i) payload.push_back(std::uint8_t(rng.next()));
+      n.checksum = crc32(payload.data() + n.offset, payload.size() - n.offset);
+      n.geometric_error = 0.5f / float(1 + key.level);
+      n.spacing = float(cube.size / double(1u << key.level) / 128.0);
+      const Bounds cell = cube.box(key);
+      n.bounds = {cell.min + 0.25, cell.max + 0.125};
+      nodes.push_back(n);
+    };
+    add({0, 0, 0, 0}, 0x81, 0, {2, 0, 0, 0, 0, 0, 0, 1});
+    add({1, 0, 0, 0}, 0x00, 1, {0, 0, 4, 0, 0, 0, 0, 0});
+    add({1, 1, 1, 1}, 0x00, 1, {1, 0, 0, 0, 0, 4, 0, 0});
+    write_file_atomic(dir + "/chunks/top.bin", top.data(), top.size());
+    write_file_atomic(dir + "/chunks/0.bin", chunk.data(), chunk.size());
+    write();
+  }
+  std::string hierarchy() const { return dir + "/hierarchy.bin"; }
+  void write() const { write_hierarchy(hierarchy(), nodes, cube); }
+};
+
+TEST(StoreReader, AHandWrittenStoreOpensWithItsRecords) {
+  const MiniStore m("mini");
+  const Store store(m.dir);
+  ASSERT_EQ(store.nodes().size(), 3u);
+  EXPECT_EQ(store.payload_file_count(), 2u);
+  EXPECT_EQ(store.payload_path(0), m.dir + "/chunks/top.bin");
+  EXPECT_EQ(store.payload_path(1), m.dir + "/chunks/0.bin");
+  EXPECT_EQ(store.damaged_nodes(), 0u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(store.damage(i), "");
+    EXPECT_EQ(store.nodes()[i].key, m.nodes[i].key);
+    EXPECT_EQ(store.nodes()[i].octant_count, m.nodes[i].octant_count);
+    EXPECT_EQ(store.nodes()[i].bounds.min, m.nodes[i].bounds.min);
+    EXPECT_EQ(store.nodes()[i].bounds.max, m.nodes[i].bounds.max);
+    std::vector<std::uint8_t> octants;
+    EXPECT_EQ(store.read_splats(store.nodes()[i], &octants).size(), m.nodes[i].splat_count);
+  }
+}
+
+// Each structural rule of "Validation on open", broken alone: the open fails with an InputError naming
+// hierarchy.bin, the byte offset of the bad record and its node.
+TEST(StoreReader, StructuralDamageIsRejectedOnOpen) {
+  struct Case {
+    const char* name;
+    std::function<void(std::vector<NodeRecord>&)> damage;
+    std::size_t record;  // the record the error must point at
+    const char* words;   // part of the message
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const std::vector<Case> cases = {
+      {"leaves out of order", [](auto& n) { std::swap(n[1], n[2]); }, 2, "increasing"},
+      {"a key twice", [](auto& n) { n[2].key = n[1].key; }, 2, "increasing"},
+      {"an orphan",
+       [](auto& n) {
+         n[0].child_mask = 0x01;
+         n[0].octant_count = {3, 0, 0, 0, 0, 0, 0, 0};
+         n[2].key = {2, 3, 3, 3};  // its parent L1-1-1-1 is gone
+       },
+       2, "parent L1-1-1-1"},
+      {"a mask bit without its child", [](auto& n) { n[0].child_mask = 0x83; }, 0, "child L1-1-0-0"},
+      {"a child without its mask bit",
+       [](auto& n) {
+         n[0].child_mask = 0x01;
+         n[0].octant_count = {3, 0, 0, 0, 0, 0, 0, 0};
+       },
+       0, "bit 7"},
+      {"a NaN geometric error", [&](auto& n) { n[1].geometric_error = nan; }, 1, "geometric error"},
+      {"a negative geometric error", [](auto& n) { n[2].geometric_error = -0.5f; }, 2, "geometric error"},
+      {"an infinite spacing", [&](auto& n) { n[0].spacing = inf; }, 0, "spacing"},
+      {"a NaN bound", [](auto& n) { n[1].bounds.min.y = std::numeric_limits<double>::quiet_NaN(); }, 1, "bounds"},
+      {"an infinite bound", [](auto& n) { n[1].bounds.max.z = 1e300; }, 1, "bounds"},
+      {"min above max", [](auto& n) { n[2].bounds.min.x = n[2].bounds.max.x + 1.0; }, 2, "bounds"},
+      {"octant counts short of the splats", [](auto& n) { n[2].octant_count[5] = 3; }, 2, "octant counts"},
+      {"octant counts past the splats", [](auto& n) { n[0].octant_count[0] = 0xffffffffu; }, 0, "octant counts"},
+      {"splats in an octant without a child", [](auto& n) { n[0].octant_count = {1, 0, 0, 1, 0, 0, 0, 1}; }, 0,
+       "octant 3"},
+      {"a payload file beyond the chunks", [](auto& n) { n[1].file = 2; }, 1, "payload file index"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    MiniStore m("damaged");
+    EXPECT_NO_THROW(Store ok(m.dir));
+    c.damage(m.nodes);
+    m.write();
+    try {
+      const Store store(m.dir);
+      ADD_FAILURE() << "a store with " << c.name << " opened";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(e.file(), m.hierarchy());
+      EXPECT_EQ(e.offset(), 16 + c.record * 104) << what;
+      EXPECT_NE(what.find("node " + m.nodes[c.record].key.name()), std::string::npos) << what;
+      EXPECT_NE(what.find(c.words), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(StoreReader, MetaWithoutAChunkCountIsRejected) {
+  const MiniStore m("nochunks");
+  std::ofstream(m.dir + "/meta.json", std::ios::trunc) << R"({"format": "phongsplat-store", "format_version": 2,
+    "cube": {"origin": [-2.0, 1.0, 6400000.0], "size": 8.0}, "counts": {"nodes": 3}})";
+  EXPECT_THROW(Store s(m.dir), InputError);
+}
+
+// Payloads that are not where their records say do not fail the open: the nodes are reported.
+TEST(StoreReader, MissingAndTruncatedPayloadFilesAreReportedNotFatal) {
+  {
+    const MiniStore m("missing");
+    std::filesystem::remove(m.dir + "/chunks/0.bin");
+    const Store store(m.dir);
+    EXPECT_EQ(store.damaged_nodes(), 2u);
+    EXPECT_EQ(store.damage(0), "");
+    for (std::size_t i : {1u, 2u}) {
+      EXPECT_NE(store.damage(i).find("chunks/0.bin"), std::string::npos) << store.damage(i);
+      EXPECT_NE(store.damage(i).find(m.nodes[i].key.name()), std::string::npos) << store.damage(i);
+      EXPECT_NE(store.damage(i).find("missing"), std::string::npos) << store.damage(i);
+    }
+    EXPECT_THROW(store.read_splats(store.nodes()[1]), InputError);
+    EXPECT_EQ(store.read_splats(store.nodes()[0]).size(), 3u);
+  }
+  {
+    const MiniStore m("truncated");
+    std::filesystem::resize_file(m.dir + "/chunks/0.bin", m.chunk.size() - 1);  // cuts the last node's payload
+    const Store store(m.dir);
+    EXPECT_EQ(store.damaged_nodes(), 1u);
+    EXPECT_EQ(store.damage(1), "");
+    EXPECT_NE(store.damage(2).find(m.nodes[2].key.name()), std::string::npos) << store.damage(2);
+    EXPECT_NE(store.damage(2).find("offset " + std::to_string(m.nodes[2].offset)), std::string::npos)
+        << store.damage(2);
+    EXPECT_THROW(store.read_splats(store.nodes()[2]), InputError);
+  }
+}
+
+TEST(PayloadFiles, ReadsVerifyChecksumsAndReportMissingFiles) {
+  const MiniStore m("payloads");
+  {
+    const Store store(m.dir);
+    const PayloadFiles files(store);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const NodeRecord& n = store.nodes()[i];
+      std::vector<std::uint8_t> out(32 * n.splat_count);
+      ASSERT_EQ(files.read(n, out.data()), PayloadStatus::ok) << i;
+      const std::vector<std::uint8_t>& payload = n.file == 0 ? m.top : m.chunk;
+      EXPECT_TRUE(std::equal(out.begin(), out.end(), payload.begin() + long(n.offset))) << i;
+    }
+  }
+  {  // flip one byte of the second leaf's payload
+    std::fstream f(m.dir + "/chunks/0.bin", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(std::streamoff(m.nodes[2].offset + 17));
+    f.put(char(m.chunk[m.nodes[2].offset + 17] ^ 0x10));
+  }
+  {
+    const Store store(m.dir);
+    const PayloadFiles files(store);
+    std::vector<std::uint8_t> out(32 * 5);
+    EXPECT_EQ(files.read(store.nodes()[1], out.data()), PayloadStatus::ok);
+    EXPECT_EQ(files.read(store.nodes()[2], out.data()), PayloadStatus::checksum_mismatch);
+    const std::string line = describe(PayloadStatus::checksum_mismatch, store.nodes()[2], store.payload_path(1));
+    EXPECT_NE(line.find("chunks/0.bin"), std::string::npos) << line;
+    EXPECT_NE(line.find("L1-1-1-1"), std::string::npos) << line;
+    EXPECT_NE(line.find("offset 128"), std::string::npos) << line;
+    EXPECT_NE(line.find("CRC"), std::string::npos) << line;
+  }
+  std::filesystem::remove(m.dir + "/chunks/0.bin");
+  {
+    const Store store(m.dir);
+    const PayloadFiles files(store);
+    std::vector<std::uint8_t> out(32 * 5);
+    EXPECT_EQ(files.read(store.nodes()[0], out.data()), PayloadStatus::ok);
+    EXPECT_EQ(files.read(store.nodes()[1], out.data()), PayloadStatus::missing_file);
+    EXPECT_EQ(files.read(store.nodes()[2], out.data()), PayloadStatus::missing_file);
+    EXPECT_NE(describe(PayloadStatus::missing_file, store.nodes()[1], store.payload_path(1)).find("missing"),
+              std::string::npos);
+  }
+}
+
+TEST(PayloadFiles, ATruncatedFileIsAShortRead) {
+  const MiniStore m("short");
+  std::filesystem::resize_file(m.dir + "/chunks/0.bin", m.chunk.size() - 1);
+  const Store store(m.dir);
+  const PayloadFiles files(store);
+  std::vector<std::uint8_t> out(32 * 5);
+  EXPECT_EQ(files.read(store.nodes()[1], out.data()), PayloadStatus::ok);
+  EXPECT_EQ(files.read(store.nodes()[2], out.data()), PayloadStatus::short_read);
+}
+
+// Several threads share the lazily opened descriptors (run under TSan to see the synchronization).
+TEST(PayloadFiles, ThreadsReadAtOnce) {
+  const MiniStore m("threads");
+  const Store store(m.dir);
+  const PayloadFiles files(store);
+  std::atomic<int> bad{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&] {
+      std::vector<std::uint8_t> out(32 * 5);
+      for (int round = 0; round < 200; ++round)
+        for (const NodeRecord& n : store.nodes()) bad += files.read(n, out.data()) != PayloadStatus::ok;
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(bad.load(), 0);
 }
 
 TEST(StoreFormat, RawPointsRoundTrip) {

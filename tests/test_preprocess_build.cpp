@@ -2,6 +2,7 @@
 // sample within epsilon, levels shrink, normal fields beat constant normals on every level, the occupancy
 // grid agrees with the leaves, and builds are byte-identical for any thread count.
 #include "preprocess/build_store.h"
+#include "preprocess/lod_builder.h"
 #include "preprocess/vdb_grids.h"
 
 #include "geom/analytic_surfaces.h"
@@ -15,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -186,6 +189,108 @@ TEST(Build, OccupancyGridAgreesWithTheLeaves) {
   }
   EXPECT_EQ(wrong, 0u);
   EXPECT_EQ(occ.active_count(), voxels.size()) << "a voxel is active without samples";
+}
+
+// Format version 2: every payload is grouped by child octant as its record counts them, an inner node
+// holds splats only in octants that have a child, and the record's bounds hold every decoded ellipse
+// (points on its rim, c + cos t axis_u + sin t axis_v) and are tight around them.
+TEST(Build, PayloadsAreGroupedByOctantAndInsideTheirNodesBounds) {
+  const Fixture& f = torus_store();
+  const Store store(f.store);
+  EXPECT_EQ(store.damaged_nodes(), 0u);
+  std::size_t unsorted = 0, miscounted = 0, childless = 0, outside = 0, loose = 0, inner_splats = 0;
+  for (const NodeRecord& n : store.nodes()) {
+    std::vector<std::uint8_t> octants;
+    const std::vector<Splat> splats = store.read_splats(n, &octants);
+    std::array<std::uint32_t, 8> counts{};
+    for (std::size_t i = 0; i < splats.size(); ++i) {
+      ++counts[octants[i]];
+      unsorted += i > 0 && octants[i] < octants[i - 1];
+      if (!n.is_leaf()) {
+        ++inner_splats;
+        childless += !(n.child_mask >> octants[i] & 1);
+      }
+    }
+    miscounted += counts != n.octant_count;
+    glm::dvec3 lo(1e300), hi(-1e300);
+    for (const Splat& s : splats)
+      for (int k = 0; k < 64; ++k) {
+        const double t = 2.0 * std::numbers::pi * k / 64.0;
+        const glm::dvec3 p = s.center + std::cos(t) * glm::dvec3(s.axis_u) + std::sin(t) * glm::dvec3(s.axis_v);
+        outside += glm::any(glm::lessThan(p, n.bounds.min)) || glm::any(glm::greaterThan(p, n.bounds.max));
+        lo = glm::min(lo, p), hi = glm::max(hi, p);
+      }
+    if (splats.empty()) continue;
+    // 64 rim points reach within 1 - cos(pi / 64) = 0.12% of the extent; the rest is float rounding.
+    double radius = 0.0;
+    for (const Splat& s : splats) radius = std::max({radius, s.radius_u(), s.radius_v()});
+    const double size = store.cube().size / double(1u << n.key.level);
+    const double slack = 1.3e-3 * radius + 1e-6 * size;
+    loose += glm::any(glm::greaterThan(lo - n.bounds.min, glm::dvec3(slack))) ||
+             glm::any(glm::greaterThan(n.bounds.max - hi, glm::dvec3(slack)));
+  }
+  EXPECT_GT(inner_splats, 0u);
+  EXPECT_EQ(unsorted, 0u);
+  EXPECT_EQ(miscounted, 0u);
+  EXPECT_EQ(childless, 0u) << "splats of inner nodes in octants without a child";
+  EXPECT_EQ(outside, 0u) << "rim points outside their node's bounds";
+  EXPECT_EQ(loose, 0u) << "bounds larger than their splats";
+}
+
+// The octant rule of an inner node, on a subtree built in core: samples on a cylinder's arc around the
+// vertical edge x = y = 1/2 of the root cube, left out where x and y are both above it, so octant 3 (+x +y)
+// and the upper half have no child, while coarse splats fitted across the arc centre on its chords, in
+// octant 3. Each splat must be in its centre's octant where that has a child, and otherwise in the
+// existing child whose cell is nearest to its centre (brute force over the cells, ties to the lowest).
+TEST(Build, InnerNodeSplatsGoToTheNearestExistingChild) {
+  PointSet samples;
+  const double r = 0.12, a = r / std::sqrt(2.0) - 0.001;  // the arc passes 0.001 from the edge
+  for (int i = 0; i < 400; ++i)
+    for (int j = 0; j < 40; ++j) {
+      const double t = 2.0 * std::numbers::pi * (i + 0.5) / 400.0;
+      const glm::dvec3 p(0.5 + a + r * std::cos(t), 0.5 + a + r * std::sin(t), 0.1 + 0.3 * (j + 0.5) / 40.0);
+      if (p.x >= 0.5 && p.y >= 0.5) continue;
+      samples.positions.push_back(p);
+      samples.normals.push_back(glm::vec3(std::cos(t), std::sin(t), 0.0));
+    }
+  const StoreCube cube{{0.0, 0.0, 0.0}, 1.0};
+  LodParams params;
+  params.epsilon = 5e-3;
+  params.leaf_max = 5000;
+  params.reduction = 0.0;
+  const SubtreeOutput tree = build_subtree(cube, NodeKey{}, samples, params);
+  std::size_t inner = 0, reassigned = 0, wrong = 0;
+  for (const NodeOutput& n : tree.nodes) {
+    ASSERT_EQ(n.octants.size(), n.splats.size());
+    EXPECT_TRUE(std::is_sorted(n.octants.begin(), n.octants.end())) << n.key.name();
+    if (n.child_mask == 0) continue;
+    const Bounds box = cube.box(n.key);
+    const glm::dvec3 mid = box.center();
+    for (std::size_t i = 0; i < n.splats.size(); ++i) {
+      ++inner;
+      const glm::dvec3 c = n.splats[i].center;
+      const int own = int(c.x >= mid.x) | int(c.y >= mid.y) << 1 | int(c.z >= mid.z) << 2;
+      int expected = own;
+      if (!(n.child_mask >> own & 1)) {
+        ++reassigned;
+        double best = 1e300;
+        for (int o = 0; o < 8; ++o) {
+          if (!(n.child_mask >> o & 1)) continue;
+          const Bounds b = cube.box(n.key.child(o));
+          double d2 = 0.0;
+          for (int k = 0; k < 3; ++k) {
+            const double d = c[k] < b.min[k] ? b.min[k] - c[k] : c[k] > b.max[k] ? c[k] - b.max[k] : 0.0;
+            d2 += d * d;
+          }
+          if (d2 < best) best = d2, expected = o;
+        }
+      }
+      wrong += n.octants[i] != expected;
+    }
+  }
+  std::cout << inner << " splats in inner nodes, " << reassigned << " of them centred in an octant without a child\n";
+  EXPECT_GT(reassigned, 0u) << "the fixture no longer exercises the rule";
+  EXPECT_EQ(wrong, 0u);
 }
 
 std::map<std::string, std::vector<std::uint8_t>> files_of(const std::string& dir) {

@@ -1,7 +1,9 @@
 #!/bin/bash
 # The main job on the default dataset, from nothing: installs the Debian packages, fetches libcgal-demo's
-# data, builds phongsplat, fits Phong splats to fandisk (mesh, sharp creases), building.ply (point set
-# with normals) and urban.las (aerial lidar without normals, normals estimated), and renders them.
+# data, builds phongsplat, builds an out-of-core LOD store from fandisk sampled densely (1M samples) and
+# renders it through the streaming runtime (one converged image, and a budgeted camera path with one CSV
+# row of stats per frame); then fits Phong splats to fandisk (mesh, sharp creases), building.ply (point
+# set with normals) and urban.las (aerial lidar without normals, normals estimated) and renders them.
 # usage: tools/demo.sh [OUT_DIR]   (default out/; as root on a fresh machine)
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -14,6 +16,17 @@ cmake --build "$build" -j "$(nproc)" --target phongsplat
 ps=$build/phongsplat
 data=$repo/data/cgal
 mkdir -p "$out"
+
+echo "== fandisk, 1M samples -> LOD store -> streaming runtime (deterministic, budgeted)"
+"$ps" build "$data/data/meshes/fandisk.off" --samples 1000000 -o "$out/fandisk.store" --memory 256M --force --quiet
+"$ps" info "$out/fandisk.store" > "$out/fandisk_store_info.json"
+"$ps" render "$out/fandisk.store" --size 640x480 --view 60,30 --sse 1 -o "$out/fandisk_store.png" \
+  --stats "$out/fandisk_store_stats.json"
+"$ps" render "$out/fandisk.store" --size 320x240 --view 60,30 --orbit-frames 24 --deterministic \
+  --budget-splats 150k --budget-upload 512K --frames "$out/fandisk_path" --stats "$out/fandisk_path_stats.csv" \
+  -o "$out/fandisk_path_last.png"
+echo "demo: the path's per-frame stats (splats, bytes, nodes, complete):"
+cut -d, -f1-8,14 "$out/fandisk_path_stats.csv" | head -8
 
 echo "== fandisk: mesh -> splats -> flat, gouraud, phong, and the mesh itself (ground truth)"
 "$ps" fit "$data/data/meshes/fandisk.off" -o "$out/fandisk.ply"

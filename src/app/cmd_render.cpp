@@ -2,7 +2,9 @@
 #include "app/commands.h"
 #include "io/json.h"
 #include "app/render_options.h"
+#include "app/render_store.h"
 #include "app/scene.h"
+#include "app/stream_options.h"
 #include "render/gl_context.h"
 #include "render/image_io.h"
 
@@ -18,6 +20,8 @@ namespace {
 
 constexpr const char* kHelp =
     "usage: phongsplat render INPUT -o OUT.png [options]\n"
+    "       phongsplat render STORE -o OUT.png [options] [stream options]\n"
+    "       phongsplat render STORE --camera-path PATH.json [--frames DIR] [--stats FILE.csv] [stream options]\n"
     "\n"
     "Renders INPUT headless (EGL, no display needed) with the Phong splatting passes of Botsch et al. 2004.\n"
     "INPUT is a splat PLY (from `phongsplat fit`), or a point set / mesh that is fitted on the fly, or with\n"
@@ -33,6 +37,18 @@ constexpr const char* kHelp =
     "  --epsilon E             fitting tolerance for point/mesh input (default 0.001 x diagonal)\n"
     "  --samples N             mesh input: samples to fit (default 100000)\n"
     "  --quiet                 no progress on stderr\n"
+    "\n"
+    "STORE (a directory from `phongsplat build`) is drawn through the streaming runtime: each frame selects\n"
+    "the nodes whose geometric error projects above --sse pixels, within the budgets, streams them to the GPU\n"
+    "and draws every surface region once. One image streams until the view's cut is complete, then draws it.\n"
+    "stream options:\n"
+    "  --camera-path FILE.json camera per frame (docs/FORMAT.md, \"Camera path\"); every frame is drawn\n"
+    "  --orbit-frames N        a path of N frames once around the store from --view, closing in to half\n"
+    "                          the framing distance (instead of --camera-path)\n"
+    "  --frames DIR            with a path: DIR/frame_00000.png, ...\n"
+    "  --stats FILE.csv        with a store: one row per frame (splats, bytes, errors, nodes, milliseconds)\n"
+    "  --max-frames N          one image: stream at most N frames before drawing (default 10000)\n"
+    STREAM_OPTIONS_HELP
     "  -h, --help              this text\n";
 
 void write_stats(const std::string& path, const render::FrameStats& st, const std::string& mode, int w, int h,
@@ -47,6 +63,8 @@ void write_stats(const std::string& path, const render::FrameStats& st, const st
   if (!f || std::rename((path + ".partial").c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot write " + path);
 }
+
+}  // namespace
 
 void write_surface_outputs(const render::RenderTarget& target, const std::optional<std::string>& depth,
                            const std::optional<std::string>& normals) {
@@ -69,8 +87,6 @@ void write_surface_outputs(const render::RenderTarget& target, const std::option
   }
 }
 
-}  // namespace
-
 int cmd_render(Args& args) {
   if (args.help()) {
     std::fputs(kHelp, stdout);
@@ -81,8 +97,25 @@ int cmd_render(Args& args) {
   const auto stats_path = args.value("stats");
   const auto depth_path = args.value("depth");
   const auto normals_path = args.value("normals");
+  StoreRenderJob job;
+  bool stream_given = false;
+  job.stream = parse_stream_options(args, &stream_given);
+  job.camera_path = args.value("camera-path");
+  job.frames_dir = args.value("frames");
+  job.orbit_frames = args.integer("orbit-frames", 1, 1000000).value_or(0);
+  job.max_frames = args.integer("max-frames", 1, 1ll << 40).value_or(job.max_frames);
   const auto inputs = args.finish();
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
+  if (is_store(inputs[0])) {
+    job.store = inputs[0];
+    job.output = output;
+    job.stats = stats_path;
+    job.depth = depth_path;
+    job.normals = normals_path;
+    return render_store(job, view);
+  }
+  if (stream_given || job.camera_path || job.frames_dir || job.orbit_frames)
+    throw UsageError("--sse, --budget-*, --deterministic, --threads, --camera-path, --orbit-frames and --frames need a STORE");
   if (!output) throw UsageError("-o OUT.png is required");
   if (depth_path && depth_path->size() > 4 && depth_path->substr(depth_path->size() - 4) == ".exr")
     throw UsageError("--depth: EXR is not supported, write .pfm");

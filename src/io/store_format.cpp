@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 
 namespace ps {
@@ -35,6 +36,51 @@ T get(const std::uint8_t* p) {
 }
 
 constexpr char kMagic[8] = {'P', 'S', 'H', 'I', 'E', 'R', '0', '1'};
+
+// The float f nearest to v - base, stepped outwards (down for a minimum, up for a maximum) until
+// base + double(f) is on the far side of v: decoding in double then never cuts into the box.
+float relative_outward(double v, double base, bool down) {
+  float f = float(v - base);
+  if (down)
+    while (base + double(f) > v) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  else
+    while (base + double(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+// Decodes `bytes` of records; errors name `source` and the offset `first` + the record's offset.
+std::vector<NodeRecord> decode_records(const std::uint8_t* bytes, std::size_t size, const std::string& source,
+                                       const StoreCube& cube, std::uint64_t first) {
+  if (size % kNodeRecordBytes)
+    throw InputError(source, first + size, 0,
+                     "a whole number of " + std::to_string(kNodeRecordBytes) + "-byte node records");
+  std::vector<NodeRecord> out(size / kNodeRecordBytes);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const std::uint8_t* p = bytes + i * kNodeRecordBytes;
+    NodeRecord& n = out[i];
+    n.key.level = p[0];
+    n.child_mask = p[1];
+    n.key.x = get<std::uint32_t>(p + 4);
+    n.key.y = get<std::uint32_t>(p + 8);
+    n.key.z = get<std::uint32_t>(p + 12);
+    n.file = get<std::uint32_t>(p + 16);
+    n.offset = get<std::uint64_t>(p + 20);
+    n.splat_count = get<std::uint32_t>(p + 28);
+    n.checksum = get<std::uint32_t>(p + 32);
+    n.geometric_error = get<float>(p + 36);
+    n.spacing = get<float>(p + 40);
+    for (std::size_t o = 0; o < 8; ++o) n.octant_count[o] = get<std::uint32_t>(p + 48 + 4 * o);
+    const std::uint32_t cells = n.key.level < 32 ? (1u << n.key.level) : 0u;
+    if (n.key.level > 31 || n.key.x >= cells || n.key.y >= cells || n.key.z >= cells)
+      throw InputError(source, first + i * kNodeRecordBytes, 0, "a node key inside its level's grid");
+    const glm::dvec3 base = cube.box(n.key).min;
+    for (int k = 0; k < 3; ++k) {
+      n.bounds.min[k] = base[k] + double(get<float>(p + 80 + 4 * k));
+      n.bounds.max[k] = base[k] + double(get<float>(p + 92 + 4 * k));
+    }
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -78,7 +124,7 @@ std::uint32_t crc32(const void* data, std::size_t bytes, std::uint32_t crc) {
   return ~crc;
 }
 
-std::vector<std::uint8_t> encode_node_records(const std::vector<NodeRecord>& nodes) {
+std::vector<std::uint8_t> encode_node_records(const std::vector<NodeRecord>& nodes, const StoreCube& cube) {
   std::vector<std::uint8_t> out;
   out.reserve(nodes.size() * kNodeRecordBytes);
   for (const NodeRecord& n : nodes) {
@@ -95,58 +141,44 @@ std::vector<std::uint8_t> encode_node_records(const std::vector<NodeRecord>& nod
     put<float>(out, n.geometric_error);
     put<float>(out, n.spacing);
     put<std::uint32_t>(out, 0);  // reserved
+    for (std::uint32_t c : n.octant_count) put<std::uint32_t>(out, c);
+    const glm::dvec3 base = cube.box(n.key).min;
+    const bool empty = n.splat_count == 0;
+    for (int i = 0; i < 3; ++i) put<float>(out, empty ? 0.0f : relative_outward(n.bounds.min[i], base[i], true));
+    for (int i = 0; i < 3; ++i) put<float>(out, empty ? 0.0f : relative_outward(n.bounds.max[i], base[i], false));
   }
   return out;
 }
 
-std::vector<NodeRecord> decode_node_records(const std::vector<std::uint8_t>& bytes, const std::string& source) {
-  if (bytes.size() % kNodeRecordBytes)
-    throw InputError(source, bytes.size(), 0, "a whole number of 48-byte node records");
-  std::vector<NodeRecord> out(bytes.size() / kNodeRecordBytes);
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    const std::uint8_t* p = bytes.data() + i * kNodeRecordBytes;
-    NodeRecord& n = out[i];
-    n.key.level = p[0];
-    n.child_mask = p[1];
-    n.key.x = get<std::uint32_t>(p + 4);
-    n.key.y = get<std::uint32_t>(p + 8);
-    n.key.z = get<std::uint32_t>(p + 12);
-    n.file = get<std::uint32_t>(p + 16);
-    n.offset = get<std::uint64_t>(p + 20);
-    n.splat_count = get<std::uint32_t>(p + 28);
-    n.checksum = get<std::uint32_t>(p + 32);
-    n.geometric_error = get<float>(p + 36);
-    n.spacing = get<float>(p + 40);
-    const std::uint32_t cells = n.key.level < 32 ? (1u << n.key.level) : 0u;
-    if (n.key.level > 31 || n.key.x >= cells || n.key.y >= cells || n.key.z >= cells)
-      throw InputError(source, i * kNodeRecordBytes, 0, "a node key inside its level's grid");
-  }
-  return out;
+std::vector<NodeRecord> decode_node_records(const std::vector<std::uint8_t>& bytes, const std::string& source,
+                                            const StoreCube& cube) {
+  return decode_records(bytes.data(), bytes.size(), source, cube, 0);
 }
 
-void write_hierarchy(const std::string& path, const std::vector<NodeRecord>& nodes) {
+void write_hierarchy(const std::string& path, const std::vector<NodeRecord>& nodes, const StoreCube& cube) {
   std::vector<std::uint8_t> out(kMagic, kMagic + 8);
   put<std::uint32_t>(out, kStoreFormatVersion);
   put<std::uint32_t>(out, std::uint32_t(nodes.size()));
-  const std::vector<std::uint8_t> body = encode_node_records(nodes);
+  const std::vector<std::uint8_t> body = encode_node_records(nodes, cube);
   out.insert(out.end(), body.begin(), body.end());
   put<std::uint32_t>(out, crc32(body.data(), body.size()));
   write_file_atomic(path, out.data(), out.size());
 }
 
-std::vector<NodeRecord> read_hierarchy(const std::string& path) {
+std::vector<NodeRecord> read_hierarchy(const std::string& path, const StoreCube& cube) {
   const std::vector<std::uint8_t> bytes = read_file_bytes(path);
-  if (bytes.size() < 20 || std::memcmp(bytes.data(), kMagic, 8) != 0)
+  if (bytes.size() < kHierarchyHeaderBytes + 4 || std::memcmp(bytes.data(), kMagic, 8) != 0)
     throw InputError(path, 0, 0, "a phongsplat hierarchy file (magic PSHIER01)");
   if (get<std::uint32_t>(bytes.data() + 8) != kStoreFormatVersion)
     throw InputError(path, 8, 0, "store format version " + std::to_string(kStoreFormatVersion));
   const std::uint64_t count = get<std::uint32_t>(bytes.data() + 12);
-  if (bytes.size() != 16 + count * kNodeRecordBytes + 4)
+  if (bytes.size() != kHierarchyHeaderBytes + count * kNodeRecordBytes + 4)
     throw InputError(path, bytes.size(), 0, std::to_string(count) + " node records and a checksum");
-  const std::vector<std::uint8_t> body(bytes.begin() + 16, bytes.end() - 4);
-  if (crc32(body.data(), body.size()) != get<std::uint32_t>(bytes.data() + bytes.size() - 4))
+  const std::uint8_t* body = bytes.data() + kHierarchyHeaderBytes;
+  const std::size_t body_bytes = bytes.size() - kHierarchyHeaderBytes - 4;
+  if (crc32(body, body_bytes) != get<std::uint32_t>(bytes.data() + bytes.size() - 4))
     throw InputError(path, bytes.size() - 4, 0, "a matching CRC-32 of the node records (the file is corrupt)");
-  return decode_node_records(body, path);
+  return decode_records(body, body_bytes, path, cube, kHierarchyHeaderBytes);
 }
 
 void append_raw_points(std::vector<std::uint8_t>& out, const PointSet& points, std::size_t begin, std::size_t end) {

@@ -13,7 +13,7 @@
 
 namespace ps {
 
-inline constexpr std::uint32_t kStoreFormatVersion = 1;
+inline constexpr std::uint32_t kStoreFormatVersion = 2;
 
 /// An octree cell: `level` 0 is the root cube, level l has 2^l cells per axis, (x, y, z) index them.
 struct NodeKey {
@@ -45,7 +45,7 @@ struct StoreCube {
   NodeKey key_at(const glm::dvec3& p, int level) const;
 };
 
-/// One node of the hierarchy. Fixed 48-byte little-endian record in hierarchy.bin.
+/// One node of the hierarchy. Fixed 104-byte little-endian record in hierarchy.bin (docs/FORMAT.md).
 struct NodeRecord {
   NodeKey key;
   std::uint8_t child_mask = 0;      ///< bit o set: child octant o exists
@@ -55,20 +55,43 @@ struct NodeRecord {
   std::uint32_t checksum = 0;       ///< CRC-32 of the payload bytes
   float geometric_error = 0.0f;     ///< bound on the splats' distance from the samples they cover (object units)
   float spacing = 0.0f;             ///< sample spacing the node was fitted at (object units)
+  /// Splats of the payload in child octant o (the octant stored in each compact splat). The payload is
+  /// sorted by octant: octant o's splats are [octant_begin(o), octant_begin(o) + octant_count[o]).
+  /// The counts sum to splat_count. An inner node holds splats only in octants that have a child.
+  std::array<std::uint32_t, 8> octant_count{};
+  /// Object space box (double) holding every splat's whole ellipse as decoded from the payload: per axis
+  /// centre +- sqrt(axis_u[i]^2 + axis_v[i]^2). Stored as floats relative to the cell minimum
+  /// (StoreCube::box(key).min), rounded outwards, so the decoded box still contains every splat. A node
+  /// without splats stores (and decodes to) min = max = the cell minimum.
+  Bounds bounds;
   bool is_leaf() const { return child_mask == 0; }
+  /// Index of the first splat of octant o (0..8; octant_begin(8) = the sum of all counts).
+  std::uint32_t octant_begin(int o) const {
+    std::uint32_t begin = 0;
+    for (int k = 0; k < o; ++k) begin += octant_count[std::size_t(k)];
+    return begin;
+  }
 };
-inline constexpr std::size_t kNodeRecordBytes = 48;
+inline constexpr std::size_t kNodeRecordBytes = 104;
+/// Byte offset of the first node record in hierarchy.bin (after magic, version and count).
+inline constexpr std::size_t kHierarchyHeaderBytes = 16;
 
 /// CRC-32 (IEEE 802.3 polynomial, as zlib's crc32), continuing from `crc`.
 std::uint32_t crc32(const void* data, std::size_t bytes, std::uint32_t crc = 0);
 
-/// Serializes records in the given order ("PSHIER01", version, count, records). Atomic (.partial + rename).
-void write_hierarchy(const std::string& path, const std::vector<NodeRecord>& nodes);
-/// Reads and validates a hierarchy file. Throws InputError.
-std::vector<NodeRecord> read_hierarchy(const std::string& path);
-/// Node records as bytes (for per-chunk node lists), and back.
-std::vector<std::uint8_t> encode_node_records(const std::vector<NodeRecord>& nodes);
-std::vector<NodeRecord> decode_node_records(const std::vector<std::uint8_t>& bytes, const std::string& source);
+/// Serializes records in the given order ("PSHIER01", version, count, records, CRC). Atomic (.partial +
+/// rename). `cube` places each record's bounds relative to its cell.
+void write_hierarchy(const std::string& path, const std::vector<NodeRecord>& nodes, const StoreCube& cube);
+/// Reads a hierarchy file and checks its frame: magic, version, size, CRC-32 of the records, keys inside
+/// their level's grid. Throws InputError. The hierarchy's structure (order, parents, masks, errors,
+/// bounds, counts) is checked by Store (store_reader.h).
+std::vector<NodeRecord> read_hierarchy(const std::string& path, const StoreCube& cube);
+/// Node records as bytes (for per-chunk node lists), and back (InputError naming `source` for a size
+/// that is not a whole number of records or a key outside its level's grid). Bounds are stored relative
+/// to `cube.box(key).min`, rounded outwards; a record with splat_count 0 stores zeros there.
+std::vector<std::uint8_t> encode_node_records(const std::vector<NodeRecord>& nodes, const StoreCube& cube);
+std::vector<NodeRecord> decode_node_records(const std::vector<std::uint8_t>& bytes, const std::string& source,
+                                            const StoreCube& cube);
 
 /// Raw sample record of the preprocessor's intermediate files: double x y z, float nx ny nz, uchar r g b,
 /// uchar flags (bit 0: has colour). 40 bytes, little-endian.

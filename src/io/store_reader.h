@@ -1,10 +1,16 @@
-// Reading an LOD store (docs/FORMAT.md, "Store"): metadata, hierarchy, node payloads with checksums.
+// Reading an LOD store (docs/FORMAT.md, "Store"): metadata, hierarchy validated on open, node payloads
+// with checksums (one at a time for tools, or through kept-open files for the streaming runtime).
 #pragma once
 
 #include "io/json.h"
 #include "io/store_format.h"
 #include "splat/splat.h"
 
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -12,19 +18,37 @@ namespace ps {
 
 class Store {
  public:
-  /// Opens the store directory: reads meta.json and hierarchy.bin. Throws InputError when it is not a
-  /// complete store (an interrupted build leaves only <name>.building, which never opens).
+  /// Opens the store directory: reads meta.json and hierarchy.bin and validates the hierarchy
+  /// (docs/FORMAT.md, "Validation on open"). Throws InputError when it is not a complete store (an
+  /// interrupted build leaves only <name>.building, which never opens) or when the hierarchy is
+  /// structurally damaged: the error names hierarchy.bin, the byte offset of the bad record and its node
+  /// key. A node whose payload cannot be where its record says (payload file missing, or offset + size
+  /// beyond the file's end) does not fail the open: it is recorded (damage()) and must not be read.
+  /// Every payload file is stat'ed once, here.
   explicit Store(std::string dir);
 
   const std::string& dir() const { return dir_; }
   const JsonValue& meta() const { return meta_; }
   const StoreCube& cube() const { return cube_; }
+  /// Sorted by NodeKey; every node but the level-0 root has its parent; bounds absolute (object space).
   const std::vector<NodeRecord>& nodes() const { return nodes_; }
   /// Index of the node with `key`, or -1.
   long find(const NodeKey& key) const;
 
-  /// Decodes a node's splats (checksum verified; InputError on mismatch). `octants` receives each
-  /// splat's child octant when given.
+  /// Number of payload files: 1 (chunks/top.bin) + the chunk count of meta.json. Every record's `file`
+  /// is below it.
+  std::uint32_t payload_file_count() const { return payload_files_; }
+  /// Path of payload file `file`: 0 = <dir>/chunks/top.bin, c + 1 = <dir>/chunks/<c>.bin.
+  std::string payload_path(std::uint32_t file) const;
+
+  /// Why node `node_index` (into nodes()) cannot be read, one line naming file, offset and node; empty
+  /// when its payload lies inside an existing file (its checksum is only checked when it is read).
+  const std::string& damage(std::size_t node_index) const;
+  /// Number of nodes with a non-empty damage().
+  std::size_t damaged_nodes() const { return damage_.size(); }
+
+  /// Decodes a node's splats (checksum verified; InputError on a missing file, a short read or a
+  /// mismatch). `octants` receives each splat's child octant when given.
   std::vector<Splat> read_splats(const NodeRecord& node, std::vector<std::uint8_t>* octants = nullptr) const;
 
   /// The cut at depth `level`: the nodes at that level plus the leaves above it (each surface region
@@ -36,11 +60,51 @@ class Store {
   int depth() const;  ///< deepest level
 
  private:
-  std::string payload_path(std::uint32_t file) const;
+  void validate(const std::string& hierarchy_path) const;
+  void locate_payloads();
+
   std::string dir_;
   JsonValue meta_;
   StoreCube cube_;
   std::vector<NodeRecord> nodes_;
+  std::uint32_t payload_files_ = 1;
+  std::map<std::size_t, std::string> damage_;  ///< node index -> why its payload cannot be read
+};
+
+/// What reading one node's payload found.
+enum class PayloadStatus {
+  ok,
+  missing_file,       ///< the payload file does not exist or cannot be opened (or `file` is out of range)
+  short_read,         ///< the file ends before offset + 32 * splat_count, or a read failed
+  checksum_mismatch,  ///< the bytes were read but their CRC-32 differs from the record's
+};
+
+/// One line for a failed read: "<path>: node L3-1-2-3, offset 4096, 320 bytes: <what was wrong>".
+std::string describe(PayloadStatus status, const NodeRecord& node, const std::string& path);
+
+/// The payload files of a store, each opened on first use (O_RDONLY | O_CLOEXEC) and kept open until
+/// destruction; a file that failed to open is not tried again. Thread-safe: opening is serialized by a
+/// mutex, reads use ::pread on the shared descriptors, so any number of threads may read at once.
+/// Keeps a reference to `store`, which must outlive it.
+class PayloadFiles {
+ public:
+  explicit PayloadFiles(const Store& store);
+  ~PayloadFiles();
+  PayloadFiles(const PayloadFiles&) = delete;
+  PayloadFiles& operator=(const PayloadFiles&) = delete;
+
+  /// Reads the node's 32 * splat_count payload bytes into `out` (room for that many bytes, owned by the
+  /// caller) and verifies their CRC-32. `out` holds garbage unless the result is ok. A node with no
+  /// splats reads nothing (ok when its checksum is that of no bytes, 0).
+  PayloadStatus read(const NodeRecord& node, std::uint8_t* out) const;
+  const Store& store() const { return store_; }
+
+ private:
+  int descriptor(std::uint32_t file) const;  ///< -1 when missing
+
+  const Store& store_;
+  mutable std::mutex open_mutex_;
+  std::unique_ptr<std::atomic<int>[]> fds_;  ///< per file: kUnopened, -1 (missing) or the descriptor
 };
 
 }  // namespace ps

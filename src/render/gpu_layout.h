@@ -23,6 +23,24 @@ struct GpuSplat {
 };
 static_assert(sizeof(GpuSplat) == 84 && offsetof(GpuSplat, color) == 56 && offsetof(GpuSplat, clip1) == 72);
 
+/// What the vertex stage of a compact (store) draw knows of the node it draws (PS_SSBO_NODE_DRAWS).
+struct GpuNodeDraw {
+  float cell_min_eye[3];  ///< R (cell min - eye), computed in double
+  float scale;            ///< the node scale S of the compact encoding
+  float extent[3];        ///< cell max - cell min
+  float pad;
+};
+static_assert(sizeof(GpuNodeDraw) == PS_NODE_DRAW_SIZE);
+
+/// glMultiDrawArraysIndirect's command (GL 4.3 core, DrawArraysIndirectCommand).
+struct DrawArraysIndirectCommand {
+  std::uint32_t count;           ///< 4: the quad's strip
+  std::uint32_t instance_count;  ///< splats
+  std::uint32_t first;           ///< 0
+  std::uint32_t base_instance;   ///< first splat of the range in the pool
+};
+static_assert(sizeof(DrawArraysIndirectCommand) == 16);
+
 /// One mesh vertex (PS_ATTR_MESH_*). 28 bytes.
 struct GpuMeshVertex {
   float position[3];  ///< relative to the batch origin

@@ -13,6 +13,8 @@
 
 #include <epoxy/gl.h>
 
+#include <algorithm>
+#include <stdexcept>
 #include <vector>
 
 namespace ps::render {
@@ -79,28 +81,43 @@ SplatBatch::~SplatBatch() {
 
 std::size_t SplatBatch::gpu_bytes() const { return count_ * sizeof(GpuSplat); }
 
+SplatRenderer::Passes SplatRenderer::make_passes(const std::vector<std::string>& defines) {
+  auto with = [&](std::initializer_list<const char*> extra) {
+    std::vector<std::string> d(defines);
+    d.insert(d.end(), extra.begin(), extra.end());
+    return Program("splat_vs.glsl", "", "splat_fs.glsl", d);
+  };
+  return {with({"PASS_VISIBILITY"}), with({"PASS_ACCUMULATE", "COUNT_DRAWN"}),
+          with({"PASS_ACCUMULATE", "MODE_PHONG", "COUNT_DRAWN"}), with({"PASS_OPAQUE", "COUNT_DRAWN"})};
+}
+
 SplatRenderer::SplatRenderer()
-    : visibility_("splat_vs.glsl", "", "splat_fs.glsl", {"PASS_VISIBILITY"}),
-      accumulate_flat_("splat_vs.glsl", "", "splat_fs.glsl", {"PASS_ACCUMULATE", "COUNT_DRAWN"}),
-      accumulate_phong_("splat_vs.glsl", "", "splat_fs.glsl", {"PASS_ACCUMULATE", "MODE_PHONG", "COUNT_DRAWN"}),
-      opaque_flat_("splat_vs.glsl", "", "splat_fs.glsl", {"PASS_OPAQUE", "COUNT_DRAWN"}),
+    : batch_passes_(make_passes({})), compact_passes_(make_passes({"COMPACT_INPUT"})),
       points_("points_vs.glsl", "", "points_fs.glsl") {
   glCreateBuffers(1, &counters_);
   glNamedBufferStorage(counters_, sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT | GL_MAP_READ_BIT);
+  glCreateVertexArrays(1, &compact_vao_);
+  for (GLuint loc : {GLuint(PS_ATTR_COMPACT0), GLuint(PS_ATTR_COMPACT1)}) {
+    glEnableVertexArrayAttrib(compact_vao_, loc);
+    glVertexArrayAttribIFormat(compact_vao_, loc, 4, GL_UNSIGNED_INT, loc == PS_ATTR_COMPACT0 ? 0 : 16);
+    glVertexArrayAttribBinding(compact_vao_, loc, 0);
+  }
+  glVertexArrayBindingDivisor(compact_vao_, 0, 1);  // one record per instance; base_instance offsets it
 }
 
-FrameStats SplatRenderer::begin(const Camera& camera, std::span<const SplatBatch* const> batches,
-                                 RenderTarget& target, const RenderSettings& s) {
-  FrameStats stats;
-  for (const SplatBatch* b : batches) stats.submitted += b->size();
+void SplatRenderer::begin(const Camera& camera, RenderTarget& target, const RenderSettings& s) {
   frame_.begin(camera, target, s);
   target.clear_accumulation();
   glBindFramebuffer(GL_FRAMEBUFFER, target.accum_fbo());
   glEnable(GL_DEPTH_TEST);
-  return stats;
 }
 
-SplatRenderer::~SplatRenderer() { glDeleteBuffers(1, &counters_); }
+SplatRenderer::~SplatRenderer() {
+  glDeleteBuffers(1, &counters_);
+  glDeleteVertexArrays(1, &compact_vao_);
+  glDeleteBuffers(1, &indirect_);
+  glDeleteBuffers(1, &node_draws_);
+}
 
 void SplatRenderer::draw(const Program& program, std::span<const SplatBatch* const> batches, bool cull,
                          GLenum primitive) {
@@ -118,17 +135,16 @@ void SplatRenderer::draw(const Program& program, std::span<const SplatBatch* con
   }
 }
 
-FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatch* const> batches,
-                                 RenderTarget& target, const RenderSettings& s) {
-  FrameStats stats = begin(camera, batches, target, s);
-
+FrameStats SplatRenderer::run_passes(const Passes& p, RenderTarget& target, const RenderSettings& s,
+                                     const std::function<void(const Program&)>& draw_pass) {
+  FrameStats stats;
   if (s.mode != ShadingMode::flat) {
     timer_.begin();
     glDepthFunc(GL_GREATER);
     glDepthMask(GL_TRUE);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
     glDisable(GL_BLEND);
-    draw(visibility_, batches, s.cull_backfaces, GL_TRIANGLE_STRIP);
+    draw_pass(p.visibility);
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     timer_.end();
     stats.ms_visibility = timer_.result_ms();
@@ -142,15 +158,14 @@ FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatc
     glDepthFunc(GL_GREATER);
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
-    draw(opaque_flat_, batches, s.cull_backfaces, GL_TRIANGLE_STRIP);
+    draw_pass(p.opaque_flat);
   } else {
     glDepthFunc(GL_GEQUAL);
     glDepthMask(GL_FALSE);
     glEnable(GL_BLEND);
     glBlendEquation(GL_FUNC_ADD);
     glBlendFunc(GL_ONE, GL_ONE);
-    draw(s.mode == ShadingMode::phong ? accumulate_phong_ : accumulate_flat_, batches, s.cull_backfaces,
-         GL_TRIANGLE_STRIP);
+    draw_pass(s.mode == ShadingMode::phong ? p.accumulate_phong : p.accumulate_flat);
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
   }
@@ -166,9 +181,59 @@ FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatc
   return stats;
 }
 
+FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatch* const> batches,
+                                 RenderTarget& target, const RenderSettings& s) {
+  begin(camera, target, s);
+  FrameStats stats = run_passes(batch_passes_, target, s, [&](const Program& program) {
+    draw(program, batches, s.cull_backfaces, GL_TRIANGLE_STRIP);
+  });
+  for (const SplatBatch* b : batches) stats.submitted += b->size();
+  return stats;
+}
+
+namespace {
+
+/// Makes `buffer` hold at least `bytes` (storage is immutable: a larger one replaces it) and fills it.
+void upload_growing(GLuint& buffer, std::size_t& capacity, const void* data, std::size_t bytes) {
+  if (bytes > capacity) {
+    glDeleteBuffers(1, &buffer);
+    capacity = std::max<std::size_t>(bytes, 2 * capacity);
+    glCreateBuffers(1, &buffer);
+    glNamedBufferStorage(buffer, GLsizeiptr(capacity), nullptr, GL_DYNAMIC_STORAGE_BIT);
+  }
+  if (bytes) glNamedBufferSubData(buffer, 0, GLsizeiptr(bytes), data);
+}
+
+}  // namespace
+
+FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraws& d, RenderTarget& target,
+                                         const RenderSettings& s) {
+  if (d.commands.size() != d.nodes.size())
+    throw std::invalid_argument("render_compact: one node entry per command expected");
+  begin(camera, target, s);
+  upload_growing(indirect_, indirect_capacity_, d.commands.data(), d.commands.size_bytes());
+  upload_growing(node_draws_, node_draws_capacity_, d.nodes.data(), d.nodes.size_bytes());
+  FrameStats stats = run_passes(compact_passes_, target, s, [&](const Program& program) {
+    if (d.commands.empty()) return;
+    program.use();
+    const GLint cull_loc = glGetUniformLocation(program.id(), "cull_backfaces");
+    if (cull_loc >= 0) glUniform1i(cull_loc, s.cull_backfaces ? 1 : 0);
+    glBindVertexArray(compact_vao_);
+    glVertexArrayVertexBuffer(compact_vao_, 0, d.pool, 0, PS_COMPACT_STRIDE);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PS_SSBO_NODE_DRAWS, node_draws_);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, indirect_);
+    glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(d.commands.size()), 0);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
+  });
+  for (const DrawArraysIndirectCommand& c : d.commands) stats.submitted += c.instance_count;
+  return stats;
+}
+
 FrameStats SplatRenderer::render_points(const Camera& camera, std::span<const SplatBatch* const> batches,
                                         RenderTarget& target, const RenderSettings& s) {
-  FrameStats stats = begin(camera, batches, target, s);
+  begin(camera, target, s);
+  FrameStats stats;
+  for (const SplatBatch* b : batches) stats.submitted += b->size();
   glEnable(GL_PROGRAM_POINT_SIZE);
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);

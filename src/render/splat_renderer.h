@@ -3,10 +3,12 @@
 #pragma once
 
 #include "render/frame.h"
+#include "render/gpu_layout.h"
 #include "splat/splat.h"
 
 #include <glm/glm.hpp>
 
+#include <functional>
 #include <span>
 
 namespace ps::render {
@@ -33,6 +35,15 @@ class SplatBatch {
   unsigned vao_ = 0, vbo_ = 0;
 };
 
+/// Compact splats (32-byte store records) in a GPU pool, drawn by one indirect multi-draw per pass:
+/// command i draws `instance_count` records from record `base_instance` on, decoded in the frame of
+/// `nodes[i]` (stream_renderer.h builds these from a streamed cut).
+struct CompactDraws {
+  unsigned pool = 0;  ///< GL buffer of records (PS_COMPACT_STRIDE bytes each)
+  std::span<const DrawArraysIndirectCommand> commands;
+  std::span<const GpuNodeDraw> nodes;  ///< one per command
+};
+
 class SplatRenderer {
  public:
   SplatRenderer();  ///< compiles the pass programs (needs a current context)
@@ -43,6 +54,9 @@ class SplatRenderer {
   /// Renders `batches` into `target` (cleared first) and resolves it. Returns the frame's statistics.
   FrameStats render(const Camera& camera, std::span<const SplatBatch* const> batches, RenderTarget& target,
                     const RenderSettings& settings);
+  /// Renders compact splats from a pool (same passes, same settings).
+  FrameStats render_compact(const Camera& camera, const CompactDraws& draws, RenderTarget& target,
+                            const RenderSettings& settings);
   /// Baseline for benchmarks: the splat centres as one-pixel GL_POINTS, same target and resolve.
   FrameStats render_points(const Camera& camera, std::span<const SplatBatch* const> batches, RenderTarget& target,
                            const RenderSettings& settings);
@@ -50,15 +64,24 @@ class SplatRenderer {
   FrameContext& frame() { return frame_; }
 
  private:
-  /// Common start of a frame: counts, Frame block, cleared targets, accumulation framebuffer bound.
-  FrameStats begin(const Camera& camera, std::span<const SplatBatch* const> batches, RenderTarget& target,
-                   const RenderSettings& settings);
+  struct Passes {
+    Program visibility, accumulate_flat, accumulate_phong, opaque_flat;
+  };
+  static Passes make_passes(const std::vector<std::string>& defines);
+  /// Common start of a frame: Frame block, cleared targets, accumulation framebuffer bound.
+  void begin(const Camera& camera, RenderTarget& target, const RenderSettings& settings);
+  /// The visibility, accumulation and normalization passes; `draw` issues one pass's draw calls.
+  FrameStats run_passes(const Passes& passes, RenderTarget& target, const RenderSettings& settings,
+                        const std::function<void(const Program&)>& draw);
   void draw(const Program& program, std::span<const SplatBatch* const> batches, bool cull, GLenum primitive);
 
   FrameContext frame_;
-  Program visibility_, accumulate_flat_, accumulate_phong_, opaque_flat_, points_;
+  Passes batch_passes_, compact_passes_;
+  Program points_;
   PassTimer timer_;
   unsigned counters_ = 0;  // SSBO: splats that produced a quad in the last accumulation pass
+  unsigned compact_vao_ = 0, indirect_ = 0, node_draws_ = 0;  // compact draws: attributes, commands, node table
+  std::size_t indirect_capacity_ = 0, node_draws_capacity_ = 0;  // bytes
 };
 
 }  // namespace ps::render

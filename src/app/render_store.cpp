@@ -1,0 +1,166 @@
+// A single image streams deterministic frames without drawing until the cut is complete (or
+// --max-frames), then draws it once: the converged picture for a view, independent of timing. A camera
+// path draws every frame, as the runtime would show it, and writes one CSV row per frame.
+#include "app/render_store.h"
+
+#include "io/json.h"
+#include "render/camera_path.h"
+#include "render/gl_context.h"
+#include "render/image_io.h"
+#include "render/stream_renderer.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+
+namespace ps::app {
+namespace {
+
+const char* kCsvHeader =
+    "frame,splats_drawn,nodes_drawn,upload_bytes,gpu_bytes,cache_bytes,resident_splats,max_sse_px,nodes_wanted,"
+    "nodes_missing,nodes_skipped,nodes_failed,loads_cancelled,complete,ms_select,ms_load_wait,ms_upload,ms_draw\n";
+
+std::string csv_row(std::size_t index, const render::StreamFrame& f) {
+  const stream::StreamStats& s = f.stream;
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%zu,%llu,%u,%llu,%llu,%llu,%llu,%.6g,%u,%u,%u,%u,%u,%d,%.3f,%.3f,%.3f,%.3f\n", index,
+                (unsigned long long)s.splats_drawn, s.nodes_drawn, (unsigned long long)s.upload_bytes,
+                (unsigned long long)s.gpu_bytes, (unsigned long long)s.cache_bytes,
+                (unsigned long long)s.resident_splats, s.max_sse_px, s.nodes_wanted, s.nodes_missing, s.nodes_skipped,
+                s.nodes_failed, s.loads_cancelled, s.complete ? 1 : 0, s.ms_select, s.ms_load_wait, f.ms_upload,
+                f.ms_draw);
+  return buf;
+}
+
+/// Text written as FILE.partial and renamed, so that a file that exists is whole.
+void write_text(const std::string& path, const std::string& text) {
+  const std::string partial = path + ".partial";
+  std::ofstream f(partial, std::ios::binary);
+  f << text;
+  f.close();
+  if (!f || std::rename(partial.c_str(), path.c_str()) != 0) {
+    std::remove(partial.c_str());
+    throw std::runtime_error("cannot write " + path);
+  }
+}
+
+void warn_once(std::set<std::string>& seen, const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings)
+    if (seen.insert(w).second) std::fprintf(stderr, "phongsplat: warning: %s\n", w.c_str());
+}
+
+void write_image(const std::string& path, const render::RenderTarget& target) {
+  render::write_png(path, render::image_from_gl(target.read_color(), target.width(), target.height()));
+}
+
+}  // namespace
+
+bool is_store(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::is_directory(path, ec) && std::filesystem::exists(path + "/meta.json", ec);
+}
+
+int render_store(const StoreRenderJob& job, const RenderOptions& view) {
+  if (view.mesh_mode) throw UsageError("--mode mesh draws meshes; a store holds splats (flat, gouraud, phong)");
+  if (!job.camera_path && job.orbit_frames <= 0 && !job.output)
+    throw UsageError("-o OUT.png is required (or --camera-path)");
+  const bool path = job.camera_path || job.orbit_frames > 0;
+  if (job.frames_dir && !path) throw UsageError("--frames DIR goes with --camera-path or --orbit-frames");
+  if (job.camera_path && job.orbit_frames > 0) throw UsageError("--camera-path and --orbit-frames exclude each other");
+  const Store store(job.store);
+  std::set<std::string> warned;
+  std::vector<std::string> damage;
+  for (std::size_t i = 0; i < store.nodes().size(); ++i)
+    if (!store.damage(i).empty()) damage.push_back(store.damage(i) + "; its ancestors are drawn instead");
+  warn_once(warned, damage);
+
+  stream::StreamConfig config = job.stream;
+  std::vector<render::Camera> cameras;
+  if (job.camera_path)
+    cameras = render::read_camera_path(*job.camera_path);
+  else if (!path)
+    config.deterministic = true;  // a single image is the converged cut, whatever the timing
+  std::unique_ptr<stream::Streamer> streamer;
+  try {
+    streamer = std::make_unique<stream::Streamer>(store, config);
+  } catch (const stream::BudgetError& e) {
+    throw UsageError(e.what());
+  }
+  const Bounds& bounds = streamer->hierarchy()[0].bounds;
+  if (job.orbit_frames > 0) {
+    // Once around the store from --view, closing in from the framing distance to half of it.
+    const double aspect = double(view.width) / double(view.height);
+    for (long long i = 0; i < job.orbit_frames; ++i) {
+      const double t = job.orbit_frames > 1 ? double(i) / double(job.orbit_frames - 1) : 0.0;
+      render::Camera c =
+          render::orbit_camera(bounds, view.azimuth + 360.0 * t, view.elevation, view.up, aspect, view.fov);
+      c.eye = c.target + (c.eye - c.target) * (1.0 - 0.5 * t);
+      cameras.push_back(c);
+    }
+  } else if (!job.camera_path) {
+    cameras.push_back(make_camera(view, bounds));
+  }
+
+  auto context = render::create_headless_context();
+  render::RenderTarget target(view.width, view.height);
+  render::StreamRenderer renderer(*streamer);
+  warn_once(warned, renderer.prime());
+  if (job.frames_dir) std::filesystem::create_directories(*job.frames_dir);
+
+  std::string csv = kCsvHeader;
+  render::StreamFrame last;
+  std::size_t streamed = 0;
+  if (!path) {
+    // Stream (deterministically) until nothing more is wanted, then draw that cut.
+    for (; streamed < std::size_t(job.max_frames); ++streamed) {
+      render::StreamFrame f = renderer.stream(cameras[0], view.width, view.height);
+      warn_once(warned, f.warnings);
+      csv += csv_row(streamed, f);
+      if (f.stream.complete && f.stream.upload_bytes == 0) break;
+    }
+    last = renderer.render(cameras[0], target, view.settings);
+    warn_once(warned, last.warnings);
+    csv += csv_row(++streamed, last);
+    write_image(*job.output, target);
+    write_surface_outputs(target, job.depth, job.normals);
+  } else {
+    for (std::size_t i = 0; i < cameras.size(); ++i) {
+      render::StreamFrame f = renderer.render(cameras[i], target, view.settings);
+      warn_once(warned, f.warnings);
+      csv += csv_row(i, f);
+      if (job.frames_dir) {
+        char name[32];
+        std::snprintf(name, sizeof name, "/frame_%05zu.png", i);
+        write_image(*job.frames_dir + name, target);
+      }
+      last = std::move(f);
+    }
+    if (job.output) write_image(*job.output, target);
+  }
+  if (job.stats) {
+    const std::string& p = *job.stats;
+    if (path || (p.size() >= 4 && p.substr(p.size() - 4) == ".csv")) {
+      write_text(p, csv);
+    } else {
+      const stream::StreamStats& s = last.stream;
+      char buf[1024];
+      std::snprintf(buf, sizeof buf,
+                    "{\"mode\":%s,\"width\":%d,\"height\":%d,\"frames_streamed\":%zu,\"complete\":%s,"
+                    "\"splats_drawn\":%llu,\"nodes_drawn\":%u,\"gpu_bytes\":%llu,\"resident_splats\":%llu,"
+                    "\"cache_bytes\":%llu,\"max_sse_px\":%.6g,\"nodes_skipped\":%u,\"submitted\":%zu,\"drawn\":%zu,"
+                    "\"ms_visibility\":%.3f,\"ms_accumulate\":%.3f,\"ms_normalize\":%.3f,\"gl_renderer\":%s}\n",
+                    json_string(render::to_string(view.settings.mode)).c_str(), view.width, view.height, streamed,
+                    s.complete ? "true" : "false", (unsigned long long)s.splats_drawn, s.nodes_drawn,
+                    (unsigned long long)s.gpu_bytes, (unsigned long long)s.resident_splats,
+                    (unsigned long long)s.cache_bytes, s.max_sse_px, s.nodes_skipped, last.render.submitted,
+                    last.render.drawn, last.render.ms_visibility, last.render.ms_accumulate, last.render.ms_normalize,
+                    json_string(context->description()).c_str());
+      write_text(p, buf);
+    }
+  }
+  return 0;
+}
+
+}  // namespace ps::app

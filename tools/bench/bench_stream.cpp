@@ -1,0 +1,203 @@
+// The streaming runtime's costs. One JSON line per measurement.
+// usage: bench_stream --synthetic [--nodes-levels L]    selection + bookkeeping CPU time per frame on a
+//                                                       synthetic hierarchy (a full quadtree of L levels)
+//        bench_stream STORE [--budgets 1M,5M] [--frames N] [--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE]
+//                                                       budgets, bytes and frames per second per mode
+//                                                       along an orbit that closes in (deterministic)
+#include "app/stream_options.h"
+#include "render/gl_context.h"
+#include "render/stream_renderer.h"
+#include "stream/selection.h"
+#include "stream/streamer.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+long peak_rss_kib() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss;
+}
+
+/// A terrain-like hierarchy: every node of levels 0..levels-1 of a quadtree in x, y (z = 0 octants),
+/// 1000 splats per node spread over its existing children's octants, error = cell size / 64.
+std::vector<ps::NodeRecord> synthetic(int levels, const ps::StoreCube& cube) {
+  std::vector<ps::NodeRecord> out;
+  for (int l = 0; l < levels; ++l) {
+    const std::uint32_t n = 1u << l;
+    for (std::uint32_t y = 0; y < n; ++y)
+      for (std::uint32_t x = 0; x < n; ++x) {
+        ps::NodeRecord r;
+        r.key = {std::uint8_t(l), x, y, 0};
+        r.child_mask = l + 1 < levels ? 0x0F : 0;  // octants 0-3: z = 0
+        r.splat_count = 1000;
+        for (int o = 0; o < 4; ++o) r.octant_count[std::size_t(o)] = 250;
+        if (!r.child_mask) r.octant_count = {1000, 0, 0, 0, 0, 0, 0, 0};
+        const ps::Bounds cell = cube.box(r.key);
+        r.bounds = cell;
+        r.bounds.max.z = cell.min.z + 0.05 * (cell.max.z - cell.min.z);
+        r.geometric_error = float((cell.max.x - cell.min.x) / 64.0);
+        out.push_back(r);
+      }
+  }
+  std::sort(out.begin(), out.end(), [](const ps::NodeRecord& a, const ps::NodeRecord& b) { return a.key < b.key; });
+  return out;
+}
+
+ps::stream::StreamView orbit_view(const ps::Bounds& b, double t, int w, int h) {
+  const glm::dvec3 c = b.center();
+  const double r = glm::length(b.extent()) * (1.0 - 0.8 * t);
+  const double az = 2.0 * std::numbers::pi * t;
+  ps::render::Camera cam;
+  cam.eye = c + glm::dvec3(std::cos(az) * r, std::sin(az) * r, 0.35 * r);
+  cam.target = c;
+  cam.up = {0, 0, 1};
+  cam.fov_y_deg = 45;
+  return ps::render::stream_view_of(cam, w, h);
+}
+
+int synthetic_bench(int levels) {
+  ps::StoreCube cube;
+  cube.size = 10000.0;
+  const std::vector<ps::NodeRecord> records = synthetic(levels, cube);
+  const ps::stream::Hierarchy h(records, cube);
+  const std::vector<std::uint8_t> none(h.size(), 0), all(h.size(), 1);
+  ps::Bounds world;
+  world.extend(cube.origin);
+  world.extend(cube.origin + glm::dvec3(cube.size, cube.size, 0.0));
+  for (std::uint64_t budget : {1000000ull, 5000000ull}) {
+    std::vector<double> times;
+    std::size_t nodes = 0, splats = 0;
+    for (int f = 0; f < 200; ++f) {
+      const ps::stream::StreamView v = orbit_view(world, f / 199.0, 1920, 1080);
+      const auto t0 = Clock::now();
+      const ps::stream::WantedCut w = ps::stream::select_wanted(h, v, {1.0, budget, ~0ull}, none);
+      const ps::stream::DrawnCut d = ps::stream::drawn_cut(h, w, all, v, budget);
+      times.push_back(ms(t0, Clock::now()));
+      nodes = std::max(nodes, w.order.size());
+      splats = std::max(splats, std::size_t(d.splats));
+    }
+    std::printf(
+        "{\"bench\":\"select_synthetic\",\"nodes\":%zu,\"budget_splats\":%llu,\"frames\":200,"
+        "\"ms_median\":%.4f,\"ms_max\":%.4f,\"max_nodes_wanted\":%zu,\"max_splats\":%zu}\n",
+        h.size(), (unsigned long long)budget, median(times), *std::max_element(times.begin(), times.end()), nodes,
+        splats);
+  }
+  return 0;
+}
+
+int store_bench(const std::string& path, std::vector<std::uint64_t> budgets, int frames, int w, int hgt,
+                std::uint64_t gpu, std::uint64_t cache) {
+  const ps::Store store(path);
+  auto context = ps::render::create_headless_context();
+  ps::render::RenderTarget target(w, hgt);
+  for (std::uint64_t budget : budgets) {
+    ps::stream::StreamConfig config;
+    config.deterministic = true;
+    config.budgets.splats = budget;
+    config.budgets.gpu_bytes = gpu;
+    config.budgets.cache_bytes = cache;
+    ps::stream::Streamer streamer(store, config);
+    ps::render::StreamRenderer renderer(streamer);
+    renderer.prime();
+    const ps::Bounds bounds = streamer.hierarchy()[0].bounds;
+    for (ps::render::ShadingMode mode :
+         {ps::render::ShadingMode::flat, ps::render::ShadingMode::gouraud, ps::render::ShadingMode::phong}) {
+      ps::render::RenderSettings settings;
+      settings.mode = mode;
+      std::vector<double> select_ms, draw_ms, wall_ms;
+      std::uint64_t max_splats = 0, max_gpu = 0, max_cache = 0, max_up = 0, resident = 0;
+      double bytes_per_splat = 0.0;
+      int complete = 0;
+      for (int f = 0; f < frames; ++f) {
+        const ps::stream::StreamView v = orbit_view(bounds, double(f) / std::max(1, frames - 1), w, hgt);
+        ps::render::Camera cam;
+        cam.eye = v.eye;
+        cam.target = bounds.center();
+        cam.up = {0, 0, 1};
+        cam.fov_y_deg = 45;
+        const auto t0 = Clock::now();
+        const ps::render::StreamFrame fr = renderer.render(cam, target, settings);
+        wall_ms.push_back(ms(t0, Clock::now()));
+        select_ms.push_back(fr.stream.ms_select);
+        draw_ms.push_back(fr.ms_draw);
+        max_splats = std::max(max_splats, fr.stream.splats_drawn);
+        max_gpu = std::max(max_gpu, fr.stream.gpu_bytes);
+        max_cache = std::max(max_cache, fr.stream.cache_bytes);
+        max_up = std::max(max_up, fr.stream.upload_bytes);
+        resident = fr.stream.resident_splats;
+        if (resident) bytes_per_splat = std::max(bytes_per_splat, double(fr.stream.gpu_bytes) / double(resident));
+        complete += fr.stream.complete;
+      }
+      std::printf(
+          "{\"bench\":\"stream_store\",\"store\":\"%s\",\"nodes\":%zu,\"mode\":\"%s\",\"size\":\"%dx%d\","
+          "\"budget_splats\":%llu,\"budget_gpu\":%llu,\"budget_cache\":%llu,\"frames\":%d,\"complete_frames\":%d,"
+          "\"max_splats_drawn\":%llu,\"max_gpu_bytes\":%llu,\"max_cache_bytes\":%llu,\"max_upload_bytes\":%llu,"
+          "\"gpu_bytes_per_resident_splat\":%.3f,\"ms_select_median\":%.3f,\"ms_draw_median\":%.3f,"
+          "\"ms_frame_median\":%.3f,\"fps\":%.2f,\"peak_rss_kib\":%ld,\"gl\":\"%s\"}\n",
+          path.c_str(), store.nodes().size(), ps::render::to_string(mode), w, hgt, (unsigned long long)budget,
+          (unsigned long long)gpu, (unsigned long long)cache, frames, complete, (unsigned long long)max_splats,
+          (unsigned long long)max_gpu, (unsigned long long)max_cache, (unsigned long long)max_up, bytes_per_splat,
+          median(select_ms), median(draw_ms), median(wall_ms), 1000.0 / median(wall_ms), peak_rss_kib(),
+          context->description().c_str());
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+      std::puts(
+          "usage: bench_stream --synthetic [--levels L] | bench_stream STORE [--budgets 1M,5M] [--frames N] "
+          "[--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE]");
+      return args.empty() ? 2 : 0;
+    }
+    auto opt = [&](const std::string& name, const std::string& fallback) {
+      for (std::size_t i = 0; i + 1 < args.size(); ++i)
+        if (args[i] == name) return args[i + 1];
+      return fallback;
+    };
+    if (args[0] == "--synthetic") return synthetic_bench(std::stoi(opt("--levels", "9")));
+    std::vector<std::uint64_t> budgets;
+    const std::string list = opt("--budgets", "1M,5M");
+    for (std::size_t a = 0; a <= list.size();) {
+      const std::size_t b = std::min(list.find(',', a), list.size());
+      budgets.push_back(ps::app::parse_count("budgets", list.substr(a, b - a)));
+      a = b + 1;
+    }
+    const std::string size = opt("--size", "1280x720");
+    const int w = std::stoi(size.substr(0, size.find('x'))), h = std::stoi(size.substr(size.find('x') + 1));
+    return store_bench(args[0], budgets, std::stoi(opt("--frames", "30")), w, h,
+                       ps::app::parse_byte_size("budget-gpu", opt("--budget-gpu", "1G")),
+                       ps::app::parse_byte_size("budget-cache", opt("--budget-cache", "1G")));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_stream: %s\n", e.what());
+    return 1;
+  }
+}

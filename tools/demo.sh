@@ -22,11 +22,13 @@ echo "== fandisk, 1M samples -> LOD store -> streaming runtime (deterministic, b
 "$ps" info "$out/fandisk.store" > "$out/fandisk_store_info.json"
 "$ps" render "$out/fandisk.store" --size 640x480 --view 60,30 --sse 1 -o "$out/fandisk_store.png" \
   --stats "$out/fandisk_store_stats.json"
-"$ps" render "$out/fandisk.store" --size 320x240 --view 60,30 --orbit-frames 24 --deterministic \
-  --budget-splats 150k --budget-upload 512K --frames "$out/fandisk_path" --stats "$out/fandisk_path_stats.csv" \
-  -o "$out/fandisk_path_last.png"
+# A path once around it, closing in, under budgets small enough to make it stream (1 MiB of GPU pool,
+# 256 KiB of host cache, 64 KiB uploaded per frame): one PNG and one CSV row per frame.
+"$ps" render "$out/fandisk.store" --size 640x480 --view 60,30 --orbit-frames 24 --deterministic \
+  --budget-splats 150k --budget-gpu 1M --budget-cache 256K --budget-upload 64K --frames "$out/fandisk_path" \
+  --stats "$out/fandisk_path_stats.csv" -o "$out/fandisk_path_last.png"
 echo "demo: the path's per-frame stats (splats, bytes, nodes, complete):"
-cut -d, -f1-8,14 "$out/fandisk_path_stats.csv" | head -8
+cut -d, -f1-6,8-10,14 "$out/fandisk_path_stats.csv" | head -6
 
 echo "== fandisk: mesh -> splats -> flat, gouraud, phong, and the mesh itself (ground truth)"
 "$ps" fit "$data/data/meshes/fandisk.off" -o "$out/fandisk.ply"

@@ -72,6 +72,7 @@ WantedCut select_wanted(const Hierarchy& h, const StreamView& view, const Select
 DrawnCut drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vector<std::uint8_t>& resident,
                    const StreamView& view, std::uint64_t budget_splats) {
   DrawnCut out;
+  const Frustum frustum = frustum_of(view);
   const std::size_t n = wanted.order.size();
   std::vector<std::uint8_t> active(h.size(), 0);
   std::uint64_t splats = 0;
@@ -107,7 +108,8 @@ DrawnCut drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vecto
     bool any = false;
     if (node.leaf) {
       if (node.splats) out.ranges.push_back({i, 0, node.splats}), any = true;
-      out.max_sse_px = std::max(out.max_sse_px, projected_error_px(view, node.error, node.bounds));
+      if (intersects(frustum, node.bounds))
+        out.max_sse_px = std::max(out.max_sse_px, projected_error_px(view, node.error, node.bounds));
     } else {
       std::uint32_t begin = 0;
       for (int o = 0; o < 8; ++o) {
@@ -119,8 +121,9 @@ DrawnCut drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vecto
           else
             out.ranges.push_back({i, begin, count});
           any = true;
-          out.max_sse_px =
-              std::max(out.max_sse_px, projected_error_px(view, node.error, c >= 0 ? h[c].bounds : node.bounds));
+          const Bounds& region = c >= 0 ? h[c].bounds : node.bounds;
+          if (intersects(frustum, region))
+            out.max_sse_px = std::max(out.max_sse_px, projected_error_px(view, node.error, region));
         }
         begin += count;
       }

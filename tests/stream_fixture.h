@@ -5,6 +5,7 @@
 #include "geom/procedural.h"
 #include "preprocess/build_store.h"
 #include "render/camera.h"
+#include "render/stream_renderer.h"
 #include "stream/stream_view.h"
 
 #include "test_tmp.h"
@@ -50,14 +51,7 @@ inline render::Camera terrain_camera(double x, double y, double height, double t
 }
 
 inline stream::StreamView view_of(const render::Camera& c, int width = 320, int height = 240) {
-  stream::StreamView v;
-  v.eye = c.eye;
-  v.rotation = c.rotation();
-  v.fov_y_deg = c.fov_y_deg;
-  v.aspect = double(width) / double(height);
-  v.viewport_height = height;
-  v.near = c.near_plane();
-  return v;
+  return render::stream_view_of(c, width, height);
 }
 
 /// A low flight across the terrain: `count` cameras from the south-west corner to the north-east one.

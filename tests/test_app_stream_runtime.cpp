@@ -77,6 +77,22 @@ void expect_each_region_once(const Hierarchy& h, const stream::DrawnCut& cut, co
   EXPECT_GT(leaves, 0u);
 }
 
+/// Payload bytes of the whole store.
+std::uint64_t total_bytes(const Hierarchy& h) {
+  std::uint64_t total = 0;
+  for (const auto& n : h.nodes()) total += n.bytes();
+  return total;
+}
+
+/// Deterministic streaming at `sse` with an upload budget of `upload_kib` KiB.
+StreamConfig deterministic_config(double sse, std::uint64_t upload_kib) {
+  StreamConfig c;
+  c.deterministic = true;
+  c.sse_px = sse;
+  c.budgets.upload_bytes = upload_kib * 1024;
+  return c;
+}
+
 std::vector<stream::StreamView> flight_views(int count) {
   std::vector<stream::StreamView> out;
   for (const render::Camera& c : test::terrain_flight(count)) out.push_back(test::view_of(c));
@@ -169,8 +185,9 @@ std::string run_path(const Store& store, const StreamConfig& config, const std::
 TEST(Streamer, BudgetsHoldInEveryFrameOfAFlight) {
   const Store store(test::terrain_store());
   const Hierarchy h(store);
-  std::uint64_t finest = 0, total = 0;
-  for (const auto& n : h.nodes()) finest += n.leaf ? n.splats : 0, total += n.bytes();
+  std::uint64_t finest = 0;
+  for (const auto& n : h.nodes()) finest += n.leaf ? n.splats : 0;
+  const std::uint64_t total = total_bytes(h);
   for (bool deterministic : {true, false}) {
     StreamConfig config;
     config.deterministic = deterministic;
@@ -232,12 +249,8 @@ TEST(Streamer, BudgetsBelowTheRootAreRefusedNamingTheMinimum) {
 TEST(Streamer, DeterministicRunConvergesWithinTheUploadBound) {
   const Store store(test::terrain_store());
   const Hierarchy h(store);
-  std::uint64_t total = 0;
-  for (const auto& n : h.nodes()) total += n.bytes();
-  StreamConfig config;
-  config.deterministic = true;
-  config.sse_px = 0.5;
-  config.budgets.upload_bytes = 48 * 1024;
+  const std::uint64_t total = total_bytes(h);
+  StreamConfig config = deterministic_config(0.5, 48);
   config.budgets.gpu_bytes = total;  // room for both views: the jump keeps nothing it needs from being evicted
   Streamer s(store, config);
   stream::FramePlan plan;
@@ -268,12 +281,8 @@ TEST(Streamer, DeterministicRunConvergesWithinTheUploadBound) {
 TEST(Streamer, DeterministicPlansAreIdenticalAcrossRunsAndThreadCounts) {
   const Store store(test::terrain_store());
   const Hierarchy h(store);
-  std::uint64_t total = 0;
-  for (const auto& n : h.nodes()) total += n.bytes();
-  StreamConfig config;
-  config.deterministic = true;
-  config.sse_px = 0.5;
-  config.budgets.upload_bytes = 40 * 1024;
+  const std::uint64_t total = total_bytes(h);
+  StreamConfig config = deterministic_config(0.5, 40);
   config.budgets.gpu_bytes = total / 3;
   config.budgets.cache_bytes = std::max<std::uint64_t>(h.largest_node_bytes(), total / 6);
   const auto views = flight_views(30);
@@ -320,12 +329,8 @@ TEST(Streamer, DamagedNodesAreSkippedAndTheirAncestorsDrawn) {
   const Store store(damaged);
   EXPECT_GT(store.damaged_nodes(), 0u);
   const Hierarchy h(store);
-  std::uint64_t total = 0;
-  for (const auto& n : h.nodes()) total += n.bytes();
-  StreamConfig config;
-  config.deterministic = true;
-  config.sse_px = 0.1;               // wants everything in view
-  config.budgets.gpu_bytes = total;  // pins only the top levels: the deep nodes stream
+  StreamConfig config = deterministic_config(0.1, 64);  // wants everything in view
+  config.budgets.gpu_bytes = total_bytes(h);            // pins only the top levels: the deep nodes stream
   Streamer s(store, config);
   stream::FramePlan plan;
   std::set<std::string> warnings;

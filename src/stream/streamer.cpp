@@ -207,8 +207,7 @@ std::uint64_t Streamer::upload(std::int32_t n, std::uint64_t budget, FramePlan& 
   return chunk;
 }
 
-bool Streamer::prime(FramePlan& plan) {
-  plan = FramePlan{};
+void Streamer::drop_uploaded_pinned() {
   for (std::int32_t n : drop_after_upload_) {
     Slot& s = slots_[std::size_t(n)];
     if (s.cached) cache_used_ -= hierarchy_[n].bytes();
@@ -216,6 +215,11 @@ bool Streamer::prime(FramePlan& plan) {
     s.cached = false;
   }
   drop_after_upload_.clear();
+}
+
+bool Streamer::prime(FramePlan& plan) {
+  plan = FramePlan{};
+  drop_uploaded_pinned();
   ++frame_;  // a stamp of its own, so that this step's data stays until it is uploaded
   std::uint64_t budget = config_.budgets.upload_bytes;
   for (std::int32_t n : pinned_) {
@@ -246,13 +250,7 @@ FramePlan Streamer::frame(const StreamView& view) {
   if (!primed_) throw std::logic_error("Streamer::frame before prime() finished");
   const auto t0 = std::chrono::steady_clock::now();
   FramePlan plan;
-  for (std::int32_t n : drop_after_upload_) {
-    Slot& s = slots_[std::size_t(n)];
-    if (s.cached) cache_used_ -= hierarchy_[n].bytes();
-    s.data = {};
-    s.cached = false;
-  }
-  drop_after_upload_.clear();
+  drop_uploaded_pinned();
   ++frame_;
   plan.stats.frame = frame_;
   for (LoadResult& r : loader_->take_finished()) accept(std::move(r), plan);

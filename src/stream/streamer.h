@@ -129,6 +129,8 @@ class Streamer {
   /// Plans up to `budget` bytes of node n's upload; returns the bytes planned (0 when it cannot start).
   std::uint64_t upload(std::int32_t n, std::uint64_t budget, FramePlan& plan);
   std::vector<std::uint8_t> unavailable() const;
+  /// The host copies of pinned nodes that the last plan finished uploading (they are never evicted).
+  void drop_uploaded_pinned();
   void finish_stats(FramePlan& plan);
 
   const Store& store_;

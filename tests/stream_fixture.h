@@ -9,9 +9,8 @@
 #include "stream/stream_view.h"
 
 #include "test_tmp.h"
+#include "xyz_fixture.h"
 
-#include <filesystem>
-#include <fstream>
 #include <string>
 
 namespace ps::test {
@@ -21,13 +20,7 @@ inline std::string terrain_store() {
     PointSet pts;
     ProceduralSampler(ProceduralSurface::terrain, 5).sample(0, 200000, pts);
     const std::string xyz = scratch("stream_terrain.xyz");
-    {
-      std::ofstream f(xyz);
-      f.precision(17);
-      for (std::size_t i = 0; i < pts.size(); ++i)
-        f << pts.positions[i].x << ' ' << pts.positions[i].y << ' ' << pts.positions[i].z << ' ' << pts.normals[i].x
-          << ' ' << pts.normals[i].y << ' ' << pts.normals[i].z << '\n';
-    }
+    write_xyz(xyz, pts);
     BuildOptions o;
     o.inputs = {xyz};
     o.output = scratch("stream_terrain.store");

@@ -10,6 +10,7 @@
 
 #include "las_fixture.h"
 #include "test_tmp.h"
+#include "xyz_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -48,12 +49,7 @@ std::map<std::string, std::string> files_of(const std::string& dir) {
 const std::string& input() {
   static const std::string path = [] {
     const std::string p = tmp("sphere.xyz");
-    const PointSet s = sample_analytic(AnalyticSurface::sphere, 120000, 5);
-    std::ofstream f(p);
-    f.precision(17);
-    for (std::size_t i = 0; i < s.size(); ++i)
-      f << s.positions[i].x << ' ' << s.positions[i].y << ' ' << s.positions[i].z << ' ' << s.normals[i].x << ' '
-        << s.normals[i].y << ' ' << s.normals[i].z << '\n';
+    test::write_xyz(p, sample_analytic(AnalyticSurface::sphere, 120000, 5));
     return p;
   }();
   return path;
@@ -244,13 +240,7 @@ TEST(BuildCommand, ChunkStepAloneReproducesTheFullBuild) {
   // `build --chunk` on the same samples must write the same payload bytes as the full build.
   const PointSet s = sample_analytic(AnalyticSurface::sphere, 20000, 6);
   const std::string xyz = tmp("one_chunk.xyz"), raw = tmp("one_chunk.raw"), store = tmp("one_chunk.store");
-  {
-    std::ofstream f(xyz);
-    f.precision(17);
-    for (std::size_t i = 0; i < s.size(); ++i)
-      f << s.positions[i].x << ' ' << s.positions[i].y << ' ' << s.positions[i].z << ' ' << s.normals[i].x << ' '
-        << s.normals[i].y << ' ' << s.normals[i].z << '\n';
-  }
+  test::write_xyz(xyz, s);
   ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 1G --epsilon 2e-3 --quiet --force"), 0);
   const Store st(store);
   ASSERT_EQ(st.meta().find("counts")->find("chunks")->as_number(), 1.0);

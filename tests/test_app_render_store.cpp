@@ -292,19 +292,9 @@ TEST(RenderStore, FarFromOriginLidarRendersLikeTheSamePointsAtTheOrigin) {
   ASSERT_GT(pts.size(), 10000u);
   const glm::dvec3 shift = glm::floor(bounds_of(pts.positions).min);
   ASSERT_GT(std::abs(shift.x), 1e5);  // really far from the origin
-  const std::string moved = test::scratch_for_test("b9_moved.xyz");
-  {
-    std::ofstream f(moved);
-    f.precision(17);
-    for (const glm::dvec3& p : pts.positions)
-      f << p.x - shift.x << ' ' << p.y - shift.y << ' ' << p.z - shift.z << '\n';
-  }
-  const std::string far = test::scratch_for_test("b9_far.xyz");
-  {
-    std::ofstream f(far);
-    f.precision(17);
-    for (const glm::dvec3& p : pts.positions) f << p.x << ' ' << p.y << ' ' << p.z << '\n';
-  }
+  const std::string moved = test::scratch_for_test("b9_moved.xyz"), far = test::scratch_for_test("b9_far.xyz");
+  test::write_xyz(moved, pts, shift);
+  test::write_xyz(far, pts);
   const std::string s_far = test::scratch_for_test("far.store"), s_moved = test::scratch_for_test("moved.store");
   ASSERT_EQ(ps_run("build " + far + " -o " + s_far + " --memory 16M --force --quiet").status, 0);
   ASSERT_EQ(ps_run("build " + moved + " -o " + s_moved + " --memory 16M --force --quiet").status, 0);

@@ -13,6 +13,7 @@
 #include "splat/field_quality.h"
 
 #include "test_tmp.h"
+#include "xyz_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -32,14 +33,7 @@ namespace fs = std::filesystem;
 
 std::string tmp(const std::string& name) { return test::scratch("preprocess_" + name); }
 
-// Writes samples as an ASCII .xyz file (x y z nx ny nz), an input like any user's.
-void write_xyz(const std::string& path, const PointSet& pts) {
-  std::ofstream f(path);
-  f.precision(17);
-  for (std::size_t i = 0; i < pts.size(); ++i)
-    f << pts.positions[i].x << ' ' << pts.positions[i].y << ' ' << pts.positions[i].z << ' ' << pts.normals[i].x << ' '
-      << pts.normals[i].y << ' ' << pts.normals[i].z << '\n';
-}
+using test::write_xyz;
 
 struct Fixture {
   PointSet samples;

@@ -103,9 +103,12 @@ int cmd_render(Args& args) {
   job.camera_path = args.value("camera-path");
   job.frames_dir = args.value("frames");
   job.orbit_frames = args.integer("orbit-frames", 1, 1000000).value_or(0);
-  job.max_frames = args.integer("max-frames", 1, 1ll << 40).value_or(job.max_frames);
+  const auto max_frames = args.integer("max-frames", 1, 1ll << 40);
+  job.max_frames = max_frames.value_or(job.max_frames);
   const auto inputs = args.finish();
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
+  if (depth_path && depth_path->size() > 4 && depth_path->substr(depth_path->size() - 4) == ".exr")
+    throw UsageError("--depth: EXR is not supported, write .pfm");
   if (is_store(inputs[0])) {
     job.store = inputs[0];
     job.output = output;
@@ -114,11 +117,10 @@ int cmd_render(Args& args) {
     job.normals = normals_path;
     return render_store(job, view);
   }
-  if (stream_given || job.camera_path || job.frames_dir || job.orbit_frames)
-    throw UsageError("--sse, --budget-*, --deterministic, --threads, --camera-path, --orbit-frames and --frames need a STORE");
+  if (stream_given || job.camera_path || job.frames_dir || job.orbit_frames || max_frames)
+    throw UsageError("--sse, --budget-*, --deterministic, --threads, --camera-path, --orbit-frames, --frames and "
+                     "--max-frames need a STORE");
   if (!output) throw UsageError("-o OUT.png is required");
-  if (depth_path && depth_path->size() > 4 && depth_path->substr(depth_path->size() - 4) == ".exr")
-    throw UsageError("--depth: EXR is not supported, write .pfm");
 
   auto context = render::create_headless_context();
   render::RenderTarget target(view.width, view.height);

@@ -4,14 +4,15 @@
 #include "app/render_store.h"
 
 #include "io/json.h"
+#include "io/store_format.h"
 #include "render/camera_path.h"
 #include "render/gl_context.h"
 #include "render/image_io.h"
 #include "render/stream_renderer.h"
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <set>
 #include <stdexcept>
 
@@ -32,18 +33,6 @@ std::string csv_row(std::size_t index, const render::StreamFrame& f) {
                 s.nodes_failed, s.loads_cancelled, s.complete ? 1 : 0, s.ms_select, s.ms_load_wait, f.ms_upload,
                 f.ms_draw);
   return buf;
-}
-
-/// Text written as FILE.partial and renamed, so that a file that exists is whole.
-void write_text(const std::string& path, const std::string& text) {
-  const std::string partial = path + ".partial";
-  std::ofstream f(partial, std::ios::binary);
-  f << text;
-  f.close();
-  if (!f || std::rename(partial.c_str(), path.c_str()) != 0) {
-    std::remove(partial.c_str());
-    throw std::runtime_error("cannot write " + path);
-  }
 }
 
 void warn_once(std::set<std::string>& seen, const std::vector<std::string>& warnings) {
@@ -86,6 +75,8 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
   const bool path = job.camera_path || job.orbit_frames > 0;
   if (job.frames_dir && !path) throw UsageError("--frames DIR goes with --camera-path or --orbit-frames");
   if (job.camera_path && job.orbit_frames > 0) throw UsageError("--camera-path and --orbit-frames exclude each other");
+  if (path && (job.depth || job.normals))
+    throw UsageError("--depth and --normals are written for one image, not a path");
   const Store store(job.store);
   std::set<std::string> warned;
   std::vector<std::string> damage;
@@ -159,7 +150,7 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
   if (job.stats) {
     const std::string& p = *job.stats;
     if (path || (p.size() >= 4 && p.substr(p.size() - 4) == ".csv")) {
-      write_text(p, csv);
+      write_file_atomic(p, csv.data(), csv.size());
     } else {
       const stream::StreamStats& s = last.stream;
       char buf[1024];
@@ -174,7 +165,7 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
                     (unsigned long long)s.cache_bytes, s.max_sse_px, s.nodes_skipped, last.render.submitted,
                     last.render.drawn, last.render.ms_visibility, last.render.ms_accumulate, last.render.ms_normalize,
                     json_string(context->description()).c_str());
-      write_text(p, buf);
+      write_file_atomic(p, buf, std::strlen(buf));
     }
   }
   return 0;

@@ -1,6 +1,7 @@
 #include "render/stream_renderer.h"
 
 #include "render/gl_context.h"
+#include "splat/compact_splat.h"
 
 #include <epoxy/gl.h>
 
@@ -104,9 +105,7 @@ StreamFrame StreamRenderer::render(const Camera& camera, RenderTarget& target, c
     const std::uint64_t base = streamer_.pool_offset(r.node) / stream::kSplatBytes + r.first;
     commands_.push_back({4u, r.count, 0u, std::uint32_t(base)});
     const glm::dvec3 extent = n.cell.max - n.cell.min;
-    const double largest = std::max({extent.x, extent.y, extent.z});
-    int e = 0;
-    if (largest > 0.0 && std::isfinite(largest)) std::frexp(largest, &e);
+    const int e = node_scale_exponent(NodeFrame{n.cell.min, n.cell.max});
     const glm::vec3 min_eye(rotation * (n.cell.min - camera.eye));
     nodes_.push_back({{min_eye.x, min_eye.y, min_eye.z},
                       float(std::ldexp(1.0, e)),

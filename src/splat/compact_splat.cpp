@@ -141,15 +141,6 @@ double centre_of(std::uint32_t q, double lo, double hi) {
   return std::min(std::fma(double(q) / 65535.0, extent, lo), hi);
 }
 
-/// The exponent e of the node scale S = 2^e: S/2 <= largest box extent < S.
-int scale_exponent(const NodeFrame& frame) {
-  const double m = std::max({frame.max.x - frame.min.x, frame.max.y - frame.min.y, frame.max.z - frame.min.z});
-  if (!(m > 0.0) || !std::isfinite(m)) return 0;
-  int e = 0;
-  std::frexp(m, &e);
-  return e;
-}
-
 /// Unsigned e5m11 float in units of S: code e<<11|m is m 2^-34 for e = 0, (2048 + m) 2^(e-35) else.
 double radius_of(std::uint32_t code, int scale_exp) {
   const int e = int(code >> 11);
@@ -334,6 +325,14 @@ float half_to_float(std::uint16_t h) {
   return std::bit_cast<float>(sign | (e + 112u) << 23 | m << 13);
 }
 
+int node_scale_exponent(const NodeFrame& frame) {
+  const double m = std::max({frame.max.x - frame.min.x, frame.max.y - frame.min.y, frame.max.z - frame.min.z});
+  if (!(m > 0.0) || !std::isfinite(m)) return 0;
+  int e = 0;
+  std::frexp(m, &e);
+  return e;
+}
+
 CompactSplat encode_splat(const Splat& splat, const NodeFrame& frame, std::uint8_t child_octant) {
   // The input frame: plane normal np and unit U (zero when both radii are).
   const glm::dvec3 au = finite3(splat.axis_u) ? glm::dvec3(splat.axis_u) : glm::dvec3(0.0);
@@ -370,7 +369,7 @@ CompactSplat encode_splat(const Splat& splat, const NodeFrame& frame, std::uint8
   for (std::uint32_t k = (4u - (code >> kAngleBits)) & 3u; k > 0; --k) quarter_turn(p);
   std::uint32_t angle = code & ((1u << kAngleBits) - 1u);
 
-  const int scale_exp = scale_exponent(frame);
+  const int scale_exp = node_scale_exponent(frame);
   const std::uint32_t ru = radius_code(p.ru, scale_exp), rv = radius_code(p.rv, scale_exp);
   degenerate = degenerate || ru == 0 || rv == 0;
   if (ru == 0 && rv == 0) angle = 0;
@@ -414,7 +413,7 @@ Splat decode_splat(const CompactSplat& compact, const NodeFrame& frame, std::uin
   const glm::dvec3 n = unit(oct_point(lattice(get16(b + 6)), lattice(get16(b + 8))));
   const std::uint32_t angle_octant = get16(b + 10);
   const TangentFrame f = frame_of(n, angle_octant & ((1u << kAngleBits) - 1u));
-  const int scale_exp = scale_exponent(frame);
+  const int scale_exp = node_scale_exponent(frame);
   const double ru = radius_of(get16(b + 12), scale_exp), rv = radius_of(get16(b + 14), scale_exp);
   if (ru > 0.0) s.axis_u = glm::vec3(float(f.u.x * ru), float(f.u.y * ru), float(f.u.z * ru));
   if (rv > 0.0) s.axis_v = glm::vec3(float(f.v.x * rv), float(f.v.y * rv), float(f.v.z * rv));

@@ -27,6 +27,10 @@ static_assert(sizeof(CompactSplat) == 32);
 
 inline constexpr std::size_t kCompactSplatBytes = sizeof(CompactSplat);
 
+/// The exponent e of the node scale S = 2^e of `frame`: S/2 <= its largest extent < S (e = 0, S = 1, for
+/// an extent of 0 or a non-finite one). Radii are stored relative to S; the GPU decoder is given S.
+int node_scale_exponent(const NodeFrame& frame);
+
 /// Encodes `splat`, which lies in child cell `child_octant` of the node (bit 0 = +x half, bit 1 = +y,
 /// bit 2 = +z; only the low 3 bits are kept). Never fails; what cannot be represented is saturated:
 ///  - a centre outside the box is clamped into it (NaN coordinates become the box minimum);

@@ -82,7 +82,7 @@ DrawnCut drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vecto
     if (!resident[std::size_t(i)] || (node.parent >= 0 && !active[std::size_t(node.parent)])) continue;
     active[std::size_t(i)] = 1;
     splats += node.splats;
-    if (node.parent >= 0) splats -= h[node.parent].octant_count[std::size_t(node.key.octant_in_parent())];
+    if (node.parent >= 0) splats -= parent_share(h, i);
   }
   // Over budget (only possible when a parent's octant outweighs its child): undo the latest refinements.
   for (std::size_t k = n; k-- > 1 && splats > budget_splats;) {
@@ -93,7 +93,7 @@ DrawnCut drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vecto
     if (has_active_child) continue;  // its descendants come later in the order: already undone or kept
     active[std::size_t(i)] = 0;
     splats -= h[i].splats;
-    splats += h[h[i].parent].octant_count[std::size_t(h[i].key.octant_in_parent())];
+    splats += parent_share(h, i);
   }
   out.complete = true;
   for (std::size_t k = 0; k < n; ++k) {

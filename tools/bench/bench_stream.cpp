@@ -65,7 +65,8 @@ std::vector<ps::NodeRecord> synthetic(int levels, const ps::StoreCube& cube) {
   return out;
 }
 
-ps::stream::StreamView orbit_view(const ps::Bounds& b, double t, int w, int h) {
+/// Once around `b` as t goes 0 -> 1, closing in from its diagonal to a fifth of it.
+ps::render::Camera orbit(const ps::Bounds& b, double t) {
   const glm::dvec3 c = b.center();
   const double r = glm::length(b.extent()) * (1.0 - 0.8 * t);
   const double az = 2.0 * std::numbers::pi * t;
@@ -74,7 +75,7 @@ ps::stream::StreamView orbit_view(const ps::Bounds& b, double t, int w, int h) {
   cam.target = c;
   cam.up = {0, 0, 1};
   cam.fov_y_deg = 45;
-  return ps::render::stream_view_of(cam, w, h);
+  return cam;
 }
 
 int synthetic_bench(int levels) {
@@ -90,7 +91,7 @@ int synthetic_bench(int levels) {
     std::vector<double> times;
     std::size_t nodes = 0, splats = 0;
     for (int f = 0; f < 200; ++f) {
-      const ps::stream::StreamView v = orbit_view(world, f / 199.0, 1920, 1080);
+      const ps::stream::StreamView v = ps::render::stream_view_of(orbit(world, f / 199.0), 1920, 1080);
       const auto t0 = Clock::now();
       const ps::stream::WantedCut w = ps::stream::select_wanted(h, v, {1.0, budget, ~0ull}, none);
       const ps::stream::DrawnCut d = ps::stream::drawn_cut(h, w, all, v, budget);
@@ -131,12 +132,7 @@ int store_bench(const std::string& path, std::vector<std::uint64_t> budgets, int
       double bytes_per_splat = 0.0;
       int complete = 0;
       for (int f = 0; f < frames; ++f) {
-        const ps::stream::StreamView v = orbit_view(bounds, double(f) / std::max(1, frames - 1), w, hgt);
-        ps::render::Camera cam;
-        cam.eye = v.eye;
-        cam.target = bounds.center();
-        cam.up = {0, 0, 1};
-        cam.fov_y_deg = 45;
+        const ps::render::Camera cam = orbit(bounds, double(f) / std::max(1, frames - 1));
         const auto t0 = Clock::now();
         const ps::render::StreamFrame fr = renderer.render(cam, target, settings);
         wall_ms.push_back(ms(t0, Clock::now()));

@@ -1,9 +1,14 @@
 // The streaming runtime's costs. One JSON line per measurement.
-// usage: bench_stream --synthetic [--nodes-levels L]    selection + bookkeeping CPU time per frame on a
+// usage: bench_stream --synthetic [--levels L]          selection + drawn-cut CPU time per frame on a
 //                                                       synthetic hierarchy (a full quadtree of L levels)
 //        bench_stream STORE [--budgets 1M,5M] [--frames N] [--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE]
 //                                                       budgets, bytes and frames per second per mode
 //                                                       along an orbit that closes in (deterministic)
+//        bench_stream STORE --curve [--size WxH] [--at T]
+//                                                       the speed/accuracy curve on one view (the orbit at
+//                                                       T, default 0.5): splats drawn, frame time and RMS
+//                                                       colour error against the unlimited render, as the
+//                                                       splat budget and --sse loosen
 #include "app/stream_options.h"
 #include "render/gl_context.h"
 #include "render/stream_renderer.h"
@@ -163,6 +168,80 @@ int store_bench(const std::string& path, std::vector<std::uint64_t> budgets, int
   return 0;
 }
 
+/// One converged deterministic frame of `camera` (streamed until complete, then drawn): its pixels, the
+/// splats drawn, and the wall time of the drawn frame.
+struct Converged {
+  std::vector<std::uint8_t> rgba;
+  std::uint64_t splats = 0;
+  double ms = 0.0;
+};
+
+Converged converge(const ps::Store& store, ps::stream::StreamConfig config, const ps::render::Camera& camera,
+                   ps::render::RenderTarget& target, const ps::render::RenderSettings& settings) {
+  config.deterministic = true;
+  ps::stream::Streamer streamer(store, config);
+  ps::render::StreamRenderer renderer(streamer);
+  renderer.prime();
+  for (int i = 0; i < 100000; ++i) {
+    const ps::render::StreamFrame f = renderer.stream(camera, target.width(), target.height());
+    if (f.stream.complete && f.stream.upload_bytes == 0) break;
+  }
+  const auto t0 = Clock::now();
+  const ps::render::StreamFrame f = renderer.render(camera, target, settings);
+  Converged out;
+  out.rgba = target.read_color();
+  out.ms = ms(t0, Clock::now());
+  out.splats = f.stream.splats_drawn;
+  return out;
+}
+
+/// RMS colour difference (0-255) over the pixels the reference covers (background: white).
+double rms_error(const std::vector<std::uint8_t>& reference, const std::vector<std::uint8_t>& image) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t p = 0; p + 3 < reference.size(); p += 4) {
+    if (reference[p] == 255 && reference[p + 1] == 255 && reference[p + 2] == 255) continue;
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double d = double(reference[p + c]) - double(image[p + c]);
+      sum += d * d;
+    }
+    ++n;
+  }
+  return n ? std::sqrt(sum / double(3 * n)) : 0.0;
+}
+
+int curve_bench(const std::string& path, int w, int h, double at) {
+  const ps::Store store(path);
+  auto context = ps::render::create_headless_context();
+  ps::render::RenderTarget target(w, h);
+  const ps::render::RenderSettings settings;  // phong
+  ps::stream::StreamConfig config;
+  const ps::render::Camera camera = orbit(ps::stream::Hierarchy(store)[0].bounds, at);
+  config.sse_px = 0.05;
+  const Converged reference = converge(store, config, camera, target, settings);
+  auto report = [&](const char* knob, double value, const Converged& c) {
+    std::printf(
+        "{\"bench\":\"stream_curve\",\"store\":\"%s\",\"size\":\"%dx%d\",\"knob\":\"%s\",\"value\":%g,"
+        "\"splats_drawn\":%llu,\"ms_frame\":%.3f,\"rms_error\":%.4f,\"reference_splats\":%llu}\n",
+        path.c_str(), w, h, knob, value, (unsigned long long)c.splats, c.ms, rms_error(reference.rgba, c.rgba),
+        (unsigned long long)reference.splats);
+    std::fflush(stdout);
+  };
+  for (double fraction : {0.01, 0.03, 0.1, 0.3, 1.0}) {
+    config.sse_px = 0.05;
+    config.budgets.splats =
+        std::max<std::uint64_t>(ps::stream::Streamer::minimum_budgets(ps::stream::Hierarchy(store)).splats,
+                                std::uint64_t(fraction * double(reference.splats)));
+    report("budget_splats", double(config.budgets.splats), converge(store, config, camera, target, settings));
+  }
+  config.budgets = ps::stream::Budgets{};
+  for (double sse : {16.0, 8.0, 4.0, 2.0, 1.0, 0.5}) {
+    config.sse_px = sse;
+    report("sse_px", sse, converge(store, config, camera, target, settings));
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -171,7 +250,7 @@ int main(int argc, char** argv) {
     if (args.empty() || args[0] == "--help" || args[0] == "-h") {
       std::puts(
           "usage: bench_stream --synthetic [--levels L] | bench_stream STORE [--budgets 1M,5M] [--frames N] "
-          "[--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE]");
+          "[--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE] | bench_stream STORE --curve [--size WxH] [--at T]");
       return args.empty() ? 2 : 0;
     }
     auto opt = [&](const std::string& name, const std::string& fallback) {
@@ -180,6 +259,7 @@ int main(int argc, char** argv) {
       return fallback;
     };
     if (args[0] == "--synthetic") return synthetic_bench(std::stoi(opt("--levels", "9")));
+    const bool curve = std::find(args.begin(), args.end(), "--curve") != args.end();
     std::vector<std::uint64_t> budgets;
     const std::string list = opt("--budgets", "1M,5M");
     for (std::size_t a = 0; a <= list.size();) {
@@ -189,6 +269,7 @@ int main(int argc, char** argv) {
     }
     const std::string size = opt("--size", "1280x720");
     const int w = std::stoi(size.substr(0, size.find('x'))), h = std::stoi(size.substr(size.find('x') + 1));
+    if (curve) return curve_bench(args[0], w, h, std::stod(opt("--at", "0.5")));
     return store_bench(args[0], budgets, std::stoi(opt("--frames", "30")), w, h,
                        ps::app::parse_byte_size("budget-gpu", opt("--budget-gpu", "1G")),
                        ps::app::parse_byte_size("budget-cache", opt("--budget-cache", "1G")));

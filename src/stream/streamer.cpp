@@ -102,23 +102,40 @@ void Streamer::accept(LoadResult&& r, FramePlan& plan) {
   }
 }
 
-bool Streamer::make_cache_room(std::uint64_t bytes, std::int32_t for_node) {
-  const std::uint64_t budget = config_.budgets.cache_bytes;
-  if (cache_used_ + bytes <= budget) return true;
-  std::vector<std::int32_t> victims;
-  for (std::size_t i = 0; i < slots_.size(); ++i) {
-    const Slot& s = slots_[i];
-    const std::int32_t n = std::int32_t(i);
-    if (!s.cached || n == for_node || s.upload_stamp == frame_) continue;
-    const bool resident = s.resident(hierarchy_[n]);
-    if (resident || s.last_wanted != frame_) victims.push_back(n);
-  }
-  std::sort(victims.begin(), victims.end(), [&](std::int32_t a, std::int32_t b) {
+bool Streamer::cache_evictable(std::int32_t n) const {
+  const Slot& s = slots_[std::size_t(n)];
+  return s.cached && s.upload_stamp != frame_ && (s.resident(hierarchy_[n]) || s.last_wanted != frame_);
+}
+
+bool Streamer::gpu_evictable(std::int32_t n) const {
+  const Slot& s = slots_[std::size_t(n)];
+  return s.allocated && !s.pinned && s.last_wanted != frame_ && s.upload_stamp != frame_;
+}
+
+Streamer::Victims& Streamer::victims(Victims& v, bool (Streamer::*evictable)(std::int32_t) const) {
+  // Within a frame nodes only ever stop being evictable (last_wanted is stamped before any eviction, and
+  // whatever is loaded, allocated or uploaded in the frame is protected by its stamps), so one list in
+  // LRU order per frame serves every eviction of that frame; each entry is checked again when taken.
+  if (v.frame == frame_) return v;
+  v.frame = frame_;
+  v.next = 0;
+  v.nodes.clear();
+  for (std::size_t i = 0; i < slots_.size(); ++i)
+    if ((this->*evictable)(std::int32_t(i))) v.nodes.push_back(std::int32_t(i));
+  std::sort(v.nodes.begin(), v.nodes.end(), [&](std::int32_t a, std::int32_t b) {
     const Slot &sa = slots_[std::size_t(a)], &sb = slots_[std::size_t(b)];
     return sa.last_wanted != sb.last_wanted ? sa.last_wanted < sb.last_wanted : a < b;
   });
-  for (std::int32_t v : victims) {
-    if (cache_used_ + bytes <= budget) break;
+  return v;
+}
+
+bool Streamer::make_cache_room(std::uint64_t bytes, std::int32_t for_node) {
+  const std::uint64_t budget = config_.budgets.cache_bytes;
+  if (cache_used_ + bytes <= budget) return true;
+  Victims& list = victims(cache_victims_, &Streamer::cache_evictable);
+  while (cache_used_ + bytes > budget && list.next < list.nodes.size()) {
+    const std::int32_t v = list.nodes[list.next++];
+    if (v == for_node || !cache_evictable(v)) continue;
     Slot& s = slots_[std::size_t(v)];
     if (s.allocated && !s.resident(hierarchy_[v])) evict_gpu(v);  // a partial upload cannot finish without it
     s.data = {};
@@ -165,20 +182,13 @@ bool Streamer::allocate_gpu(std::int32_t n, FramePlan& plan) {
     slots_[std::size_t(n)].allocated = true;
     return true;
   }
-  std::vector<std::int32_t> victims;
-  for (std::size_t i = 0; i < slots_.size(); ++i) {
-    const Slot& s = slots_[i];
-    if (s.allocated && !s.pinned && s.last_wanted != frame_ && s.upload_stamp != frame_)
-      victims.push_back(std::int32_t(i));
-  }
-  std::sort(victims.begin(), victims.end(), [&](std::int32_t a, std::int32_t b) {
-    const Slot &sa = slots_[std::size_t(a)], &sb = slots_[std::size_t(b)];
-    return sa.last_wanted != sb.last_wanted ? sa.last_wanted < sb.last_wanted : a < b;
-  });
+  Victims& list = victims(gpu_victims_, &Streamer::gpu_evictable);
   std::optional<std::uint64_t> at;
-  for (std::int32_t v : victims) {
+  while (!at && list.next < list.nodes.size()) {
+    const std::int32_t v = list.nodes[list.next++];
+    if (!gpu_evictable(v)) continue;
     evict_gpu(v);
-    if ((at = pool_.allocate(size))) break;
+    at = pool_.allocate(size);
   }
   if (!at && pool_.capacity() - pool_.used() >= size) {  // enough room, but fragmented
     compact_pool(plan);

@@ -120,6 +120,15 @@ class Streamer {
     bool resident(const StreamNode& n) const { return n.bytes() == 0 || (allocated && uploaded == n.bytes()); }
   };
 
+  /// Eviction candidates of one frame in LRU order (last wanted, then index), taken from `next` on.
+  struct Victims {
+    std::uint64_t frame = ~0ull;
+    std::vector<std::int32_t> nodes;
+    std::size_t next = 0;
+  };
+  bool cache_evictable(std::int32_t n) const;  ///< host copy may go: resident, or not wanted, and not in this plan
+  bool gpu_evictable(std::int32_t n) const;    ///< pool block may go: not pinned, not wanted, not in this plan
+  Victims& victims(Victims& v, bool (Streamer::*evictable)(std::int32_t) const);
   bool make_cache_room(std::uint64_t bytes, std::int32_t for_node);
   bool allocate_gpu(std::int32_t n, FramePlan& plan);
   void evict_gpu(std::int32_t n);
@@ -143,6 +152,7 @@ class Streamer {
   PoolAllocator pool_;
   std::uint64_t cache_used_ = 0;
   std::uint64_t resident_splats_ = 0;
+  Victims cache_victims_, gpu_victims_;
   std::vector<std::int32_t> drop_after_upload_;  ///< pinned nodes whose host copy goes once uploaded
   std::uint64_t frame_ = 0;
   std::uint32_t failed_ = 0;

@@ -6,6 +6,7 @@
 
 #include "geom/analytic_surfaces.h"
 #include "geom/random.h"
+#include "render/shader.h"
 #include "render/shader_sources.h"
 #include "splat/compact_splat.h"
 #include "splat/cover.h"
@@ -107,22 +108,12 @@ std::string shader_text(const char* main, const std::string& defines) {
 }
 
 GLuint compile(GLenum stage, const std::string& text) {
-  const GLuint s = glCreateShader(stage);
-  const char* src = text.c_str();
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    GLint len = 0;
-    glGetShaderiv(s, GL_INFO_LOG_LENGTH, &len);
-    std::string log(std::size_t(std::max(len, 1)), '\0');
-    glGetShaderInfoLog(s, len, nullptr, log.data());
-    glDeleteShader(s);
-    ADD_FAILURE() << "compile error:\n" << log;
+  try {
+    return render::compile_shader_source(stage, text, "compact decode test shader");
+  } catch (const render::GlError& e) {
+    ADD_FAILURE() << "compile error: " << e.what();
     return 0;
   }
-  return s;
 }
 
 GLuint compute_program(bool swap_words) {

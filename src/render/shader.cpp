@@ -33,7 +33,12 @@ void expand(const std::string& name, std::set<std::string>& seen, std::ostringst
 }
 
 GLuint compile(GLenum stage, const std::string& name, const std::vector<std::string>& defines) {
-  const std::string text = preprocess_shader(name, defines);
+  return compile_shader_source(stage, preprocess_shader(name, defines), name);
+}
+
+}  // namespace
+
+GLuint compile_shader_source(GLenum stage, const std::string& text, const std::string& name) {
   const GLuint s = glCreateShader(stage);
   const char* src = text.c_str();
   glShaderSource(s, 1, &src, nullptr);
@@ -50,8 +55,6 @@ GLuint compile(GLenum stage, const std::string& name, const std::vector<std::str
   }
   return s;
 }
-
-}  // namespace
 
 std::string preprocess_shader(const std::string& name, const std::vector<std::string>& defines) {
   std::ostringstream body;

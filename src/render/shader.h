@@ -29,6 +29,10 @@ class Program {
   GLuint id_ = 0;
 };
 
+/// Compiles one stage from finished GLSL text (a #version line first); `name` labels errors. Throws GlError
+/// with the compiler log on failure. Program uses it for every stage; tests use it for stages Program lacks.
+GLuint compile_shader_source(GLenum stage, const std::string& text, const std::string& name);
+
 /// The source text of shaders/`name` with includes resolved and `defines` injected (exposed for tests).
 std::string preprocess_shader(const std::string& name, const std::vector<std::string>& defines);
 

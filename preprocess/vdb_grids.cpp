@@ -6,8 +6,11 @@
 #include "io/store_format.h"
 
 #include <openvdb/io/Stream.h>
+#include <openvdb/math/DDA.h>
+#include <openvdb/math/Ray.h>
 #include <openvdb/openvdb.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <mutex>
 #include <sstream>
@@ -104,6 +107,56 @@ SparseIntGrid SparseIntGrid::read(const std::string& path, const std::string& na
   } catch (const openvdb::Exception& e) {
     throw InputError(path, 0, 0, std::string("an OpenVDB file with grid '") + name + "' (" + e.what() + ")");
   }
+}
+
+double SparseIntGrid::voxel_size() const { return impl_->grid->transform().voxelSize()[0]; }
+
+bool SparseIntGrid::trace(const glm::dvec3& origin, const glm::dvec3& dir, double t0, double t1,
+                          const RayVisit& visit) const {
+  using RayT = openvdb::math::Ray<double>;
+  using Vec3 = openvdb::Vec3d;
+  const openvdb::math::Transform& xf = impl_->grid->transform();
+  // Index space with voxel i covering [i, i+1) (the transform puts i at the voxel's centre), so that the
+  // DDA's floor() names the voxel. The transform is linear: t carries over unchanged.
+  const Vec3 o = xf.worldToIndex(Vec3(origin.x, origin.y, origin.z)) + Vec3(0.5);
+  const Vec3 d = xf.worldToIndex(Vec3(origin.x + dir.x, origin.y + dir.y, origin.z + dir.z)) + Vec3(0.5) - o;
+  if (!(d.lengthSqr() > 0.0) || !(t1 >= t0)) return false;
+  // Clip to the active voxels' box (slab test) so that the walk never starts far outside the data.
+  const openvdb::CoordBBox box = impl_->grid->evalActiveVoxelBoundingBox();
+  if (box.empty()) return false;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = box.min()[a], hi = box.max()[a] + 1.0;
+    if (d[a] == 0.0) {
+      if (o[a] < lo || o[a] >= hi) return false;
+      continue;
+    }
+    double ta = (lo - o[a]) / d[a], tb = (hi - o[a]) / d[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (!(t0 <= t1)) return false;
+  const RayT ray(o, d, t0, t1);
+  auto& acc = impl_->acc;
+  using Leaf = openvdb::Int32Grid::TreeType::LeafNodeType;
+  openvdb::math::DDA<RayT, Leaf::LOG2DIM> nodes(ray);
+  do {
+    const double n_enter = nodes.time(), n_exit = nodes.next();
+    const openvdb::Coord& c = nodes.voxel();
+    const bool occupied = acc.probeConstLeaf(c) != nullptr || acc.isValueOn(c);  // a leaf, or an active tile
+    if (!occupied) continue;
+    openvdb::math::DDA<RayT, 0> voxels(ray, n_enter, n_exit);
+    do {
+      const openvdb::Coord& v = voxels.voxel();
+      // The node walk and the voxel walk can disagree by a rounding step at the node's faces.
+      if ((v.x() >> Leaf::LOG2DIM) != (c.x() >> Leaf::LOG2DIM) || (v.y() >> Leaf::LOG2DIM) != (c.y() >> Leaf::LOG2DIM) ||
+          (v.z() >> Leaf::LOG2DIM) != (c.z() >> Leaf::LOG2DIM))
+        continue;
+      if (acc.isValueOn(v) && visit({v.x(), v.y(), v.z()}, acc.getValue(v), voxels.time(), voxels.next()))
+        return true;
+    } while (voxels.step());
+  } while (nodes.step());
+  return false;
 }
 
 }  // namespace ps

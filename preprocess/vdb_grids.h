@@ -35,7 +35,20 @@ class SparseIntGrid {
   /// grids: the file's random UUID is replaced by one derived from the content. Atomic (.partial + rename).
   void write(const std::string& path, const std::string& name, double voxel_size, const glm::dvec3& origin) const;
   /// Reads grid `name` of a .vdb file. Throws InputError.
+  ///
+  /// A grid read from a file keeps its transform; trace() works in its world coordinates.
   static SparseIntGrid read(const std::string& path, const std::string& name);
+
+  /// The active voxels that the ray origin + t * dir (world coordinates through the grid's transform, as
+  /// write() sets it; index space for a grid never written or read) crosses for t in [t0, t1], in order
+  /// along the ray: visit(cell, value, t_enter, t_exit) for each until it returns true. Empty space is
+  /// skipped a leaf node (8^3 voxels) at a time (OpenVDB's DDA, Amanatides-Woo). Returns whether a visit
+  /// returned true. `dir` need not be unit length; t is in its units.
+  /// Side of a voxel in world units (1 for a grid never written or read).
+  double voxel_size() const;
+
+  using RayVisit = std::function<bool(const glm::ivec3& cell, std::int32_t value, double t_enter, double t_exit)>;
+  bool trace(const glm::dvec3& origin, const glm::dvec3& dir, double t0, double t1, const RayVisit& visit) const;
 
  private:
   struct Impl;

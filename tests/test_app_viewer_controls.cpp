@@ -202,5 +202,81 @@ TEST(ViewerControls, LightingPresetsCycle) {
   }
 }
 
+
+TEST(ViewerControls, DoubleClickRecentresOnThePickedPoint) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  v.set_viewport(800, 600);
+  int asked = 0;
+  double asked_x = 0.0;
+  v.set_picker([&](const render::Camera&, double x, double) -> std::optional<glm::dvec3> {
+    ++asked;
+    asked_x = x;
+    return glm::dvec3(0.5, 0.25, 0.0);
+  });
+  EXPECT_FALSE(v.press(MouseButton::left, false, 100, 100, 1.0));
+  v.release(MouseButton::left);
+  EXPECT_EQ(asked, 0) << "one click picks nothing";
+  EXPECT_FALSE(v.press(MouseButton::left, false, 101, 100, 1.0 + 2 * ViewerControls::kDoubleClickSeconds));
+  v.release(MouseButton::left);
+  EXPECT_EQ(asked, 0) << "too slow";
+  EXPECT_FALSE(v.press(MouseButton::left, false, 140, 100, 1.0 + 2 * ViewerControls::kDoubleClickSeconds + 0.1));
+  v.release(MouseButton::left);
+  EXPECT_EQ(asked, 0) << "too far apart";
+  const glm::dvec3 eye = v.camera().eye;
+  EXPECT_TRUE(v.press(MouseButton::left, false, 141, 101, 1.0 + 2 * ViewerControls::kDoubleClickSeconds + 0.2));
+  v.release(MouseButton::left);
+  EXPECT_EQ(asked, 1);
+  EXPECT_EQ(asked_x, 141.0);
+  expect_near(v.camera().target, {0.5, 0.25, 0.0});
+  expect_near(v.camera().eye, eye);  // the eye stays; the view turns
+  v.orbit(0.7, 0.2);  // now about the picked point
+  expect_near(v.camera().target, {0.5, 0.25, 0.0});
+  EXPECT_NEAR(glm::length(v.camera().eye - glm::dvec3(0.5, 0.25, 0.0)), glm::length(eye - glm::dvec3(0.5, 0.25, 0.0)),
+              1e-9);
+}
+
+TEST(ViewerControls, FrameAllFitsTheBoundsAlongTheViewDirection) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  v.set_viewport(800, 600);
+  v.orbit(0.4, 0.1);
+  v.pan(300, -200);
+  v.zoom(-6);
+  const glm::dvec3 dir = glm::normalize(v.camera().eye - v.camera().target);
+  v.frame_all();
+  const render::Camera c = v.camera();
+  expect_near(c.target, {0, 0, 0});
+  expect_near(glm::normalize(c.eye - c.target), dir);
+  // The sphere of radius sqrt(3) touches the vertical field of view (the narrower one at 800x600).
+  const double half = 0.5 * c.fov_y_deg * kPi / 180.0;
+  EXPECT_NEAR(std::sqrt(3.0) / glm::length(c.eye), std::sin(half) / 1.02, 1e-9);
+}
+
+TEST(ViewerControls, FlyLooksAboutTheEyeAndMovesAlongTheView) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  v.set_viewport(800, 600);
+  v.set_fly(true);
+  const render::Camera before = v.camera();
+  const glm::dmat3 frame = glm::transpose(before.rotation());  // columns: right, up, back
+  v.press(MouseButton::left, false, 400, 300);
+  EXPECT_TRUE(v.move(440, 280));  // drag right and up: look right and up
+  v.release(MouseButton::left);
+  const render::Camera after = v.camera();
+  expect_near(after.eye, before.eye);  // looking turns about the eye
+  const glm::dvec3 fwd = glm::normalize(after.target - after.eye);
+  EXPECT_GT(glm::dot(fwd, frame[0]), 0.0) << "right";
+  EXPECT_GT(glm::dot(fwd, frame[1]), 0.0) << "up";
+  EXPECT_NEAR(glm::length(after.target - after.eye), glm::length(before.target - before.eye), 1e-9);
+
+  const glm::dvec3 right = glm::transpose(after.rotation())[0];
+  v.fly(1.0, 0.5, 2.0);
+  expect_near(v.camera().eye, after.eye + 2.0 * fwd + 1.0 * right);
+  expect_near(v.camera().target - v.camera().eye, after.target - after.eye);
+  v.set_fly(false);
+  v.press(MouseButton::left, false, 0, 0);
+  v.move(50, 0);
+  EXPECT_TRUE(v.orbiting());
+  expect_near(v.camera().target, after.target + 2.0 * fwd + 1.0 * right);  // orbiting turns about the target
+}
+
 }  // namespace
 }  // namespace ps::app

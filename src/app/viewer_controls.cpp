@@ -56,11 +56,25 @@ void ViewerControls::set_viewport(int width, int height) {
   viewport_h_ = std::max(height, 1);
 }
 
-void ViewerControls::press(MouseButton button, bool shift, double x, double y) {
-  if (state_ != State::idle) return;  // a second button during a drag changes nothing
+bool ViewerControls::press(MouseButton button, bool shift, double x, double y, double time_s) {
+  if (state_ != State::idle) return false;  // a second button during a drag changes nothing
+  bool recentred = false;
+  if (button == MouseButton::left && !shift && time_s >= 0.0) {
+    const bool twice = time_s - last_click_time_ <= kDoubleClickSeconds &&
+                       std::hypot(x - last_click_x_, y - last_click_y_) <= kDoubleClickPixels;
+    if (twice && picker_) {
+      if (const std::optional<glm::dvec3> p = picker_(camera(), x, y)) {
+        recenter(*p);
+        recentred = true;
+      }
+    }
+    last_click_time_ = twice ? -1e9 : time_s;  // a third click starts a new pair
+    last_click_x_ = x, last_click_y_ = y;
+  }
   state_ = button == MouseButton::left && !shift ? State::orbiting : State::panning;
   drag_button_ = button;
   last_x_ = x, last_y_ = y;
+  return recentred;
 }
 
 void ViewerControls::release(MouseButton button) {
@@ -73,7 +87,10 @@ bool ViewerControls::move(double x, double y) {
   if (state_ == State::idle || (dx == 0.0 && dy == 0.0)) return false;
   if (state_ == State::orbiting) {
     const double per_pixel = std::numbers::pi / double(viewport_h_);
-    orbit(-dx * per_pixel, dy * per_pixel);  // grab the model: drag right turns it right, down tips it forward
+    if (fly_)
+      look(-dx * per_pixel, -dy * per_pixel);  // drag right looks right, drag up looks up
+    else
+      orbit(-dx * per_pixel, dy * per_pixel);  // grab the model: drag right turns it right, down tips it forward
   } else {
     pan(dx, dy);
   }
@@ -140,6 +157,45 @@ void ViewerControls::zoom(double steps) {
                               kMaxDistance * home_distance_);
   cam_.eye = cam_.target + d * back;
   moved_ = true;
+}
+
+void ViewerControls::recenter(const glm::dvec3& point) {
+  const glm::dvec3 offset = cam_.eye - point;
+  if (!(glm::length(offset) > 1e-9 * std::max(home_distance_, 1e-300))) return;
+  const glm::dvec3 back = glm::normalize(offset);
+  glm::dvec3 up = cam_.up - glm::dot(cam_.up, back) * back;
+  if (!(glm::length(up) > 1e-6)) up = world_up_ - glm::dot(world_up_, back) * back;
+  if (!(glm::length(up) > 1e-6)) return;  // looking along world up at a point straight below: keep the view
+  cam_.target = point;
+  cam_.up = glm::normalize(up);
+  moved_ = true;
+}
+
+void ViewerControls::frame_all() {
+  const double half_y = 0.5 * cam_.fov_y_deg * std::numbers::pi / 180.0;
+  const double half_x = std::atan(std::tan(half_y) * double(viewport_w_) / double(viewport_h_));
+  const double d = radius_ / std::sin(std::min(half_x, half_y)) * 1.02;
+  const glm::dvec3 back = axes_of(cam_).back;
+  cam_.target = center_;
+  cam_.eye = center_ + d * back;
+  moved_ = true;
+}
+
+void ViewerControls::fly(double forward, double right, double distance) {
+  if (forward == 0.0 && right == 0.0) return;
+  const Axes a = axes_of(cam_);
+  const glm::dvec3 delta = (-forward * a.back + right * a.right) * distance;
+  cam_.eye += delta;
+  cam_.target += delta;
+  moved_ = true;
+}
+
+void ViewerControls::look(double yaw, double pitch) {
+  // Turning about the eye is orbiting the eye about the target with the roles swapped.
+  // offset = view direction: raising it looks up, and the yaw that moves an eye right turns a view right.
+  std::swap(cam_.eye, cam_.target);
+  orbit(yaw, pitch);
+  std::swap(cam_.eye, cam_.target);
 }
 
 render::Camera ViewerControls::camera() const {

@@ -8,6 +8,8 @@
 
 #include <glm/glm.hpp>
 
+#include <functional>
+#include <optional>
 #include <vector>
 
 namespace ps::app {
@@ -25,6 +27,11 @@ enum class MouseButton { left, right, middle };
 /// horizon (the view never turns upside down). Pan moves eye and target together so that the
 /// point at target depth follows the cursor. Zoom scales the eye-target distance, which never drops below
 /// 1e-4 of the home distance nor exceeds 1e4 of it: the eye never reaches or passes the target.
+///
+/// Fly mode (set_fly): a left drag turns the view about the eye instead (yaw about world_up, pitch within
+/// the same limits), and fly() moves eye and target together along the view and right axes.
+/// A double click (two left presses within kDoubleClickSeconds and kDoubleClickPixels) asks the picker
+/// for the surface point under the cursor and re-centres the orbit there (recenter()).
 class ViewerControls {
  public:
   /// `home`: the starting camera (what reset() restores); `world_up`: the turntable axis (non-zero);
@@ -35,13 +42,34 @@ class ViewerControls {
   /// Window size in cursor units; scales drags (a drag over the full height orbits 180 degrees).
   void set_viewport(int width, int height);
 
-  void press(MouseButton button, bool shift, double x, double y);
+  /// `time_s`: the event's time in seconds (any monotonic clock) for double-click detection; negative
+  /// times never make a double click. Returns true when this press re-centred the orbit.
+  bool press(MouseButton button, bool shift, double x, double y, double time_s = -1.0);
   void release(MouseButton button);
   /// Cursor moved; returns true when the camera changed.
   bool move(double x, double y);
   /// Scroll by `steps` (positive = towards the target); returns true when the camera changed.
   bool scroll(double steps);
   void reset();
+
+  /// The surface point seen through cursor position (x, y) by `camera`, or nothing (double-click picking).
+  using Picker = std::function<std::optional<glm::dvec3>(const render::Camera& camera, double x, double y)>;
+  void set_picker(Picker picker) { picker_ = std::move(picker); }
+  static constexpr double kDoubleClickSeconds = 0.4, kDoubleClickPixels = 5.0;
+
+  /// Orbit about `point` from now on: the eye stays, the view turns to look at it. Ignored when `point`
+  /// is (nearly) the eye.
+  void recenter(const glm::dvec3& point);
+  /// Frames the bounds: the same view direction, target at the bounds' centre, at the distance where
+  /// their bounding sphere fills the narrower field of view (as orbit_camera places it).
+  void frame_all();
+  /// Fly mode on or off (what a left drag does; see the class comment).
+  void set_fly(bool on) { fly_ = on; }
+  bool flying() const { return fly_; }
+  /// Moves eye and target by (forward, right) x `distance` along the view and right axes.
+  void fly(double forward, double right, double distance);
+  /// Turns the view about the eye (fly mode's look): yaw about world up, pitch about the right axis.
+  void look(double yaw, double pitch);
 
   /// The operations the events map to, for scripted use and tests. Angles in radians; a positive yaw
   /// moves the eye to its right, a positive pitch raises it. Pan in cursor units (right, down).
@@ -65,8 +93,10 @@ class ViewerControls {
   glm::dvec3 world_up_;
   glm::dvec3 center_;
   double radius_, home_distance_;
-  bool moved_ = false;
+  bool moved_ = false, fly_ = false;
   State state_ = State::idle;
+  Picker picker_;
+  double last_click_time_ = -1e9, last_click_x_ = 0.0, last_click_y_ = 0.0;
   MouseButton drag_button_ = MouseButton::left;
   double last_x_ = 0.0, last_y_ = 0.0;
   int viewport_w_ = 1, viewport_h_ = 1;

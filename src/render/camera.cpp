@@ -36,6 +36,14 @@ glm::dmat4 Camera::projection(double aspect) const {
   return p;
 }
 
+glm::dvec3 pixel_ray(const Camera& camera, double x, double y, int width, int height) {
+  const double t = std::tan(0.5 * camera.fov_y_deg * std::numbers::pi / 180.0);
+  const double aspect = double(width) / double(height);
+  const double ndc_x = 2.0 * x / double(width) - 1.0, ndc_y = 1.0 - 2.0 * y / double(height);
+  const glm::dvec3 eye_dir(ndc_x * t * aspect, ndc_y * t, -1.0);
+  return glm::normalize(glm::transpose(camera.rotation()) * eye_dir);  // eye to world: the inverse rotation
+}
+
 Camera orbit_camera(const Bounds& bounds, double azimuth_deg, double elevation_deg, const glm::dvec3& up,
                     double aspect, double fov_y_deg) {
   Camera cam;

@@ -32,6 +32,11 @@ struct Camera {
 Camera orbit_camera(const Bounds& bounds, double azimuth_deg, double elevation_deg, const glm::dvec3& up,
                     double aspect, double fov_y_deg = 40.0);
 
+/// World-space direction (unit length) of the ray from the eye through the point (x, y) of a width x
+/// height image (pixels, origin at the top-left corner, y down; pixel centres at half-integers), as
+/// `camera.projection(width / height)` maps it.
+glm::dvec3 pixel_ray(const Camera& camera, double x, double y, int width, int height);
+
 /// Reads {"eye":[x,y,z],"target":[x,y,z],"up":[x,y,z],"fov_y":deg,"near":n,"far":f} (near, far, up and
 /// fov_y optional). Throws InputError naming the file and the problem.
 Camera read_camera_json(const std::string& path);

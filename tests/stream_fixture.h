@@ -11,7 +11,11 @@
 #include "test_tmp.h"
 #include "xyz_fixture.h"
 
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace ps::test {
 
@@ -56,6 +60,49 @@ inline std::vector<render::Camera> terrain_flight(int count) {
     path.push_back(terrain_camera(x, y, 120.0 - 60.0 * t, x + 150.0, y + 200.0));
   }
   return path;
+}
+
+/// A camera path file (docs/FORMAT.md) of one camera per frame.
+inline std::string camera_path_file(const std::string& name, const std::vector<render::Camera>& cams) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "{\"fov_y\": 45, \"frames\": [";
+  for (std::size_t i = 0; i < cams.size(); ++i) {
+    const render::Camera& c = cams[i];
+    s << (i ? ",\n" : "\n") << "{\"eye\": [" << c.eye.x << ", " << c.eye.y << ", " << c.eye.z << "], \"target\": ["
+      << c.target.x << ", " << c.target.y << ", " << c.target.z << "], \"up\": [" << c.up.x << ", " << c.up.y << ", "
+      << c.up.z << "]}";
+  }
+  s << "]}\n";
+  return test::write_scratch_file(name, s.str());
+}
+
+/// A camera file of `render --camera`.
+inline std::string camera_file(const std::string& name, const render::Camera& c) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "{\"eye\": [" << c.eye.x << ", " << c.eye.y << ", " << c.eye.z << "], \"target\": [" << c.target.x << ", "
+    << c.target.y << ", " << c.target.z << "], \"up\": [" << c.up.x << ", " << c.up.y << ", " << c.up.z
+    << "], \"fov_y\": " << c.fov_y_deg << "}\n";
+  return test::write_scratch_file(name, s.str());
+}
+
+/// CSV rows as column -> values.
+inline std::map<std::string, std::vector<std::string>> read_csv(const std::string& path) {
+  std::ifstream f(path);
+  std::string line;
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<std::string>> out;
+  for (int row = 0; std::getline(f, line); ++row) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (row == 0)
+      names = cells;
+    else
+      for (std::size_t i = 0; i < cells.size() && i < names.size(); ++i) out[names[i]].push_back(cells[i]);
+  }
+  return out;
 }
 
 }  // namespace ps::test

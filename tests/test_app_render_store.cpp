@@ -25,46 +25,10 @@ test::CommandResult ps_run(const std::string& args) {
   return test::run_command(std::string(PHONGSPLAT_BINARY) + " " + args, "app_render_store");
 }
 
-std::string camera_path_file(const std::string& name, const std::vector<render::Camera>& cams) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "{\"fov_y\": 45, \"frames\": [";
-  for (std::size_t i = 0; i < cams.size(); ++i) {
-    const render::Camera& c = cams[i];
-    s << (i ? ",\n" : "\n") << "{\"eye\": [" << c.eye.x << ", " << c.eye.y << ", " << c.eye.z << "], \"target\": ["
-      << c.target.x << ", " << c.target.y << ", " << c.target.z << "], \"up\": [" << c.up.x << ", " << c.up.y << ", "
-      << c.up.z << "]}";
-  }
-  s << "]}\n";
-  return test::write_scratch_file(name, s.str());
-}
+using test::camera_file;
+using test::camera_path_file;
+using test::read_csv;
 
-std::string camera_file(const std::string& name, const render::Camera& c) {
-  std::ostringstream s;
-  s.precision(17);
-  s << "{\"eye\": [" << c.eye.x << ", " << c.eye.y << ", " << c.eye.z << "], \"target\": [" << c.target.x << ", "
-    << c.target.y << ", " << c.target.z << "], \"up\": [" << c.up.x << ", " << c.up.y << ", " << c.up.z
-    << "], \"fov_y\": " << c.fov_y_deg << "}\n";
-  return test::write_scratch_file(name, s.str());
-}
-
-/// CSV rows as column -> values.
-std::map<std::string, std::vector<std::string>> read_csv(const std::string& path) {
-  std::ifstream f(path);
-  std::string line;
-  std::vector<std::string> names;
-  std::map<std::string, std::vector<std::string>> out;
-  for (int row = 0; std::getline(f, line); ++row) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (row == 0)
-      names = cells;
-    else
-      for (std::size_t i = 0; i < cells.size() && i < names.size(); ++i) out[names[i]].push_back(cells[i]);
-  }
-  return out;
-}
 
 const char* kBackground = " --background 1,0,1";  // magenta: a pixel is covered when it is not exactly that
 

@@ -126,7 +126,7 @@ TEST(AppView, ScreenshotShowsTheModelAsRenderDoes) {
   const std::string options = " --samples 20000 --size 320x240 --quiet";
   const std::string shot = tmp("view.png"), reference = tmp("render.png"), stats = tmp("render.json");
   fs::remove(shot);
-  const CommandResult v = run(kXvfb, "view " + input + options + " --frames 3 --screenshot " + shot);
+  const CommandResult v = run(kXvfb, "view " + input + options + " --frames 3 --no-hud --screenshot " + shot);
   ASSERT_EQ(v.status, 0) << v.out << v.err;
   ASSERT_TRUE(fs::exists(shot));
   const Png img = read_png(shot);

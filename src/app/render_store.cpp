@@ -3,6 +3,8 @@
 // path draws every frame, as the runtime would show it, and writes one CSV row per frame.
 #include "app/render_store.h"
 
+#include "app/store_view.h"
+
 #include "io/json.h"
 #include "io/store_format.h"
 #include "render/camera_path.h"
@@ -38,23 +40,6 @@ std::string csv_row(std::size_t index, const render::StreamFrame& f) {
 void warn_once(std::set<std::string>& seen, const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings)
     if (seen.insert(w).second) std::fprintf(stderr, "phongsplat: warning: %s\n", w.c_str());
-}
-
-/// The input's bounds as meta.json records them (what --view frames), else `fallback`.
-Bounds data_bounds(const Store& store, const Bounds& fallback) {
-  const JsonValue* b = store.meta().find("bounds");
-  const JsonValue* lo = b ? b->find("min") : nullptr;
-  const JsonValue* hi = b ? b->find("max") : nullptr;
-  if (!lo || !hi || !lo->is_array() || !hi->is_array() || lo->as_array().size() != 3 || hi->as_array().size() != 3)
-    return fallback;
-  Bounds out;
-  for (int i = 0; i < 3; ++i) {
-    const JsonValue &l = lo->as_array()[std::size_t(i)], &h = hi->as_array()[std::size_t(i)];
-    if (!l.is_number() || !h.is_number()) return fallback;
-    out.min[i] = l.as_number();
-    out.max[i] = h.as_number();
-  }
-  return out.empty() ? fallback : out;
 }
 
 void write_image(const std::string& path, const render::RenderTarget& target) {
@@ -96,7 +81,7 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
   } catch (const stream::BudgetError& e) {
     throw UsageError(e.what());
   }
-  const Bounds bounds = data_bounds(store, streamer->hierarchy()[0].bounds);
+  const Bounds bounds = store_data_bounds(store, streamer->hierarchy()[0].bounds);
   if (job.orbit_frames > 0) {
     // Once around the store from --view, closing in from the framing distance to half of it.
     const double aspect = double(view.width) / double(view.height);

@@ -40,6 +40,17 @@ const std::vector<Splat>* StorePicker::leaf_splats(std::int32_t leaf) const {
   }
 }
 
+std::optional<PickHit> StorePicker::pick_voxel(const glm::dvec3& origin, const glm::dvec3& dir) const {
+  std::optional<PickHit> hit;
+  grid_.trace(origin, dir, 0.0, std::numeric_limits<double>::max(),
+              [&](const glm::ivec3&, std::int32_t leaf, double t_enter, double t_exit) {
+                const double t = 0.5 * (t_enter + t_exit);
+                hit = PickHit{origin + t * dir, t, leaf, false};
+                return true;
+              });
+  return hit;
+}
+
 std::optional<PickHit> StorePicker::pick(const glm::dvec3& origin, const glm::dvec3& dir) const {
   std::optional<PickHit> first_voxel;
   std::optional<PickHit> best;

@@ -36,6 +36,9 @@ class StorePicker {
   /// damaged leaf is passed over.
   std::optional<PickHit> pick(const glm::dvec3& origin, const glm::dvec3& dir) const;
 
+  /// The first occupied voxel along the ray only (the middle of its stretch), from memory: no file is read.
+  std::optional<PickHit> pick_voxel(const glm::dvec3& origin, const glm::dvec3& dir) const;
+
   double voxel_size() const { return grid_.voxel_size(); }
 
  private:

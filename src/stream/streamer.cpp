@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 namespace ps::stream {
@@ -254,6 +255,13 @@ bool Streamer::prime(FramePlan& plan) {
     done &= slots_[std::size_t(n)].failed || slots_[std::size_t(n)].resident(hierarchy_[n]);
   if (done && plan.uploads.empty()) primed_ = true;
   return !primed_;
+}
+
+std::uint64_t Streamer::retune(double sse_px, std::uint64_t splats) {
+  if (!(sse_px > 0.0) || !std::isfinite(sse_px)) throw std::invalid_argument("SSE threshold must be positive");
+  config_.sse_px = sse_px;
+  config_.budgets.splats = std::max(splats, minimum_budgets(hierarchy_).splats);
+  return config_.budgets.splats;
 }
 
 FramePlan Streamer::frame(const StreamView& view) {

@@ -100,6 +100,10 @@ class Streamer {
   /// One frame for `view`.
   FramePlan frame(const StreamView& view);
 
+  /// Changes the screen-space error threshold (> 0) and the splat budget between frames (the viewer's
+  /// keys); a budget below what the root needs is raised to it. Returns the splat budget now in force.
+  std::uint64_t retune(double sse_px, std::uint64_t splats);
+
   const Hierarchy& hierarchy() const { return hierarchy_; }
   const StreamConfig& config() const { return config_; }
   /// First byte of node `n`'s payload in the pool (valid while the node is resident).

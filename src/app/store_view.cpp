@@ -1,0 +1,113 @@
+#include "app/store_view.h"
+
+#include "app/args.h"
+#include "io/input_error.h"
+#include "io/json.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace ps::app {
+
+Bounds store_data_bounds(const Store& store, const Bounds& fallback) {
+  const JsonValue* b = store.meta().find("bounds");
+  const JsonValue* lo = b ? b->find("min") : nullptr;
+  const JsonValue* hi = b ? b->find("max") : nullptr;
+  if (!lo || !hi || !lo->is_array() || !hi->is_array() || lo->as_array().size() != 3 || hi->as_array().size() != 3)
+    return fallback;
+  Bounds out;
+  for (int i = 0; i < 3; ++i) {
+    const JsonValue &l = lo->as_array()[std::size_t(i)], &h = hi->as_array()[std::size_t(i)];
+    if (!l.is_number() || !h.is_number()) return fallback;
+    out.min[i] = l.as_number();
+    out.max[i] = h.as_number();
+  }
+  return out.empty() ? fallback : out;
+}
+
+StoreContent::StoreContent(const std::string& dir, const stream::StreamConfig& config) : store_(dir) {
+  std::vector<std::string> damage;
+  for (std::size_t i = 0; i < store_.nodes().size(); ++i)
+    if (!store_.damage(i).empty()) damage.push_back(store_.damage(i) + "; its ancestors are drawn instead");
+  warn(damage);
+  try {
+    streamer_ = std::make_unique<stream::Streamer>(store_, config);
+  } catch (const stream::BudgetError& e) {
+    throw UsageError(e.what());
+  }
+  bounds_ = store_data_bounds(store_, streamer_->hierarchy()[0].bounds);
+  renderer_ = std::make_unique<render::StreamRenderer>(*streamer_);
+  warn(renderer_->prime());
+  try {
+    picker_ = std::make_unique<StorePicker>(store_);
+  } catch (const InputError& e) {
+    warn({std::string(e.what()) + "; picking uses the loaded splats only"});
+  }
+}
+
+void StoreContent::warn(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) {
+    if (std::find(warned_.begin(), warned_.end(), w) != warned_.end()) continue;
+    warned_.push_back(w);
+    std::fprintf(stderr, "phongsplat: warning: %s\n", w.c_str());
+  }
+}
+
+render::FrameStats StoreContent::draw(const render::Camera& camera, render::RenderTarget& target,
+                                      const render::RenderSettings& settings) {
+  last_ = renderer_->render(camera, target, settings);
+  if (!last_.warnings.empty()) warn(last_.warnings);
+  return last_.render;
+}
+
+bool StoreContent::settling() const { return !last_.stream.complete || last_.stream.upload_bytes > 0; }
+
+void StoreContent::describe(std::vector<std::string>& lines) const {
+  const stream::StreamStats& s = last_.stream;
+  const stream::StreamConfig& c = streamer_->config();
+  char buf[160];
+  lines.push_back(count_text(double(s.splats_drawn)) + " splats (budget " + count_text(double(c.budgets.splats)) +
+                  "), " + std::to_string(s.nodes_drawn) + " nodes drawn");
+  lines.push_back("GPU " + size_text(double(s.gpu_bytes)) + " / " + size_text(double(c.budgets.gpu_bytes)) +
+                  ", cache " + size_text(double(s.cache_bytes)) + " / " + size_text(double(c.budgets.cache_bytes)));
+  lines.push_back("upload " + size_text(double(s.upload_bytes)) + " / " + size_text(double(c.budgets.upload_bytes)) +
+                  " a frame, " + std::to_string(s.nodes_missing) + " nodes loading" +
+                  (s.nodes_failed ? ", " + std::to_string(s.nodes_failed) + " unreadable" : ""));
+  std::snprintf(buf, sizeof buf, "SSE %.3g px (worst drawn %.3g px)%s", c.sse_px, s.max_sse_px,
+                s.complete ? "" : ", refining");
+  lines.push_back(buf);
+}
+
+std::optional<glm::dvec3> StoreContent::pick(const render::Camera& camera, const render::RenderTarget& target,
+                                             double x, double y) {
+  if (picker_) {
+    const glm::dvec3 d = render::pixel_ray(camera, x, y, target.width(), target.height());
+    if (const std::optional<PickHit> hit = picker_->pick(camera.eye, d)) return hit->point;
+    return std::nullopt;
+  }
+  return pick_from_depth(camera, target, x, y);
+}
+
+std::optional<double> StoreContent::surface_distance(const glm::dvec3& eye, const glm::dvec3& dir) const {
+  if (!picker_) return std::nullopt;
+  if (const std::optional<PickHit> hit = picker_->pick_voxel(eye, dir)) return hit->t;
+  return std::nullopt;
+}
+
+std::optional<std::string> StoreContent::scale_sse(double factor) {
+  const stream::StreamConfig& c = streamer_->config();
+  const double sse = std::clamp(c.sse_px * factor, 1.0 / 64.0, 1024.0);
+  streamer_->retune(sse, c.budgets.splats);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "SSE threshold: %.3g px", sse);
+  return buf;
+}
+
+std::optional<std::string> StoreContent::scale_splat_budget(double factor) {
+  const stream::StreamConfig& c = streamer_->config();
+  const double want = std::clamp(double(c.budgets.splats) * factor, 1.0, 4e9);
+  const std::uint64_t got = streamer_->retune(c.sse_px, std::uint64_t(want));
+  return "splat budget: " + count_text(double(got)) + (double(got) > want ? " (the root's size, the least)" : "");
+}
+
+}  // namespace ps::app

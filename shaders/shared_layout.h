@@ -35,9 +35,13 @@
 // Accumulation targets.
 #define PS_OUT_COLOR 0   // rgb = sum w * lit colour (linear), a = sum w
 #define PS_OUT_NORMAL 1  // rgb = sum w * eye-space normal, a = sum w * eye distance along -z
+#define PS_OUT_COVER 2   // fades: r = max fade weight of ordinary splats, g = max weight of blend-only ones
+#define PS_OUT_BLEND 3   // fades: the blend-only splats' rgb = sum w * lit colour, a = sum w
 
 #define PS_TEX_COLOR 0   // normalization pass inputs
 #define PS_TEX_NORMAL 1
+#define PS_TEX_COVER 2
+#define PS_TEX_BLEND 3
 
 #define PS_MAX_LIGHTS 4
 

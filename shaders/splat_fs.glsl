@@ -17,12 +17,15 @@ flat in vec3 f_unit_v;
 flat in vec3 f_normal;
 flat in vec2 f_tilt;
 flat in vec4 f_color;
+flat in float f_weight;
 flat in vec3 f_clip0;
 flat in vec3 f_clip1;
 flat in float f_radius;
 
 layout(location = PS_OUT_COLOR) out vec4 out_color;
 layout(location = PS_OUT_NORMAL) out vec4 out_normal;
+layout(location = PS_OUT_COVER) out vec2 out_cover;  // fades: (weight, 0), or (0, weight) when blend-only
+layout(location = PS_OUT_BLEND) out vec4 out_blend;  // fades: what a blend-only splat accumulates
 
 void main() {
   vec3 qn = near_plane_point(gl_FragCoord.xy);
@@ -43,6 +46,8 @@ void main() {
   gl_FragDepth = depth_of(q + normalize(q) * (frame.params.z * f_radius));
   out_color = vec4(0.0);
   out_normal = vec4(0.0);
+  out_cover = vec2(0.0);
+  out_blend = vec4(0.0);
 #else
   gl_FragDepth = depth_of(q);
 #ifdef MODE_PHONG
@@ -59,7 +64,12 @@ void main() {
 #else
   float w = 1.0;
 #endif
-  out_color = vec4(lit * w, w);
-  out_normal = vec4(n * w, -q.z * w);
+  // A node's fade weight f_weight (stream/fade.h) goes to the coverage only: the normalization pass mixes
+  // the ordinary splats with the blend-only ones (negative f_weight, fading parents) by it.
+  bool blend_only = f_weight < 0.0;
+  out_color = blend_only ? vec4(0.0) : vec4(lit * w, w);
+  out_normal = blend_only ? vec4(0.0) : vec4(n * w, -q.z * w);
+  out_blend = blend_only ? vec4(lit * w, w) : vec4(0.0);
+  out_cover = blend_only ? vec2(0.0, -f_weight) : vec2(f_weight, 0.0);
 #endif
 }

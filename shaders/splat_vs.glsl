@@ -23,7 +23,7 @@ layout(location = PS_ATTR_COMPACT0) in uvec4 a_words0;
 layout(location = PS_ATTR_COMPACT1) in uvec4 a_words1;
 struct NodeDraw {
   vec4 cell_min_eye;  // xyz: R (cell min - eye); w: node scale S
-  vec4 extent;        // xyz: cell max - cell min
+  vec4 extent;        // xyz: cell max - cell min; w: blending weight (fades)
 };
 layout(std430, binding = PS_SSBO_NODE_DRAWS) readonly buffer NodeDraws { NodeDraw draws[]; } node_draws;
 #else
@@ -49,6 +49,7 @@ flat out vec3 f_unit_v;
 flat out vec3 f_normal;
 flat out vec2 f_tilt;
 flat out vec4 f_color;
+flat out float f_weight;  // scales the Gaussian weight (a store node's fade; 1 otherwise)
 flat out vec3 f_clip0;
 flat out vec3 f_clip1;
 flat out float f_radius;  // larger radius, for the visibility offset
@@ -79,12 +80,14 @@ void main() {
   vec2 tilt = s.tilt;
   vec4 color = vec4(s.color, 1.0);
   vec3 clip0 = s.clip0, clip1 = s.clip1;
+  float weight = node.extent.w;
 #else
   vec3 c = r * a_center + origin_eye, U = r * a_axis_u, V = r * a_axis_v;
   vec3 nrm = r * a_normal;
   vec2 tilt = a_tilt;
   vec4 color = a_color;
   vec3 clip0 = a_clip0, clip1 = a_clip1;
+  float weight = 1.0;
 #endif
   float ru = length(U), rv = length(V);
   gl_Position = vec4(2.0, 2.0, 0.0, 1.0);  // all four corners off screen: the splat is culled
@@ -116,6 +119,7 @@ void main() {
   f_normal = nrm;
   f_tilt = tilt;
   f_color = color;
+  f_weight = weight;  // negative: blend-only (a fading parent), weight -f_weight
   f_clip0 = clip0;
   f_clip1 = clip1;
   f_radius = max(ru, rv);

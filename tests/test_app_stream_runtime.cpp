@@ -38,10 +38,32 @@ int octant_of(const stream::StreamNode& n, std::uint32_t i) {
 void expect_each_region_once(const Hierarchy& h, const stream::DrawnCut& cut, const stream::StreamView& view) {
   const std::set<std::int32_t> active(cut.active.begin(), cut.active.end());
   std::map<std::int32_t, std::vector<std::uint32_t>> drawn;  // node -> splats drawn per octant (leaf: [0])
+  std::map<std::int32_t, float> weight;  // node -> the weight of its ordinary ranges
+  for (const stream::DrawRange& r : cut.ranges)
+    if (!r.blend_only) {
+      EXPECT_TRUE(!weight.count(r.node) || weight[r.node] == r.weight) << "one weight per node";
+      weight[r.node] = r.weight;
+    }
   for (const stream::DrawRange& r : cut.ranges) {
     const stream::StreamNode& n = h[r.node];
     ASSERT_LE(r.first + r.count, n.splats);
     ASSERT_TRUE(active.count(r.node)) << "an inactive node draws";
+    if (r.blend_only) {
+      // A fade: exactly the parent's octant of an active child, whose weight it complements.
+      const int o = octant_of(n, r.first);
+      ASSERT_GE(o, 0);
+      EXPECT_EQ(r.first, n.octant_begin(o));
+      EXPECT_EQ(r.count, n.octant_count[std::size_t(o)]);
+      const std::int32_t c = n.child[std::size_t(o)];
+      ASSERT_GE(c, 0);
+      EXPECT_TRUE(active.count(c));
+      EXPECT_GT(r.weight, 0.0f);
+      EXPECT_LT(r.weight, 1.0f);
+      if (weight.count(c)) {
+        EXPECT_FLOAT_EQ(r.weight + weight[c], 1.0f);
+      }
+      continue;
+    }
     auto& per = drawn[r.node];
     per.resize(8, 0);
     for (std::uint32_t i = r.first; i < r.first + r.count; ++i) ++per[std::size_t(n.leaf ? 0 : octant_of(n, i))];

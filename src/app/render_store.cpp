@@ -23,17 +23,18 @@ namespace {
 
 const char* kCsvHeader =
     "frame,splats_drawn,nodes_drawn,upload_bytes,gpu_bytes,cache_bytes,resident_splats,max_sse_px,nodes_wanted,"
-    "nodes_missing,nodes_skipped,nodes_failed,loads_cancelled,complete,ms_select,ms_load_wait,ms_upload,ms_draw\n";
+    "nodes_missing,nodes_skipped,nodes_failed,loads_cancelled,complete,ms_select,ms_load_wait,ms_upload,ms_draw,"
+    "nodes_fading,splats_fading\n";
 
 std::string csv_row(std::size_t index, const render::StreamFrame& f) {
   const stream::StreamStats& s = f.stream;
   char buf[512];
-  std::snprintf(buf, sizeof buf, "%zu,%llu,%u,%llu,%llu,%llu,%llu,%.6g,%u,%u,%u,%u,%u,%d,%.3f,%.3f,%.3f,%.3f\n", index,
+  std::snprintf(buf, sizeof buf, "%zu,%llu,%u,%llu,%llu,%llu,%llu,%.6g,%u,%u,%u,%u,%u,%d,%.3f,%.3f,%.3f,%.3f,%u,%llu\n", index,
                 (unsigned long long)s.splats_drawn, s.nodes_drawn, (unsigned long long)s.upload_bytes,
                 (unsigned long long)s.gpu_bytes, (unsigned long long)s.cache_bytes,
                 (unsigned long long)s.resident_splats, s.max_sse_px, s.nodes_wanted, s.nodes_missing, s.nodes_skipped,
                 s.nodes_failed, s.loads_cancelled, s.complete ? 1 : 0, s.ms_select, s.ms_load_wait, f.ms_upload,
-                f.ms_draw);
+                f.ms_draw, s.nodes_fading, (unsigned long long)s.splats_fading);
   return buf;
 }
 
@@ -74,7 +75,7 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
   if (job.camera_path)
     cameras = render::read_camera_path(*job.camera_path);
   else if (!path)
-    config.deterministic = true;  // a single image is the converged cut, whatever the timing
+    config.deterministic = true, config.fade_frames = 0;  // a single image is the converged cut, whatever the timing
   std::unique_ptr<stream::Streamer> streamer;
   try {
     streamer = std::make_unique<stream::Streamer>(store, config);

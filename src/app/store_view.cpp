@@ -60,7 +60,9 @@ render::FrameStats StoreContent::draw(const render::Camera& camera, render::Rend
   return last_.render;
 }
 
-bool StoreContent::settling() const { return !last_.stream.complete || last_.stream.upload_bytes > 0; }
+bool StoreContent::settling() const {
+  return !last_.stream.complete || last_.stream.upload_bytes > 0 || last_.stream.nodes_fading > 0;
+}
 
 void StoreContent::describe(std::vector<std::string>& lines) const {
   const stream::StreamStats& s = last_.stream;
@@ -73,8 +75,8 @@ void StoreContent::describe(std::vector<std::string>& lines) const {
   lines.push_back("upload " + size_text(double(s.upload_bytes)) + " / " + size_text(double(c.budgets.upload_bytes)) +
                   " a frame, " + std::to_string(s.nodes_missing) + " nodes loading" +
                   (s.nodes_failed ? ", " + std::to_string(s.nodes_failed) + " unreadable" : ""));
-  std::snprintf(buf, sizeof buf, "SSE %.3g px (worst drawn %.3g px)%s", c.sse_px, s.max_sse_px,
-                s.complete ? "" : ", refining");
+  std::snprintf(buf, sizeof buf, "SSE %.3g px (worst drawn %.3g px)%s, %u fading", c.sse_px, s.max_sse_px,
+                s.complete ? "" : ", refining", s.nodes_fading);
   lines.push_back(buf);
 }
 

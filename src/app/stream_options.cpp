@@ -47,6 +47,7 @@ stream::StreamConfig parse_stream_options(Args& args, bool* given) {
     c.budgets.cache_bytes = parse_byte_size("budget-cache", *v), any = true;
   if (args.flag("deterministic")) c.deterministic = true, any = true;
   if (const auto v = args.integer("threads", 1, 64)) c.threads = int(*v), any = true;
+  if (const auto v = args.integer("fade", 0, 1000)) c.fade_frames = int(*v), any = true;
   if (given) *given = any;
   return c;
 }

@@ -17,7 +17,9 @@ namespace ps::app {
   "  --budget-cache SIZE     host cache of loaded payloads (default 1G)\n"                                  \
   "  --deterministic         model I/O: each frame loads what its upload budget allows and waits for it,\n" \
   "                          so frames and stats are reproducible (budgeted-frame tests)\n"                 \
-  "  --threads N             loader threads (default 2; results never depend on it with --deterministic)\n"
+  "  --threads N             loader threads (default 2; results never depend on it with --deterministic)\n"  \
+  "  --fade FRAMES           cross-fade newly loaded children over their parents for FRAMES frames\n"        \
+  "                          (default 4; 0 = switch at once). One converged image never fades.\n"
 
 /// Sizes: a number with an optional K, M, G or T suffix (powers of 1024); `name` for messages.
 std::uint64_t parse_byte_size(const std::string& name, const std::string& text);

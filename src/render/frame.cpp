@@ -85,14 +85,17 @@ glm::vec3 FrameContext::origin_eye(const glm::dvec3& origin) const {
   return glm::vec3(rotation_ * (origin - camera_.eye));
 }
 
-double FrameContext::resolve(RenderTarget& target) {
+double FrameContext::resolve(RenderTarget& target, bool fade_coverage) {
   timer_.begin();
   glBindFramebuffer(GL_FRAMEBUFFER, target.resolve_fbo());
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
   glBindTextureUnit(PS_TEX_COLOR, target.accum_color());
   glBindTextureUnit(PS_TEX_NORMAL, target.accum_normal());
+  glBindTextureUnit(PS_TEX_COVER, target.accum_cover());
+  glBindTextureUnit(PS_TEX_BLEND, target.accum_blend());
   normalize_.use();
+  glUniform1i(glGetUniformLocation(normalize_.id(), "fade_coverage"), fade_coverage ? 1 : 0);
   glBindVertexArray(empty_vao_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   timer_.end();

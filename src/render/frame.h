@@ -73,7 +73,11 @@ class FrameContext {
   /// Eye-space position of a batch origin, computed in double: (R (origin - eye)) as float.
   glm::vec3 origin_eye(const glm::dvec3& origin) const;
   /// Normalization pass: accumulation targets -> resolved colour and surface. Returns milliseconds.
-  double resolve(RenderTarget& target);
+  /// `fade_coverage`: a frame with fades (stream/fade.h). The ordinary splats and the blend-only ones
+  /// (PS_OUT_BLEND) are normalized separately and mixed by their fade coverages a and b (PS_OUT_COVER):
+  /// (a M + b P) / max(a + b, 1), over the background by 1 - min(a + b, 1). So a fading child and its
+  /// parent cross-fade as two pictures would, silhouettes included.
+  double resolve(RenderTarget& target, bool fade_coverage = false);
 
  private:
   unsigned ubo_ = 0, empty_vao_ = 0;

@@ -28,7 +28,7 @@ struct GpuNodeDraw {
   float cell_min_eye[3];  ///< R (cell min - eye), computed in double
   float scale;            ///< the node scale S of the compact encoding
   float extent[3];        ///< cell max - cell min
-  float pad;
+  float weight;           ///< multiplies the splats' blending weights (1; fades: stream/fade.h)
 };
 static_assert(sizeof(GpuNodeDraw) == PS_NODE_DRAW_SIZE);
 

@@ -80,4 +80,56 @@ double psnr(const Image& a, const Image& b) {
   return 10.0 * std::log10(255.0 * 255.0 / (se / double(n)));
 }
 
+namespace {
+
+std::vector<double> luma(const Image& img) {
+  std::vector<double> y(std::size_t(img.width) * std::size_t(img.height));
+  for (std::size_t i = 0; i < y.size(); ++i)
+    y[i] = 0.299 * img.rgba[4 * i] + 0.587 * img.rgba[4 * i + 1] + 0.114 * img.rgba[4 * i + 2];
+  return y;
+}
+
+/// Separable Gaussian filtering of `in` (w x h), kept where the window fits: (w - 10) x (h - 10) values.
+std::vector<double> blur(const std::vector<double>& in, int w, int h, const double (&k)[11]) {
+  const int ow = w - 10, oh = h - 10;
+  std::vector<double> rows(std::size_t(ow) * std::size_t(h)), out(std::size_t(ow) * std::size_t(oh));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < ow; ++x) {
+      double s = 0.0;
+      for (int i = 0; i < 11; ++i) s += k[i] * in[std::size_t(y) * std::size_t(w) + std::size_t(x + i)];
+      rows[std::size_t(y) * std::size_t(ow) + std::size_t(x)] = s;
+    }
+  for (int y = 0; y < oh; ++y)
+    for (int x = 0; x < ow; ++x) {
+      double s = 0.0;
+      for (int i = 0; i < 11; ++i) s += k[i] * rows[std::size_t(y + i) * std::size_t(ow) + std::size_t(x)];
+      out[std::size_t(y) * std::size_t(ow) + std::size_t(x)] = s;
+    }
+  return out;
+}
+
+}  // namespace
+
+double ssim(const Image& a, const Image& b) {
+  if (a.width != b.width || a.height != b.height) throw std::invalid_argument("ssim: image sizes differ");
+  if (a.width < 11 || a.height < 11) throw std::invalid_argument("ssim: images smaller than the 11 x 11 window");
+  double k[11], sum = 0.0;
+  for (int i = 0; i < 11; ++i) sum += k[i] = std::exp(-0.5 * double((i - 5) * (i - 5)) / (1.5 * 1.5));
+  for (double& v : k) v /= sum;
+  const int w = a.width, h = a.height;
+  const std::vector<double> x = luma(a), y = luma(b);
+  std::vector<double> xx(x.size()), yy(x.size()), xy(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) xx[i] = x[i] * x[i], yy[i] = y[i] * y[i], xy[i] = x[i] * y[i];
+  const std::vector<double> mx = blur(x, w, h, k), my = blur(y, w, h, k), sxx = blur(xx, w, h, k),
+                            syy = blur(yy, w, h, k), sxy = blur(xy, w, h, k);
+  const double c1 = (0.01 * 255.0) * (0.01 * 255.0), c2 = (0.03 * 255.0) * (0.03 * 255.0);
+  double total = 0.0;
+  for (std::size_t i = 0; i < mx.size(); ++i) {
+    const double vx = sxx[i] - mx[i] * mx[i], vy = syy[i] - my[i] * my[i], cov = sxy[i] - mx[i] * my[i];
+    total += ((2.0 * mx[i] * my[i] + c1) * (2.0 * cov + c2)) /
+             ((mx[i] * mx[i] + my[i] * my[i] + c1) * (vx + vy + c2));
+  }
+  return total / double(mx.size());
+}
+
 }  // namespace ps::render

@@ -29,4 +29,10 @@ void write_pfm(const std::string& path, const std::vector<float>& values, int wi
 /// Peak signal-to-noise ratio over RGB in dB (infinity for identical images). Sizes must match.
 double psnr(const Image& a, const Image& b);
 
+/// Mean structural similarity (Wang, Bovik, Sheikh, Simoncelli 2004, Eq. 13) of the images' luma
+/// (Y = 0.299 R + 0.587 G + 0.114 B of the stored 8-bit values): Gaussian windows of 11 x 11 pixels,
+/// sigma 1.5, at every pixel whose window lies inside the image; C1 = (0.01 L)^2, C2 = (0.03 L)^2 with
+/// L = 255. 1 for identical images. Sizes must match and be at least 11 x 11 (std::invalid_argument).
+double ssim(const Image& a, const Image& b);
+
 }  // namespace ps::render

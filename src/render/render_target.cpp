@@ -27,31 +27,46 @@ RenderTarget::RenderTarget(int width, int height) : width_(width), height_(heigh
   tex_[2] = make_texture(GL_DEPTH_COMPONENT32F, width, height);
   tex_[3] = make_texture(GL_RGBA8, width, height);
   tex_[4] = make_texture(GL_RGBA32F, width, height);
-  glCreateFramebuffers(2, fbo_);
+  tex_[5] = make_texture(GL_RG16F, width, height);
+  tex_[6] = make_texture(GL_RGBA32F, width, height);
+  tex_[7] = make_texture(GL_DEPTH_COMPONENT32F, width, height);
+  glCreateFramebuffers(3, fbo_);
   glNamedFramebufferTexture(fbo_[0], GL_COLOR_ATTACHMENT0, tex_[0], 0);
   glNamedFramebufferTexture(fbo_[0], GL_COLOR_ATTACHMENT1, tex_[1], 0);
+  glNamedFramebufferTexture(fbo_[0], GL_COLOR_ATTACHMENT2, tex_[5], 0);
   glNamedFramebufferTexture(fbo_[0], GL_DEPTH_ATTACHMENT, tex_[2], 0);
-  const GLenum both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-  glNamedFramebufferDrawBuffers(fbo_[0], 2, both);
+  const GLenum all[4] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_NONE};
+  glNamedFramebufferDrawBuffers(fbo_[0], 4, all);
+  // Fading parents (blend-only splats) get a depth buffer of their own: their picture is the one they
+  // made before the fade, whatever the children in front of them.
+  glNamedFramebufferTexture(fbo_[2], GL_COLOR_ATTACHMENT2, tex_[5], 0);
+  glNamedFramebufferTexture(fbo_[2], GL_COLOR_ATTACHMENT3, tex_[6], 0);
+  glNamedFramebufferTexture(fbo_[2], GL_DEPTH_ATTACHMENT, tex_[7], 0);
+  const GLenum blend[4] = {GL_NONE, GL_NONE, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3};
+  glNamedFramebufferDrawBuffers(fbo_[2], 4, blend);
   glNamedFramebufferTexture(fbo_[1], GL_COLOR_ATTACHMENT0, tex_[3], 0);
   glNamedFramebufferTexture(fbo_[1], GL_COLOR_ATTACHMENT1, tex_[4], 0);
-  glNamedFramebufferDrawBuffers(fbo_[1], 2, both);
+  glNamedFramebufferDrawBuffers(fbo_[1], 2, all);
   require_complete(fbo_[0], "accumulation");
   require_complete(fbo_[1], "resolve");
+  require_complete(fbo_[2], "fade blend");
   check_gl("RenderTarget");
 }
 
 RenderTarget::~RenderTarget() {
-  glDeleteFramebuffers(2, fbo_);
-  glDeleteTextures(5, tex_);
+  glDeleteFramebuffers(3, fbo_);
+  glDeleteTextures(8, tex_);
 }
 
 void RenderTarget::clear_accumulation() {
   const float zero[4] = {0, 0, 0, 0};
   glClearNamedFramebufferfv(fbo_[0], GL_COLOR, 0, zero);
   glClearNamedFramebufferfv(fbo_[0], GL_COLOR, 1, zero);
+  glClearNamedFramebufferfv(fbo_[0], GL_COLOR, 2, zero);
+  glClearNamedFramebufferfv(fbo_[2], GL_COLOR, 3, zero);
   const float far_depth = 0.0f;  // reversed Z
   glClearNamedFramebufferfv(fbo_[0], GL_DEPTH, 0, &far_depth);
+  glClearNamedFramebufferfv(fbo_[2], GL_DEPTH, 0, &far_depth);
 }
 
 std::vector<std::uint8_t> RenderTarget::read_color() const {

@@ -21,8 +21,12 @@ class RenderTarget {
   int height() const { return height_; }
   GLuint accum_fbo() const { return fbo_[0]; }
   GLuint resolve_fbo() const { return fbo_[1]; }
+  /// Fades: the blend-only splats' passes (PS_OUT_COVER, PS_OUT_BLEND and a depth buffer of their own).
+  GLuint blend_fbo() const { return fbo_[2]; }
   GLuint accum_color() const { return tex_[0]; }
   GLuint accum_normal() const { return tex_[1]; }
+  GLuint accum_cover() const { return tex_[5]; }  ///< PS_OUT_COVER (fades)
+  GLuint accum_blend() const { return tex_[6]; }  ///< PS_OUT_BLEND (fades)
   GLuint resolved_color() const { return tex_[3]; }
 
   /// Clears the accumulation targets (colour and weights 0, depth 0 = infinitely far).
@@ -37,8 +41,8 @@ class RenderTarget {
 
  private:
   int width_, height_;
-  GLuint fbo_[2] = {0, 0};
-  GLuint tex_[5] = {0, 0, 0, 0, 0};  // accum colour, accum normal, depth, resolved colour, resolved surface
+  GLuint fbo_[3] = {0, 0, 0};  // accumulation, resolve, fade blend
+  GLuint tex_[8] = {};  // accum colour, normal, depth; resolved colour, surface; cover, blend, blend depth
 };
 
 }  // namespace ps::render

@@ -116,6 +116,7 @@ SplatRenderer::~SplatRenderer() {
   glDeleteBuffers(1, &counters_);
   glDeleteVertexArrays(1, &compact_vao_);
   glDeleteBuffers(1, &indirect_);
+  glDeleteBuffers(1, &blend_indirect_);
   glDeleteBuffers(1, &node_draws_);
 }
 
@@ -164,6 +165,7 @@ FrameStats SplatRenderer::run_passes(const Passes& p, RenderTarget& target, cons
     glDepthMask(GL_FALSE);
     glEnable(GL_BLEND);
     glBlendEquation(GL_FUNC_ADD);
+    glBlendEquationi(PS_OUT_COVER, GL_MAX);  // the largest fade weight per pixel and group
     glBlendFunc(GL_ONE, GL_ONE);
     draw_pass(s.mode == ShadingMode::phong ? p.accumulate_phong : p.accumulate_flat);
     glDisable(GL_BLEND);
@@ -177,7 +179,7 @@ FrameStats SplatRenderer::run_passes(const Passes& p, RenderTarget& target, cons
   stats.drawn = drawn;
   check_gl("splat passes");
 
-  stats.ms_normalize = frame_.resolve(target);
+  stats.ms_normalize = frame_.resolve(target, fade_coverage_ && s.mode != ShadingMode::flat);
   return stats;
 }
 
@@ -211,8 +213,15 @@ FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraw
   if (d.commands.size() != d.nodes.size())
     throw std::invalid_argument("render_compact: one node entry per command expected");
   begin(camera, target, s);
-  upload_growing(indirect_, indirect_capacity_, d.commands.data(), d.commands.size_bytes());
+  const bool split = !d.blend_commands.empty();
+  fade_coverage_ = false;
+  for (const GpuNodeDraw& n : d.nodes) fade_coverage_ |= n.weight != 1.0f;
+  if (split && (d.visible_commands.size() != d.commands.size() || d.blend_commands.size() != d.commands.size()))
+    throw std::invalid_argument("render_compact: one visible and one blend command per command expected");
+  const std::span<const DrawArraysIndirectCommand> main = split ? d.visible_commands : d.commands;
+  upload_growing(indirect_, indirect_capacity_, main.data(), main.size_bytes());
   upload_growing(node_draws_, node_draws_capacity_, d.nodes.data(), d.nodes.size_bytes());
+  if (split) upload_growing(blend_indirect_, blend_indirect_capacity_, d.blend_commands.data(), d.blend_commands.size_bytes());
   FrameStats stats = run_passes(compact_passes_, target, s, [&](const Program& program) {
     if (d.commands.empty()) return;
     program.use();
@@ -222,9 +231,18 @@ FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraw
     glVertexArrayVertexBuffer(compact_vao_, 0, d.pool, 0, PS_COMPACT_STRIDE);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PS_SSBO_NODE_DRAWS, node_draws_);
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, indirect_);
-    glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(d.commands.size()), 0);
+    glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(main.size()), 0);
+    // The fading parents' own visibility and accumulation passes, into the blend framebuffer.
+    const bool flat_pass = &program == &compact_passes_.opaque_flat;
+    if (split && !flat_pass) {
+      glBindFramebuffer(GL_FRAMEBUFFER, target.blend_fbo());
+      glBindBuffer(GL_DRAW_INDIRECT_BUFFER, blend_indirect_);
+      glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(d.blend_commands.size()), 0);
+      glBindFramebuffer(GL_FRAMEBUFFER, target.accum_fbo());
+    }
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
   });
+  fade_coverage_ = false;
   for (const DrawArraysIndirectCommand& c : d.commands) stats.submitted += c.instance_count;
   return stats;
 }

@@ -41,7 +41,12 @@ class SplatBatch {
 struct CompactDraws {
   unsigned pool = 0;  ///< GL buffer of records (PS_COMPACT_STRIDE bytes each)
   std::span<const DrawArraysIndirectCommand> commands;
-  std::span<const GpuNodeDraw> nodes;  ///< one per command
+  std::span<const GpuNodeDraw> nodes;  ///< one per command; `weight` scales the Gaussian blending weights
+  /// With blend-only ranges (fades, stream/fade.h), one entry per command each: `visible_commands` has the
+  /// blend-only ones at instance_count 0 (the visibility pass, the main accumulation, flat mode) and
+  /// `blend_commands` only them (a second accumulation draw). Empty: no blend-only ranges. When any node's
+  /// weight is not 1, the resolve composites over the background by the fade coverage (frame.h).
+  std::span<const DrawArraysIndirectCommand> visible_commands, blend_commands;
 };
 
 class SplatRenderer {
@@ -80,8 +85,9 @@ class SplatRenderer {
   Program points_;
   PassTimer timer_;
   unsigned counters_ = 0;  // SSBO: splats that produced a quad in the last accumulation pass
-  unsigned compact_vao_ = 0, indirect_ = 0, node_draws_ = 0;  // compact draws: attributes, commands, node table
-  std::size_t indirect_capacity_ = 0, node_draws_capacity_ = 0;  // bytes
+  unsigned compact_vao_ = 0, indirect_ = 0, blend_indirect_ = 0, node_draws_ = 0;  // compact draws
+  bool fade_coverage_ = false;  // this frame has fading nodes: the resolve composites by PS_OUT_COVER
+  std::size_t indirect_capacity_ = 0, blend_indirect_capacity_ = 0, node_draws_capacity_ = 0;  // bytes
 };
 
 }  // namespace ps::render

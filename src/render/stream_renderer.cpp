@@ -99,20 +99,27 @@ StreamFrame StreamRenderer::render(const Camera& camera, RenderTarget& target, c
   const stream::Hierarchy& h = streamer_.hierarchy();
   const glm::dmat3 rotation = camera.rotation();
   commands_.clear();
+  visible_commands_.clear();
+  blend_commands_.clear();
   nodes_.clear();
+  bool blend_only = false;
   for (const stream::DrawRange& r : plan.cut.ranges) {
     const stream::StreamNode& n = h[r.node];
     const std::uint64_t base = streamer_.pool_offset(r.node) / stream::kSplatBytes + r.first;
     commands_.push_back({4u, r.count, 0u, std::uint32_t(base)});
+    visible_commands_.push_back({4u, r.blend_only ? 0u : r.count, 0u, std::uint32_t(base)});
+    blend_commands_.push_back({4u, r.blend_only ? r.count : 0u, 0u, std::uint32_t(base)});
+    blend_only |= r.blend_only;
     const glm::dvec3 extent = n.cell.max - n.cell.min;
     const int e = node_scale_exponent(NodeFrame{n.cell.min, n.cell.max});
     const glm::vec3 min_eye(rotation * (n.cell.min - camera.eye));
     nodes_.push_back({{min_eye.x, min_eye.y, min_eye.z},
                       float(std::ldexp(1.0, e)),
                       {float(extent.x), float(extent.y), float(extent.z)},
-                      0.0f});
+                      r.blend_only ? -r.weight : r.weight});
   }
-  CompactDraws draws{pool_.buffer(), commands_, nodes_};
+  CompactDraws draws{pool_.buffer(), commands_, nodes_, {}, {}};
+  if (blend_only) draws.visible_commands = visible_commands_, draws.blend_commands = blend_commands_;
   out.render = renderer_.render_compact(camera, draws, target, settings);
   out.ms_draw = out.render.ms_total();
   return out;

@@ -63,7 +63,7 @@ class StreamRenderer {
   stream::Streamer& streamer_;
   SplatPool pool_;
   SplatRenderer renderer_;
-  std::vector<DrawArraysIndirectCommand> commands_;
+  std::vector<DrawArraysIndirectCommand> commands_, visible_commands_, blend_commands_;
   std::vector<GpuNodeDraw> nodes_;
 };
 

@@ -2,7 +2,7 @@
 
 #include "render/gl_context.h"
 
-#include <stb/stb_easy_font.h>
+#include <stb_easy_font.h>
 
 #include <algorithm>
 

@@ -42,10 +42,14 @@ WantedCut select_wanted(const Hierarchy& h, const StreamView& view, const Select
                         const std::vector<std::uint8_t>& unavailable,
                         const std::vector<std::uint8_t>* prepaid = nullptr);
 
-/// A contiguous range of one node's payload to draw: splats [first, first + count) of the node.
+/// A contiguous range of one node's payload to draw: splats [first, first + count) of the node, with a
+/// blending weight (fades, stream/fade.h). A blend-only range is left out of the visibility pass, so it
+/// never hides another surface; it only adds its weighted colour where its splats pass the depth test.
 struct DrawRange {
   std::int32_t node = -1;
   std::uint32_t first = 0, count = 0;
+  float weight = 1.0f;
+  bool blend_only = false;
 };
 
 /// What a frame draws: each region once, by the deepest drawable node.

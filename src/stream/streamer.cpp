@@ -33,7 +33,8 @@ Streamer::Streamer(const Store& store, StreamConfig config)
       config_(config),
       slots_(hierarchy_.size()),
       prepaid_(hierarchy_.size(), 0),
-      pool_(config.budgets.gpu_bytes / kSplatBytes) {
+      pool_(config.budgets.gpu_bytes / kSplatBytes),
+      fades_(hierarchy_.size(), config.fade_frames) {
   const Hierarchy& h = hierarchy_;
   const Budgets& b = config_.budgets;
   const Budgets min = minimum_budgets(h);
@@ -375,6 +376,9 @@ FramePlan Streamer::frame(const StreamView& view) {
   std::vector<std::uint8_t> resident(slots_.size());
   for (std::size_t i = 0; i < slots_.size(); ++i) resident[i] = slots_[i].resident(hierarchy_.nodes()[i]);
   plan.cut = drawn_cut(hierarchy_, wanted, resident, view, b.splats);
+  plan.stats.nodes_fading = fades_.apply(hierarchy_, plan.cut, frame_, b.splats);
+  for (const DrawRange& r : plan.cut.ranges)
+    if (r.blend_only) plan.stats.splats_fading += r.count;
   plan.pool_bytes_needed = pool_.high_water() * kSplatBytes;
   StreamStats& st = plan.stats;
   st.splats_drawn = plan.cut.splats;

@@ -13,6 +13,7 @@
 // uploads only what has arrived (nothing waits for I/O), with prefetch along the camera's motion.
 #pragma once
 
+#include "stream/fade.h"
 #include "stream/hierarchy.h"
 #include "stream/loader.h"
 #include "stream/pool_allocator.h"
@@ -38,6 +39,7 @@ struct StreamConfig {
   bool deterministic = false;
   int threads = 2;               ///< loader threads
   double prefetch_frames = 8.0;  ///< non-deterministic: also request the cut of the eye moved this many frames ahead
+  int fade_frames = 4;           ///< cross-fade newly drawn children over this many frames (stream/fade.h); 0 = off
 };
 
 /// Thrown at start when a budget cannot hold even the pinned top of the tree; says which and the minimum.
@@ -74,6 +76,8 @@ struct StreamStats {
   std::uint32_t nodes_skipped = 0;  ///< unavailable (damaged, failed) nodes the view wanted; ancestors drawn
   std::uint32_t nodes_failed = 0;   ///< all nodes known unavailable so far
   std::uint32_t loads_cancelled = 0;
+  std::uint32_t nodes_fading = 0;   ///< children cross-fading over their parents' octants
+  std::uint64_t splats_fading = 0;  ///< splats of the parents' octants drawn under them (in splats_drawn)
   double ms_select = 0.0;     ///< selection and streaming bookkeeping (CPU)
   double ms_load_wait = 0.0;  ///< deterministic mode: waiting for this frame's reads
   bool complete = false;
@@ -154,6 +158,7 @@ class Streamer {
   std::vector<std::int32_t> pinned_;
   std::uint64_t pinned_bytes_ = 0;
   PoolAllocator pool_;
+  FadeTracker fades_;
   std::uint64_t cache_used_ = 0;
   std::uint64_t resident_splats_ = 0;
   Victims cache_victims_, gpu_victims_;

@@ -1,0 +1,57 @@
+// Popping at a still camera while a store's detail arrives under an upload budget: the largest change
+// between consecutive frames (1 - SSIM of the luma, and the lowest PSNR) with cross-fades of --fade N
+// frames and with --fade 0, and their ratio. Deterministic streaming, so the figures are reproducible.
+// usage: bench_popping STORE [render options: --size --view --up --fov --camera ...] [stream options]
+//        [--max-frames N]
+// Prints one JSON line per run and one with the ratio.
+#include "app/args.h"
+#include "app/popping.h"
+#include "app/render_options.h"
+#include "app/stream_options.h"
+#include "app/store_view.h"
+#include "render/gl_context.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+int main(int argc, char** argv) {
+  using namespace ps;
+  try {
+    app::Args args(std::vector<std::string>(argv + 1, argv + argc));
+    if (args.help()) {
+      std::puts("usage: bench_popping STORE [--size WxH] [--view AZ,EL] [--up AXIS] [--camera CAM.json]\n"
+                "       [--budget-upload SIZE] [--budget-gpu SIZE] [--sse PX] [--fade N (default 4)] [--max-frames N]");
+      return 0;
+    }
+    app::RenderOptions view = app::parse_render_options(args);
+    const stream::StreamConfig config = app::parse_stream_options(args);
+    const int max_frames = int(args.integer("max-frames", 2, 100000).value_or(2000));
+    const auto inputs = args.finish();
+    if (inputs.size() != 1) throw app::UsageError("expected one STORE");
+    const Store store(inputs[0]);
+    const Bounds bounds = app::store_data_bounds(store, stream::Hierarchy(store)[0].bounds);
+    const render::Camera camera = app::make_camera(view, bounds);
+    auto context = render::create_headless_context();
+    double dssim[2] = {0, 0};
+    for (int run = 0; run < 2; ++run) {
+      stream::StreamConfig c = config;
+      c.fade_frames = run == 0 ? 0 : config.fade_frames;
+      const app::PoppingRun r = app::measure_popping(store, camera, view.width, view.height, view.settings, c, max_frames);
+      dssim[run] = r.max_dssim;
+      std::printf("{\"bench\":\"popping\",\"store\":\"%s\",\"fade\":%d,\"frames\":%d,\"settled\":%s,\"max_1_minus_ssim\":%.6f,"
+                  "\"min_psnr_db\":%.3f,\"max_splats\":%llu,\"max_uncovered_increase\":%llu,\"width\":%d,\"height\":%d,"
+                  "\"gl\":\"%s\"}\n",
+                  inputs[0].c_str(), r.fade_frames, r.frames, r.settled ? "true" : "false", r.max_dssim,
+                  std::isinf(r.min_psnr_db) ? 999.0 : r.min_psnr_db, (unsigned long long)r.max_splats,
+                  (unsigned long long)r.max_uncovered_increase, view.width, view.height, context->description().c_str());
+    }
+    std::printf("{\"bench\":\"popping_ratio\",\"fade\":%d,\"ratio_1_minus_ssim\":%.4f}\n", config.fade_frames,
+                dssim[0] > 0.0 ? dssim[1] / dssim[0] : 0.0);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_popping: %s\n", e.what());
+    return 1;
+  }
+}

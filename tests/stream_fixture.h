@@ -9,6 +9,7 @@
 #include "stream/stream_view.h"
 
 #include "test_tmp.h"
+#include "camera_walk.h"
 #include "xyz_fixture.h"
 
 #include <fstream>

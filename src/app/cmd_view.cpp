@@ -11,6 +11,7 @@
 #include "app/store_view.h"
 #include "app/stream_options.h"
 #include "app/viewer_controls.h"
+#include "io/store_format.h"
 #include "render/camera_path.h"
 #include "render/gl_context.h"
 #include "render/image_io.h"
@@ -68,6 +69,8 @@ constexpr const char* kHelp =
     "  --camera-path PATH.json replay a camera path (the format of `render --camera-path`) and exit\n"
     "  --screenshot-dir DIR    with --camera-path: save every frame as DIR/frame_00000.png, ...\n"
     "  --no-hud                start with the heads-up display hidden (H toggles it)\n"
+    "  --stats FILE.csv        STORE: one row per frame, the columns of `render STORE --stats` and ms_frame\n"
+    "                          (the frame's wall time); --frames and --camera-path also print its median, p99\n"
     "  --epsilon E             fitting tolerance for point/mesh input (default 0.001 x diagonal)\n"
     "  --samples N             mesh input: samples to fit (default 100000)\n"
     "  --quiet                 no progress on stderr\n"
@@ -257,6 +260,7 @@ int cmd_view(Args& args) {
   const auto camera_path = args.value("camera-path");
   const auto frames = args.integer("frames", 1, 1ll << 40);
   const bool no_hud = args.flag("no-hud");
+  const auto stats_path = args.value("stats");
   const auto inputs = args.finish();
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
   if (screenshot_dir && !camera_path) throw UsageError("--screenshot-dir DIR goes with --camera-path");
@@ -264,6 +268,7 @@ int cmd_view(Args& args) {
   const bool store = is_store(inputs[0]);
   if (stream_given && !store) throw UsageError("stream options apply to a store (a directory from `build`)");
   if (store && options.mesh_mode) throw UsageError("--mode mesh draws meshes; a store holds splats");
+  if (stats_path && !store) throw UsageError("--stats FILE.csv records a store's streaming; INPUT is not a store");
   std::vector<render::Camera> path;
   if (camera_path) path = render::read_camera_path(*camera_path);  // bad paths fail before the window opens
   const bool mesh_mode = options.mesh_mode;
@@ -325,6 +330,9 @@ int cmd_view(Args& args) {
 
   std::unique_ptr<render::RenderTarget> target;
   render::TextOverlay overlay;
+  std::string csv = stats_path ? std::string(kStreamCsvHeader) : std::string();
+  if (stats_path) csv.insert(csv.size() - 1, ",ms_frame");
+  std::vector<double> frame_times;
   long long frames_done = 0;
   double frame_ms = 0.0, last_move = glfwGetTime();
   const long long frame_goal = path.empty() ? (frames ? *frames : 0) : (long long)path.size();
@@ -369,6 +377,12 @@ int cmd_view(Args& args) {
       ++frames_done;
       const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       frame_ms = frame_ms > 0.0 ? 0.8 * frame_ms + 0.2 * ms : ms;
+      frame_times.push_back(ms);
+      if (stats_path) {
+        char wall[32];
+        std::snprintf(wall, sizeof wall, ",%.3f\n", ms);
+        csv += content->stats_row(std::size_t(frames_done - 1)).value_or("") + wall;
+      }
       if (screenshot_dir) {
         char name[32];
         std::snprintf(name, sizeof name, "/frame_%05lld.png", frames_done - 1);
@@ -380,12 +394,22 @@ int cmd_view(Args& args) {
       save_png(screenshot_path ? *screenshot_path : next_screenshot_name(), *target, last);
       viewer.screenshot = false;
     }
-    if (last) break;
+    if (last) {
+      std::vector<double> sorted = frame_times;
+      std::sort(sorted.begin(), sorted.end());
+      auto at = [&](double p) { return sorted[std::min(sorted.size() - 1, std::size_t(p * double(sorted.size() - 1) + 0.5))]; };
+      if (!sorted.empty())
+        std::printf("view: %zu frames, frame ms median %.2f, p99 %.2f, max %.2f\n", sorted.size(), at(0.5), at(0.99),
+                    sorted.back());
+      std::fflush(stdout);
+      break;
+    }
     if ((frame_goal && visible) || flying || content->settling())
       glfwPollEvents();
     else
       glfwWaitEvents();
   }
+  if (stats_path) write_file_atomic(*stats_path, csv.data(), csv.size());
   return 0;
 }
 

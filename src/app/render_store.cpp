@@ -21,23 +21,6 @@
 namespace ps::app {
 namespace {
 
-const char* kCsvHeader =
-    "frame,splats_drawn,nodes_drawn,upload_bytes,gpu_bytes,cache_bytes,resident_splats,max_sse_px,nodes_wanted,"
-    "nodes_missing,nodes_skipped,nodes_failed,loads_cancelled,complete,ms_select,ms_load_wait,ms_upload,ms_draw,"
-    "nodes_fading,splats_fading\n";
-
-std::string csv_row(std::size_t index, const render::StreamFrame& f) {
-  const stream::StreamStats& s = f.stream;
-  char buf[512];
-  std::snprintf(buf, sizeof buf, "%zu,%llu,%u,%llu,%llu,%llu,%llu,%.6g,%u,%u,%u,%u,%u,%d,%.3f,%.3f,%.3f,%.3f,%u,%llu\n", index,
-                (unsigned long long)s.splats_drawn, s.nodes_drawn, (unsigned long long)s.upload_bytes,
-                (unsigned long long)s.gpu_bytes, (unsigned long long)s.cache_bytes,
-                (unsigned long long)s.resident_splats, s.max_sse_px, s.nodes_wanted, s.nodes_missing, s.nodes_skipped,
-                s.nodes_failed, s.loads_cancelled, s.complete ? 1 : 0, s.ms_select, s.ms_load_wait, f.ms_upload,
-                f.ms_draw, s.nodes_fading, (unsigned long long)s.splats_fading);
-  return buf;
-}
-
 void warn_once(std::set<std::string>& seen, const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings)
     if (seen.insert(w).second) std::fprintf(stderr, "phongsplat: warning: %s\n", w.c_str());
@@ -48,6 +31,23 @@ void write_image(const std::string& path, const render::RenderTarget& target) {
 }
 
 }  // namespace
+
+const char* const kStreamCsvHeader =
+    "frame,splats_drawn,nodes_drawn,upload_bytes,gpu_bytes,cache_bytes,resident_splats,max_sse_px,nodes_wanted,"
+    "nodes_missing,nodes_skipped,nodes_failed,loads_cancelled,complete,ms_select,ms_load_wait,ms_upload,ms_draw,"
+    "nodes_fading,splats_fading\n";
+
+std::string stream_csv_row(std::size_t index, const render::StreamFrame& f) {
+  const stream::StreamStats& s = f.stream;
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%zu,%llu,%u,%llu,%llu,%llu,%llu,%.6g,%u,%u,%u,%u,%u,%d,%.3f,%.3f,%.3f,%.3f,%u,%llu\n", index,
+                (unsigned long long)s.splats_drawn, s.nodes_drawn, (unsigned long long)s.upload_bytes,
+                (unsigned long long)s.gpu_bytes, (unsigned long long)s.cache_bytes,
+                (unsigned long long)s.resident_splats, s.max_sse_px, s.nodes_wanted, s.nodes_missing, s.nodes_skipped,
+                s.nodes_failed, s.loads_cancelled, s.complete ? 1 : 0, s.ms_select, s.ms_load_wait, f.ms_upload,
+                f.ms_draw, s.nodes_fading, (unsigned long long)s.splats_fading);
+  return buf;
+}
 
 bool is_store(const std::string& path) {
   std::error_code ec;
@@ -103,7 +103,7 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
   warn_once(warned, renderer.prime());
   if (job.frames_dir) std::filesystem::create_directories(*job.frames_dir);
 
-  std::string csv = kCsvHeader;
+  std::string csv = kStreamCsvHeader;
   render::StreamFrame last;
   std::size_t streamed = 0;
   if (!path) {
@@ -111,19 +111,19 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
     for (; streamed < std::size_t(job.max_frames); ++streamed) {
       render::StreamFrame f = renderer.stream(cameras[0], view.width, view.height);
       warn_once(warned, f.warnings);
-      csv += csv_row(streamed, f);
+      csv += stream_csv_row(streamed, f);
       if (f.stream.complete && f.stream.upload_bytes == 0) break;
     }
     last = renderer.render(cameras[0], target, view.settings);
     warn_once(warned, last.warnings);
-    csv += csv_row(++streamed, last);
+    csv += stream_csv_row(++streamed, last);
     write_image(*job.output, target);
     write_surface_outputs(target, job.depth, job.normals);
   } else {
     for (std::size_t i = 0; i < cameras.size(); ++i) {
       render::StreamFrame f = renderer.render(cameras[i], target, view.settings);
       warn_once(warned, f.warnings);
-      csv += csv_row(i, f);
+      csv += stream_csv_row(i, f);
       if (job.frames_dir) {
         char name[32];
         std::snprintf(name, sizeof name, "/frame_%05zu.png", i);

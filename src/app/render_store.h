@@ -3,6 +3,7 @@
 
 #include "app/render_options.h"
 #include "render/render_target.h"
+#include "render/stream_renderer.h"
 #include "stream/streamer.h"
 
 #include <optional>
@@ -28,6 +29,10 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view);
 /// --depth (PFM) and --normals (PNG) of a rendered target (cmd_render.cpp).
 void write_surface_outputs(const render::RenderTarget& target, const std::optional<std::string>& depth,
                            const std::optional<std::string>& normals);
+
+/// The per-frame statistics CSV of `render STORE` (docs/FORMAT.md): the header line, and one row.
+extern const char* const kStreamCsvHeader;
+std::string stream_csv_row(std::size_t index, const render::StreamFrame& f);
 
 /// True when `path` is a store directory (it holds meta.json).
 bool is_store(const std::string& path);

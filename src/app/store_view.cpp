@@ -1,6 +1,7 @@
 #include "app/store_view.h"
 
 #include "app/args.h"
+#include "app/render_store.h"
 #include "io/input_error.h"
 #include "io/json.h"
 
@@ -94,6 +95,12 @@ std::optional<double> StoreContent::surface_distance(const glm::dvec3& eye, cons
   if (!picker_) return std::nullopt;
   if (const std::optional<PickHit> hit = picker_->pick_voxel(eye, dir)) return hit->t;
   return std::nullopt;
+}
+
+std::optional<std::string> StoreContent::stats_row(std::size_t index) const {
+  std::string row = stream_csv_row(index, last_);
+  if (!row.empty() && row.back() == '\n') row.pop_back();
+  return row;
 }
 
 std::optional<std::string> StoreContent::scale_sse(double factor) {

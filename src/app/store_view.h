@@ -30,6 +30,7 @@ class StoreContent : public ViewContent {
   std::optional<double> surface_distance(const glm::dvec3& eye, const glm::dvec3& dir) const override;
   std::optional<std::string> scale_sse(double factor) override;
   std::optional<std::string> scale_splat_budget(double factor) override;
+  std::optional<std::string> stats_row(std::size_t index) const override;
 
   const render::StreamFrame& last_frame() const { return last_; }
   const Store& store() const { return store_; }

@@ -37,6 +37,8 @@ class ViewContent {
   /// or nothing when the content has no such setting.
   virtual std::optional<std::string> scale_sse(double) { return std::nullopt; }
   virtual std::optional<std::string> scale_splat_budget(double) { return std::nullopt; }
+  /// A store: the last frame's row of `render STORE --stats` (without its newline); else nothing.
+  virtual std::optional<std::string> stats_row(std::size_t) const { return std::nullopt; }
 };
 
 /// A Scene as view content: picking reads the last frame's depth.

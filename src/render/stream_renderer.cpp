@@ -75,25 +75,25 @@ std::vector<std::string> StreamRenderer::prime() {
   return warnings;
 }
 
-StreamFrame StreamRenderer::advance(const Camera& camera, int width, int height, stream::FramePlan& plan) {
+StreamFrame StreamRenderer::advance(const Camera& camera, int width, int height) {
   StreamFrame out;
-  plan = streamer_.frame(stream_view_of(camera, width, height));
+  stream::FramePlan& plan = plan_;
+  streamer_.frame(stream_view_of(camera, width, height), plan);
   const auto t0 = std::chrono::steady_clock::now();
   pool_.apply(plan);
   out.ms_upload = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   out.stream = plan.stats;
-  out.warnings = std::move(plan.warnings);
+  out.warnings.swap(plan.warnings);
   return out;
 }
 
 StreamFrame StreamRenderer::stream(const Camera& camera, int width, int height) {
-  stream::FramePlan plan;
-  return advance(camera, width, height, plan);
+  return advance(camera, width, height);
 }
 
 StreamFrame StreamRenderer::render(const Camera& camera, RenderTarget& target, const RenderSettings& settings) {
-  stream::FramePlan plan;
-  StreamFrame out = advance(camera, target.width(), target.height(), plan);
+  StreamFrame out = advance(camera, target.width(), target.height());
+  const stream::FramePlan& plan = plan_;
 
   // One command per range; each node's frame relative to the eye in double (large coordinates).
   const stream::Hierarchy& h = streamer_.hierarchy();

@@ -59,12 +59,13 @@ class StreamRenderer {
   const SplatPool& pool() const { return pool_; }
 
  private:
-  StreamFrame advance(const Camera& camera, int width, int height, stream::FramePlan& plan);
+  StreamFrame advance(const Camera& camera, int width, int height);
   stream::Streamer& streamer_;
   SplatPool pool_;
   SplatRenderer renderer_;
   std::vector<DrawArraysIndirectCommand> commands_, visible_commands_, blend_commands_;
   std::vector<GpuNodeDraw> nodes_;
+  stream::FramePlan plan_;  ///< reused from frame to frame
 };
 
 }  // namespace ps::render

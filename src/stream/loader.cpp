@@ -3,12 +3,12 @@
 #include "stream/hierarchy.h"
 
 #include <algorithm>
-#include <unordered_set>
 #include <utility>
 
 namespace ps::stream {
 
-Loader::Loader(const Store& store, int threads) : store_(store), files_(store) {
+Loader::Loader(const Store& store, int threads)
+    : store_(store), files_(store), keep_(store.nodes().size(), 0), in_flight_(store.nodes().size(), 0) {
   for (int i = 0; i < std::max(1, threads); ++i) threads_.emplace_back([this] { run(); });
 }
 
@@ -27,7 +27,7 @@ LoadResult Loader::read(std::int32_t node) const {
   out.node = node;
   out.bytes.resize(std::size_t(r.splat_count) * kSplatBytes);
   out.status = files_.read(r, out.bytes.data());
-  if (out.status != PayloadStatus::ok) out.bytes = {};
+  if (out.status != PayloadStatus::ok) std::vector<std::uint8_t>().swap(out.bytes);  // `= {}` keeps the capacity
   return out;
 }
 
@@ -49,11 +49,12 @@ void Loader::run() {
     const std::int32_t node = queue_.front();
     queue_.pop_front();
     ++reading_;
+    in_flight_[std::size_t(node)] = 1;
     lock.unlock();
     LoadResult r = read(node);
     lock.lock();
     --reading_;
-    finished_.push_back(std::move(r));
+    finished_.push_back(std::move(r));  // still in flight until take_finished() hands it over
   }
 }
 
@@ -61,10 +62,15 @@ std::vector<std::int32_t> Loader::replace_queue(const std::vector<std::int32_t>&
   std::vector<std::int32_t> cancelled;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    const std::unordered_set<std::int32_t> keep(nodes.begin(), nodes.end());
+    if (nodes.empty() && queue_.empty()) return cancelled;  // the steady state: nothing to do, nothing allocated
+    for (std::int32_t n : nodes) keep_[std::size_t(n)] = 1;
     for (std::int32_t n : queue_)
-      if (!keep.count(n)) cancelled.push_back(n);
-    queue_.assign(nodes.begin(), nodes.end());
+      if (!keep_[std::size_t(n)]) cancelled.push_back(n);
+    for (std::int32_t n : nodes) keep_[std::size_t(n)] = 0;
+    // A node being read now is not queued again: its result is on its way (one read, one buffer).
+    queue_.clear();
+    for (std::int32_t n : nodes)
+      if (!in_flight_[std::size_t(n)]) queue_.push_back(n);
   }
   wake_.notify_all();
   return cancelled;
@@ -72,6 +78,8 @@ std::vector<std::int32_t> Loader::replace_queue(const std::vector<std::int32_t>&
 
 std::vector<LoadResult> Loader::take_finished() {
   std::lock_guard<std::mutex> lock(mutex_);
+  if (finished_.empty()) return {};
+  for (const LoadResult& r : finished_) in_flight_[std::size_t(r.node)] = 0;
   return std::exchange(finished_, {});
 }
 

@@ -29,8 +29,9 @@ class Loader {
   Loader(const Loader&) = delete;
   Loader& operator=(const Loader&) = delete;
 
-  /// Replaces the queue of requests not yet started by `nodes` (highest priority first). Returns the
-  /// nodes that were queued and are not in `nodes` (cancelled; they will never be reported).
+  /// Replaces the queue of requests not yet started by `nodes` (highest priority first; a node being
+  /// read now stays out of the queue: it is reported once). Returns the nodes that were queued and are
+  /// not in `nodes` (cancelled; they will never be reported).
   std::vector<std::int32_t> replace_queue(const std::vector<std::int32_t>& nodes);
   /// Finished reads since the last call, in completion order.
   std::vector<LoadResult> take_finished();
@@ -49,6 +50,8 @@ class Loader {
   mutable std::mutex mutex_;
   std::condition_variable wake_, done_;
   std::deque<std::int32_t> queue_;
+  std::vector<std::uint8_t> keep_;       ///< replace_queue's marks, all 0 between calls
+  std::vector<std::uint8_t> in_flight_;  ///< per node: popped from the queue and not yet taken
   std::vector<std::pair<std::size_t, std::int32_t>> urgent_;  ///< (slot in urgent_results_, node)
   std::vector<LoadResult> urgent_results_;
   std::size_t urgent_left_ = 0;

@@ -2,19 +2,15 @@
 
 #include <algorithm>
 #include <limits>
-#include <queue>
 
 namespace ps::stream {
 namespace {
 
-struct Candidate {
-  double priority;
-  std::int32_t node;
-  bool operator<(const Candidate& o) const {  // std::priority_queue pops the largest
-    if (priority != o.priority) return priority < o.priority;
-    return node > o.node;  // ties: the lower index first
-  }
-};
+/// Heap order (std::push_heap keeps the largest first): higher priority first, ties by lower node index.
+bool lower_priority(const std::pair<double, std::int32_t>& a, const std::pair<double, std::int32_t>& b) {
+  if (a.first != b.first) return a.first < b.first;
+  return a.second > b.second;
+}
 
 /// Splats the parent stops drawing when `child` is drawn instead.
 std::uint32_t parent_share(const Hierarchy& h, std::int32_t child) {
@@ -26,55 +22,86 @@ std::uint32_t parent_share(const Hierarchy& h, std::int32_t child) {
 
 WantedCut select_wanted(const Hierarchy& h, const StreamView& view, const SelectionParams& params,
                         const std::vector<std::uint8_t>& unavailable, const std::vector<std::uint8_t>* prepaid) {
-  auto paid = [&](std::int32_t n) { return prepaid && (*prepaid)[std::size_t(n)]; };
   WantedCut cut;
+  SelectionScratch scratch;
+  select_wanted(h, view, params, unavailable, prepaid, cut, scratch);
+  return cut;
+}
+
+void select_wanted(const Hierarchy& h, const StreamView& view, const SelectionParams& params,
+                   const std::vector<std::uint8_t>& unavailable, const std::vector<std::uint8_t>* prepaid,
+                   WantedCut& cut, SelectionScratch& scratch) {
+  auto paid = [&](std::int32_t n) { return prepaid && (*prepaid)[std::size_t(n)]; };
+  cut.order.clear();
+  cut.priority.clear();
+  cut.splats = cut.bytes = 0;
+  cut.empty_view = false;
+  cut.skipped = 0;
   const Frustum frustum = frustum_of(view);
   const std::int32_t root = h.root();
   if (!intersects(frustum, h[root].bounds)) {
     cut.empty_view = true;
-    return cut;
+    return;
   }
   cut.order.push_back(root);
   cut.priority.push_back(std::numeric_limits<double>::infinity());
   cut.splats = h[root].splats;
   cut.bytes = paid(root) ? 0 : h[root].bytes();
 
-  std::priority_queue<Candidate> heap;
+  std::vector<std::pair<double, std::int32_t>>& heap = scratch.heap;
+  heap.clear();
   auto push_children = [&](std::int32_t n) {
     const StreamNode& node = h[n];
     for (std::int32_t c : node.child) {
       if (c < 0 || !intersects(frustum, h[c].bounds)) continue;
       const double priority = projected_error_px(view, node.error, h[c].bounds);
-      if (!unavailable[std::size_t(c)])
-        heap.push({priority, c});
+      if (!unavailable[std::size_t(c)]) {
+        heap.push_back({priority, c});
+        std::push_heap(heap.begin(), heap.end(), lower_priority);
+      }
       else if (priority > params.sse_px)
         ++cut.skipped;
     }
   };
   push_children(root);
   while (!heap.empty()) {
-    const Candidate top = heap.top();
-    if (!(top.priority > params.sse_px)) break;
-    const StreamNode& c = h[top.node];
-    const std::uint64_t splats = cut.splats - parent_share(h, top.node) + c.splats;
-    const std::uint64_t bytes = cut.bytes + (paid(top.node) ? 0 : c.bytes());
+    const auto [priority, node] = heap.front();
+    if (!(priority > params.sse_px)) break;
+    const StreamNode& c = h[node];
+    const std::uint64_t splats = cut.splats - parent_share(h, node) + c.splats;
+    const std::uint64_t bytes = cut.bytes + (paid(node) ? 0 : c.bytes());
     if (splats > params.budget_splats || bytes > params.budget_gpu_bytes) break;
-    heap.pop();
+    std::pop_heap(heap.begin(), heap.end(), lower_priority);
+    heap.pop_back();
     cut.splats = splats;
     cut.bytes = bytes;
-    cut.order.push_back(top.node);
-    cut.priority.push_back(top.priority);
-    push_children(top.node);
+    cut.order.push_back(node);
+    cut.priority.push_back(priority);
+    push_children(node);
   }
-  return cut;
 }
 
 DrawnCut drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vector<std::uint8_t>& resident,
                    const StreamView& view, std::uint64_t budget_splats) {
   DrawnCut out;
+  SelectionScratch scratch;
+  drawn_cut(h, wanted, resident, view, budget_splats, out, scratch);
+  return out;
+}
+
+void drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vector<std::uint8_t>& resident,
+               const StreamView& view, std::uint64_t budget_splats, DrawnCut& out, SelectionScratch& scratch) {
+  out.ranges.clear();
+  out.nodes.clear();
+  out.active.clear();
+  out.splats = 0;
+  out.max_sse_px = 0.0;
+  out.nodes_missing = 0;
+  out.complete = false;
   const Frustum frustum = frustum_of(view);
   const std::size_t n = wanted.order.size();
-  std::vector<std::uint8_t> active(h.size(), 0);
+  std::vector<std::uint8_t>& active = scratch.active;
+  if (active.size() != h.size()) active.assign(h.size(), 0);
   std::uint64_t splats = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const std::int32_t i = wanted.order[k];
@@ -131,7 +158,7 @@ DrawnCut drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vecto
     if (any) out.nodes.push_back(i);
   }
   for (const DrawRange& r : out.ranges) out.splats += r.count;
-  return out;
+  for (std::int32_t i : wanted.order) active[std::size_t(i)] = 0;  // all 0 again for the next call
 }
 
 }  // namespace ps::stream

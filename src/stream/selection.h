@@ -42,6 +42,17 @@ WantedCut select_wanted(const Hierarchy& h, const StreamView& view, const Select
                         const std::vector<std::uint8_t>& unavailable,
                         const std::vector<std::uint8_t>* prepaid = nullptr);
 
+/// Storage that select_wanted and drawn_cut reuse from call to call, so that a frame loop allocates
+/// nothing once its vectors have grown (the runtime's steady state).
+struct SelectionScratch {
+  std::vector<std::pair<double, std::int32_t>> heap;  ///< candidates (priority, node)
+  std::vector<std::uint8_t> active;                   ///< per node, all 0 between calls
+};
+/// select_wanted into `out` (its vectors cleared and refilled).
+void select_wanted(const Hierarchy& h, const StreamView& view, const SelectionParams& params,
+                   const std::vector<std::uint8_t>& unavailable, const std::vector<std::uint8_t>* prepaid,
+                   WantedCut& out, SelectionScratch& scratch);
+
 /// A contiguous range of one node's payload to draw: splats [first, first + count) of the node, with a
 /// blending weight (fades, stream/fade.h). A blend-only range is left out of the visibility pass, so it
 /// never hides another surface; it only adds its weighted colour where its splats pass the depth test.
@@ -69,5 +80,8 @@ struct DrawnCut {
 /// can hold more splats than its child), the most recent refinements are undone until it fits.
 DrawnCut drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vector<std::uint8_t>& resident,
                    const StreamView& view, std::uint64_t budget_splats);
+/// drawn_cut into `out` (its vectors cleared and refilled). `resident` is read for wanted nodes only.
+void drawn_cut(const Hierarchy& h, const WantedCut& wanted, const std::vector<std::uint8_t>& resident,
+               const StreamView& view, std::uint64_t budget_splats, DrawnCut& out, SelectionScratch& scratch);
 
 }  // namespace ps::stream

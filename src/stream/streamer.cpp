@@ -16,6 +16,10 @@ std::string bytes_text(std::uint64_t b) {
   return std::to_string(b) + " bytes";
 }
 
+/// Frees a payload's memory: `v = {}` would assign an empty list and keep the capacity, so that evicted
+/// payloads would go on holding their bytes outside the cache budget.
+void release(std::vector<std::uint8_t>& v) { std::vector<std::uint8_t>().swap(v); }
+
 }  // namespace
 
 Budgets Streamer::minimum_budgets(const Hierarchy& h) {
@@ -51,8 +55,10 @@ Streamer::Streamer(const Store& store, StreamConfig config)
     throw BudgetError("--budget-cache " + bytes_text(b.cache_bytes) + " cannot hold the largest node: at least " +
                       bytes_text(min.cache_bytes));
   if (b.upload_bytes < 1) throw BudgetError("--budget-upload must be at least 1 byte");
+  unavailable_.assign(h.size(), 0);
+  resident_.assign(h.size(), 0);
   for (std::size_t i = 0; i < h.size(); ++i)
-    if (h.nodes()[i].damaged) slots_[i].failed = true, ++failed_;
+    if (h.nodes()[i].damaged) slots_[i].failed = true, unavailable_[i] = 1, ++failed_;
   // Pinned: whole levels from the root while they take at most a quarter of the GPU budget.
   std::uint64_t bytes = 0;
   std::size_t end = 0;
@@ -76,16 +82,11 @@ Streamer::Streamer(const Store& store, StreamConfig config)
 
 Streamer::~Streamer() = default;
 
-std::vector<std::uint8_t> Streamer::unavailable() const {
-  std::vector<std::uint8_t> u(slots_.size());
-  for (std::size_t i = 0; i < slots_.size(); ++i) u[i] = slots_[i].failed;
-  return u;
-}
-
 void Streamer::fail(std::int32_t n, PayloadStatus status, FramePlan& plan) {
   Slot& s = slots_[std::size_t(n)];
   if (s.failed) return;
   s.failed = true;
+  unavailable_[std::size_t(n)] = 1;
   ++failed_;
   const NodeRecord& r = store_.nodes()[std::size_t(n)];
   plan.warnings.push_back(describe(status, r, store_.payload_path(r.file)) + "; its ancestors are drawn instead");
@@ -140,7 +141,7 @@ bool Streamer::make_cache_room(std::uint64_t bytes, std::int32_t for_node) {
     if (v == for_node || !cache_evictable(v)) continue;
     Slot& s = slots_[std::size_t(v)];
     if (s.allocated && !s.resident(hierarchy_[v])) evict_gpu(v);  // a partial upload cannot finish without it
-    s.data = {};
+    release(s.data);
     s.cached = false;
     cache_used_ -= hierarchy_[v].bytes();
   }
@@ -223,7 +224,7 @@ void Streamer::drop_uploaded_pinned() {
   for (std::int32_t n : drop_after_upload_) {
     Slot& s = slots_[std::size_t(n)];
     if (s.cached) cache_used_ -= hierarchy_[n].bytes();
-    s.data = {};
+    release(s.data);
     s.cached = false;
   }
   drop_after_upload_.clear();
@@ -266,9 +267,19 @@ std::uint64_t Streamer::retune(double sse_px, std::uint64_t splats) {
 }
 
 FramePlan Streamer::frame(const StreamView& view) {
+  FramePlan plan;
+  frame(view, plan);
+  return plan;
+}
+
+void Streamer::frame(const StreamView& view, FramePlan& plan) {
   if (!primed_) throw std::logic_error("Streamer::frame before prime() finished");
   const auto t0 = std::chrono::steady_clock::now();
-  FramePlan plan;
+  plan.moves.clear();
+  plan.uploads.clear();
+  plan.warnings.clear();
+  plan.pool_bytes_needed = 0;
+  plan.stats = StreamStats{};
   drop_uploaded_pinned();
   ++frame_;
   plan.stats.frame = frame_;
@@ -276,8 +287,9 @@ FramePlan Streamer::frame(const StreamView& view) {
 
   const Budgets& b = config_.budgets;
   SelectionParams params{config_.sse_px, b.splats, b.gpu_bytes - pinned_bytes_};
-  const std::vector<std::uint8_t> bad = unavailable();
-  const WantedCut wanted = select_wanted(hierarchy_, view, params, bad, &prepaid_);
+  const std::vector<std::uint8_t>& bad = unavailable_;
+  select_wanted(hierarchy_, view, params, bad, &prepaid_, wanted_, scratch_);
+  const WantedCut& wanted = wanted_;
   for (std::int32_t n : wanted.order) slots_[std::size_t(n)].last_wanted = frame_;
 
   std::uint64_t budget = b.upload_bytes;
@@ -287,7 +299,9 @@ FramePlan Streamer::frame(const StreamView& view) {
     bool stuck = false;
     while (budget > 0 && k < wanted.order.size() && !stuck) {
       // The next nodes in priority order whose remaining bytes fill this frame's upload budget.
-      std::vector<std::int32_t> batch, reads;
+      std::vector<std::int32_t>&batch = batch_, &reads = reads_;
+      batch.clear();
+      reads.clear();
       std::uint64_t sum = 0;
       while (k < wanted.order.size() && sum < budget) {
         const std::int32_t n = wanted.order[k];
@@ -323,7 +337,8 @@ FramePlan Streamer::frame(const StreamView& view) {
       }
     }
   } else {
-    std::vector<std::int32_t> requests;
+    std::vector<std::int32_t>& requests = requests_;
+    requests.clear();
     bool gpu_full = false;
     for (std::int32_t n : wanted.order) {
       Slot& s = slots_[std::size_t(n)];
@@ -338,7 +353,8 @@ FramePlan Streamer::frame(const StreamView& view) {
         budget -= used;
       }
     }
-    std::vector<std::int32_t> queue;
+    std::vector<std::int32_t>& queue = queue_;
+    queue.clear();
     for (std::int32_t n : requests) {
       Slot& s = slots_[std::size_t(n)];
       if (!s.queued) {
@@ -352,7 +368,8 @@ FramePlan Streamer::frame(const StreamView& view) {
     if (have_prev_eye_ && config_.prefetch_frames > 0.0 && view.eye != prev_eye_) {
       StreamView ahead = view;
       ahead.eye += (view.eye - prev_eye_) * config_.prefetch_frames;
-      for (std::int32_t n : select_wanted(hierarchy_, ahead, params, bad, &prepaid_).order) {
+      select_wanted(hierarchy_, ahead, params, bad, &prepaid_, ahead_, scratch_);
+      for (std::int32_t n : ahead_.order) {
         Slot& s = slots_[std::size_t(n)];
         if (s.last_wanted == frame_ || s.failed || s.cached || s.resident(hierarchy_[n])) continue;
         if (!s.queued) {
@@ -373,9 +390,8 @@ FramePlan Streamer::frame(const StreamView& view) {
   have_prev_eye_ = true;
   prev_eye_ = view.eye;
 
-  std::vector<std::uint8_t> resident(slots_.size());
-  for (std::size_t i = 0; i < slots_.size(); ++i) resident[i] = slots_[i].resident(hierarchy_.nodes()[i]);
-  plan.cut = drawn_cut(hierarchy_, wanted, resident, view, b.splats);
+  for (std::int32_t n : wanted.order) resident_[std::size_t(n)] = slots_[std::size_t(n)].resident(hierarchy_[n]);
+  drawn_cut(hierarchy_, wanted, resident_, view, b.splats, plan.cut, scratch_);
   plan.stats.nodes_fading = fades_.apply(hierarchy_, plan.cut, frame_, b.splats);
   for (const DrawRange& r : plan.cut.ranges)
     if (r.blend_only) plan.stats.splats_fading += r.count;
@@ -391,7 +407,6 @@ FramePlan Streamer::frame(const StreamView& view) {
   finish_stats(plan);
   st.ms_load_wait = wait_ms;
   st.ms_select = ms_since(t0) - wait_ms;
-  return plan;
 }
 
 void Streamer::finish_stats(FramePlan& plan) {

@@ -103,6 +103,9 @@ class Streamer {
   bool prime(FramePlan& plan);
   /// One frame for `view`.
   FramePlan frame(const StreamView& view);
+  /// The same into `plan` (cleared first), reusing its storage: once warm, a frame that loads nothing
+  /// allocates nothing.
+  void frame(const StreamView& view, FramePlan& plan);
 
   /// Changes the screen-space error threshold (> 0) and the splat budget between frames (the viewer's
   /// keys); a budget below what the root needs is raised to it. Returns the splat budget now in force.
@@ -145,7 +148,6 @@ class Streamer {
   void accept(LoadResult&& r, FramePlan& plan);
   /// Plans up to `budget` bytes of node n's upload; returns the bytes planned (0 when it cannot start).
   std::uint64_t upload(std::int32_t n, std::uint64_t budget, FramePlan& plan);
-  std::vector<std::uint8_t> unavailable() const;
   /// The host copies of pinned nodes that the last plan finished uploading (they are never evicted).
   void drop_uploaded_pinned();
   void finish_stats(FramePlan& plan);
@@ -155,6 +157,12 @@ class Streamer {
   StreamConfig config_;
   std::vector<Slot> slots_;
   std::vector<std::uint8_t> prepaid_;
+  std::vector<std::uint8_t> unavailable_;  ///< per node: failed or damaged (never drawn)
+  std::vector<std::uint8_t> resident_;     ///< per node, this frame (valid for wanted nodes)
+  // Per-frame working storage, kept so that the frame loop does not allocate.
+  WantedCut wanted_, ahead_;
+  SelectionScratch scratch_;
+  std::vector<std::int32_t> batch_, reads_, requests_, queue_;
   std::vector<std::int32_t> pinned_;
   std::uint64_t pinned_bytes_ = 0;
   PoolAllocator pool_;

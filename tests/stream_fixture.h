@@ -20,21 +20,26 @@
 
 namespace ps::test {
 
+/// `count` samples of a procedural surface written as NAME.xyz and built into the scratch store NAME.store
+/// with a 16 MiB budget (many chunks, several levels). Returns the store's path.
+inline std::string procedural_store(ProceduralSurface surface, std::uint64_t seed, std::size_t count,
+                                    const std::string& name) {
+  PointSet pts;
+  ProceduralSampler(surface, seed).sample(0, count, pts);
+  const std::string xyz = scratch(name + ".xyz");
+  write_xyz(xyz, pts);
+  BuildOptions o;
+  o.inputs = {xyz};
+  o.output = scratch(name + ".store");
+  o.memory_bytes = 16ull << 20;
+  o.threads = 2;
+  o.force = true;
+  build_store(o);
+  return o.output;
+}
+
 inline std::string terrain_store() {
-  static const std::string path = [] {
-    PointSet pts;
-    ProceduralSampler(ProceduralSurface::terrain, 5).sample(0, 200000, pts);
-    const std::string xyz = scratch("stream_terrain.xyz");
-    write_xyz(xyz, pts);
-    BuildOptions o;
-    o.inputs = {xyz};
-    o.output = scratch("stream_terrain.store");
-    o.memory_bytes = 16ull << 20;
-    o.threads = 2;
-    o.force = true;
-    build_store(o);
-    return o.output;
-  }();
+  static const std::string path = procedural_store(ProceduralSurface::terrain, 5, 200000, "stream_terrain");
   return path;
 }
 

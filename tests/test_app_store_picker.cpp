@@ -5,13 +5,10 @@
 #include "app/store_picker.h"
 #include "app/viewer_controls.h"
 #include "geom/procedural.h"
-#include "preprocess/build_store.h"
 #include "render/camera.h"
 #include "stream/streamer.h"
 
 #include "stream_fixture.h"
-#include "test_tmp.h"
-#include "xyz_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -24,20 +21,8 @@ namespace {
 constexpr std::size_t kSphereSamples = 100000;
 
 std::string sphere_store() {
-  static const std::string path = [] {
-    PointSet pts;
-    ProceduralSampler(ProceduralSurface::sphere, 3).sample(0, kSphereSamples, pts);
-    const std::string xyz = test::scratch("picker_sphere.xyz");
-    test::write_xyz(xyz, pts);
-    BuildOptions o;
-    o.inputs = {xyz};
-    o.output = test::scratch("picker_sphere.store");
-    o.memory_bytes = 16ull << 20;
-    o.threads = 2;
-    o.force = true;
-    build_store(o);
-    return o.output;
-  }();
+  static const std::string path =
+      test::procedural_store(ProceduralSurface::sphere, 3, kSphereSamples, "picker_sphere");
   return path;
 }
 

@@ -7,12 +7,16 @@ layout(binding = PS_TEX_COLOR) uniform sampler2D accum_color;
 layout(binding = PS_TEX_NORMAL) uniform sampler2D accum_normal;
 layout(binding = PS_TEX_COVER) uniform sampler2D accum_cover;
 layout(binding = PS_TEX_BLEND) uniform sampler2D accum_blend;
-// Fades (stream/fade.h): the ordinary splats (normalized: M) and the blend-only fading parents
-// (normalized: P) are mixed by their coverages, a = the largest fade weight of the ordinary splats at the
-// pixel (1 unless only fading children reach it) and b = the largest weight of the parents' splats:
-// (a M + b P) / max(a + b, 1), shown over the background by min(a + b, 1). Where both cover, that is the
-// cross-fade w M + (1 - w) P; where only one does, it cross-fades with the background, as the two
-// pictures would.
+layout(binding = PS_TEX_BLEND_DEPTH) uniform sampler2D blend_depth;
+// Fades (stream/fade.h). The ordinary splats make the picture after the fade (normalized: M, eye depth
+// zM); the blend-only fading parents, through passes of their own, make their picture before it (P, zP).
+// cover.r is the largest fade weight of the ordinary splats at the pixel (1 unless only fading children
+// reach it), cover.g that of the parents' splats (1 - w). The pixel shows what the two pictures would
+// cross-faded: where only fading children make M, or the parent lies in front of (or within 5% of the
+// depth of) the surface M shows, mix(M, P, 1 - w); where it lies behind another node's surface, M (that
+// surface hid it before too). Where only the parent covers, it fades out over the background. Where only
+// a fading child covers, M shows at once: what it now hides is unknown (another node's surface, or
+// nothing), and a background showing through would be worse than the switch.
 uniform bool fade_coverage;
 
 layout(location = 0) out vec4 out_srgb;     // RGBA8
@@ -31,9 +35,16 @@ void main() {
   vec3 color = c.a > 0.0 ? c.rgb / c.a : vec3(0.0);
   if (fade_coverage) {
     vec2 cover = texelFetch(accum_cover, p, 0).rg;
-    float a = c.a > 0.0 ? cover.r : 0.0, b = blend.a > 0.0 ? cover.g : 0.0;
-    vec3 parent = blend.a > 0.0 ? blend.rgb / blend.a : vec3(0.0);
-    color = (a * color + b * parent) / max(a + b, 1.0) + (1.0 - min(a + b, 1.0)) * frame.background.rgb;
+    vec3 bg = frame.background.rgb;
+    vec3 parent = blend.a > 0.0 ? blend.rgb / blend.a : bg;
+    if (c.a <= 0.0) {
+      color = mix(bg, parent, cover.g);
+    } else if (blend.a > 0.0) {
+      float z_main = n.w / c.a;                                       // eye depth of the surface M shows
+      float z_parent = frame.params.x / texelFetch(blend_depth, p, 0).r;  // reversed Z: near / eye depth
+      // Only fading children at the pixel (cover.r < 1): they replace the parent there, in front or not.
+      if (cover.r < 1.0 || z_parent <= z_main * 1.05) color = mix(color, parent, cover.g);
+    }
   }
   out_srgb = vec4(linear_to_srgb(color), 1.0);
   float len = length(n.xyz);

@@ -42,6 +42,7 @@
 #define PS_TEX_NORMAL 1
 #define PS_TEX_COVER 2
 #define PS_TEX_BLEND 3
+#define PS_TEX_BLEND_DEPTH 4
 
 #define PS_MAX_LIGHTS 4
 

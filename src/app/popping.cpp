@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace ps::app {
@@ -21,7 +22,8 @@ std::uint64_t uncovered(const render::RenderTarget& target) {
 }  // namespace
 
 PoppingRun measure_popping(const Store& store, const render::Camera& camera, int width, int height,
-                           const render::RenderSettings& settings, stream::StreamConfig config, int max_frames) {
+                           const render::RenderSettings& settings, stream::StreamConfig config, int max_frames,
+                           const std::string& frames_dir) {
   config.deterministic = true;
   stream::Streamer streamer(store, config);
   render::StreamRenderer renderer(streamer);
@@ -36,6 +38,11 @@ PoppingRun measure_popping(const Store& store, const render::Camera& camera, int
     const render::StreamFrame frame = renderer.render(camera, target, settings);
     const render::Image image = render::image_from_gl(target.read_color(), width, height);
     const std::uint64_t empty = uncovered(target);
+    if (!frames_dir.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "/frame_%05d.png", f);
+      render::write_png(frames_dir + name, image);
+    }
     ++run.frames;
     run.max_splats = std::max(run.max_splats, frame.stream.splats_drawn);
     if (f > 0) {

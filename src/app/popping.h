@@ -9,6 +9,7 @@
 #include "stream/streamer.h"
 
 #include <cstdint>
+#include <string>
 
 namespace ps::app {
 
@@ -24,8 +25,10 @@ struct PoppingRun {
 
 /// Streams `store` in deterministic mode at the still `camera` from the pinned top, drawing every frame
 /// into a width x height target, until the picture settles or `max_frames`; `config.fade_frames` says
-/// whether children fade in. Needs a current GL context.
+/// whether children fade in. `frames_dir` (when not empty): every frame also written there as
+/// frame_00000.png, ... Needs a current GL context.
 PoppingRun measure_popping(const Store& store, const render::Camera& camera, int width, int height,
-                           const render::RenderSettings& settings, stream::StreamConfig config, int max_frames);
+                           const render::RenderSettings& settings, stream::StreamConfig config, int max_frames,
+                           const std::string& frames_dir = "");
 
 }  // namespace ps::app

@@ -94,6 +94,7 @@ double FrameContext::resolve(RenderTarget& target, bool fade_coverage) {
   glBindTextureUnit(PS_TEX_NORMAL, target.accum_normal());
   glBindTextureUnit(PS_TEX_COVER, target.accum_cover());
   glBindTextureUnit(PS_TEX_BLEND, target.accum_blend());
+  glBindTextureUnit(PS_TEX_BLEND_DEPTH, target.blend_depth());
   normalize_.use();
   glUniform1i(glGetUniformLocation(normalize_.id(), "fade_coverage"), fade_coverage ? 1 : 0);
   glBindVertexArray(empty_vao_);

@@ -27,6 +27,7 @@ class RenderTarget {
   GLuint accum_normal() const { return tex_[1]; }
   GLuint accum_cover() const { return tex_[5]; }  ///< PS_OUT_COVER (fades)
   GLuint accum_blend() const { return tex_[6]; }  ///< PS_OUT_BLEND (fades)
+  GLuint blend_depth() const { return tex_[7]; }  ///< the blend-only splats' visibility depth (fades)
   GLuint resolved_color() const { return tex_[3]; }
 
   /// Clears the accumulation targets (colour and weights 0, depth 0 = infinitely far).

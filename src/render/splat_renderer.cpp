@@ -117,6 +117,7 @@ SplatRenderer::~SplatRenderer() {
   glDeleteVertexArrays(1, &compact_vao_);
   glDeleteBuffers(1, &indirect_);
   glDeleteBuffers(1, &blend_indirect_);
+  glDeleteBuffers(1, &visible_indirect_);
   glDeleteBuffers(1, &node_draws_);
 }
 
@@ -218,10 +219,13 @@ FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraw
   for (const GpuNodeDraw& n : d.nodes) fade_coverage_ |= n.weight != 1.0f;
   if (split && (d.visible_commands.size() != d.commands.size() || d.blend_commands.size() != d.commands.size()))
     throw std::invalid_argument("render_compact: one visible and one blend command per command expected");
-  const std::span<const DrawArraysIndirectCommand> main = split ? d.visible_commands : d.commands;
-  upload_growing(indirect_, indirect_capacity_, main.data(), main.size_bytes());
+  upload_growing(indirect_, indirect_capacity_, d.commands.data(), d.commands.size_bytes());
   upload_growing(node_draws_, node_draws_capacity_, d.nodes.data(), d.nodes.size_bytes());
-  if (split) upload_growing(blend_indirect_, blend_indirect_capacity_, d.blend_commands.data(), d.blend_commands.size_bytes());
+  if (split) {
+    upload_growing(visible_indirect_, visible_indirect_capacity_, d.visible_commands.data(),
+                   d.visible_commands.size_bytes());
+    upload_growing(blend_indirect_, blend_indirect_capacity_, d.blend_commands.data(), d.blend_commands.size_bytes());
+  }
   FrameStats stats = run_passes(compact_passes_, target, s, [&](const Program& program) {
     if (d.commands.empty()) return;
     program.use();
@@ -230,11 +234,12 @@ FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraw
     glBindVertexArray(compact_vao_);
     glVertexArrayVertexBuffer(compact_vao_, 0, d.pool, 0, PS_COMPACT_STRIDE);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, PS_SSBO_NODE_DRAWS, node_draws_);
-    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, indirect_);
-    glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(main.size()), 0);
-    // The fading parents' own visibility and accumulation passes, into the blend framebuffer.
-    const bool flat_pass = &program == &compact_passes_.opaque_flat;
-    if (split && !flat_pass) {
+    // Fades: the main passes draw the ordinary ranges (the picture after the fade), then the fading
+    // parents' own visibility and accumulation passes go to the blend framebuffer (the parents' picture
+    // before it); the resolve mixes the two (frame.h).
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, split ? visible_indirect_ : indirect_);
+    glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(d.commands.size()), 0);
+    if (split && &program != &compact_passes_.opaque_flat) {
       glBindFramebuffer(GL_FRAMEBUFFER, target.blend_fbo());
       glBindBuffer(GL_DRAW_INDIRECT_BUFFER, blend_indirect_);
       glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(d.blend_commands.size()), 0);

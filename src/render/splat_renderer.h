@@ -85,9 +85,10 @@ class SplatRenderer {
   Program points_;
   PassTimer timer_;
   unsigned counters_ = 0;  // SSBO: splats that produced a quad in the last accumulation pass
-  unsigned compact_vao_ = 0, indirect_ = 0, blend_indirect_ = 0, node_draws_ = 0;  // compact draws
+  unsigned compact_vao_ = 0, indirect_ = 0, visible_indirect_ = 0, blend_indirect_ = 0, node_draws_ = 0;
   bool fade_coverage_ = false;  // this frame has fading nodes: the resolve composites by PS_OUT_COVER
-  std::size_t indirect_capacity_ = 0, blend_indirect_capacity_ = 0, node_draws_capacity_ = 0;  // bytes
+  std::size_t indirect_capacity_ = 0, visible_indirect_capacity_ = 0, blend_indirect_capacity_ = 0,
+              node_draws_capacity_ = 0;  // bytes of the compact draws' buffers
 };
 
 }  // namespace ps::render

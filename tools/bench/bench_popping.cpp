@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -22,12 +23,14 @@ int main(int argc, char** argv) {
     app::Args args(std::vector<std::string>(argv + 1, argv + argc));
     if (args.help()) {
       std::puts("usage: bench_popping STORE [--size WxH] [--view AZ,EL] [--up AXIS] [--camera CAM.json]\n"
-                "       [--budget-upload SIZE] [--budget-gpu SIZE] [--sse PX] [--fade N (default 4)] [--max-frames N]");
+                "       [--budget-upload SIZE] [--budget-gpu SIZE] [--sse PX] [--fade N (default 4)] [--max-frames N]\n"
+                "       [--frames DIR: every frame as DIR/fade0/frame_00000.png, DIR/fadeN/...]");
       return 0;
     }
     app::RenderOptions view = app::parse_render_options(args);
     const stream::StreamConfig config = app::parse_stream_options(args);
     const int max_frames = int(args.integer("max-frames", 2, 100000).value_or(2000));
+    const std::string frames_dir = args.value("frames").value_or("");
     const auto inputs = args.finish();
     if (inputs.size() != 1) throw app::UsageError("expected one STORE");
     const Store store(inputs[0]);
@@ -38,7 +41,13 @@ int main(int argc, char** argv) {
     for (int run = 0; run < 2; ++run) {
       stream::StreamConfig c = config;
       c.fade_frames = run == 0 ? 0 : config.fade_frames;
-      const app::PoppingRun r = app::measure_popping(store, camera, view.width, view.height, view.settings, c, max_frames);
+      std::string dir;
+      if (!frames_dir.empty()) {
+        dir = frames_dir + "/fade" + std::to_string(c.fade_frames);
+        std::filesystem::create_directories(dir);
+      }
+      const app::PoppingRun r =
+          app::measure_popping(store, camera, view.width, view.height, view.settings, c, max_frames, dir);
       dssim[run] = r.max_dssim;
       std::printf("{\"bench\":\"popping\",\"store\":\"%s\",\"fade\":%d,\"frames\":%d,\"settled\":%s,\"max_1_minus_ssim\":%.6f,"
                   "\"min_psnr_db\":%.3f,\"max_splats\":%llu,\"max_uncovered_increase\":%llu,\"width\":%d,\"height\":%d,"

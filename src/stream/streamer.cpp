@@ -16,6 +16,13 @@ std::string bytes_text(std::uint64_t b) {
   return std::to_string(b) + " bytes";
 }
 
+/// Gives `v` room for `n` elements with its pages touched (resize, then clear: the capacity stays).
+template <class V>
+void prefault(V& v, std::size_t n) {
+  v.resize(n);
+  v.clear();
+}
+
 /// Frees a payload's memory: `v = {}` would assign an empty list and keep the capacity, so that evicted
 /// payloads would go on holding their bytes outside the cache budget.
 void release(std::vector<std::uint8_t>& v) { std::vector<std::uint8_t>().swap(v); }
@@ -78,6 +85,14 @@ Streamer::Streamer(const Store& store, StreamConfig config)
     pinned_bytes_ += h.nodes()[i].bytes();
   }
   loader_ = std::make_unique<Loader>(store, config_.threads);
+  // Working storage at its largest (and touched) from the start, so that a long run never grows it.
+  const std::size_t n = h.size();
+  for (WantedCut* w : {&wanted_, &ahead_}) prefault(w->order, n), prefault(w->priority, n);
+  prefault(scratch_.heap, 8 * n);
+  scratch_.active.assign(n, 0);
+  for (std::vector<std::int32_t>* v : {&batch_, &reads_, &requests_, &queue_}) prefault(*v, n);
+  prefault(cache_victims_.nodes, n);
+  prefault(gpu_victims_.nodes, n);
 }
 
 Streamer::~Streamer() = default;
@@ -278,6 +293,12 @@ void Streamer::frame(const StreamView& view, FramePlan& plan) {
   plan.moves.clear();
   plan.uploads.clear();
   plan.warnings.clear();
+  if (plan.cut.ranges.capacity() < 9 * slots_.size()) {  // at most 8 octant ranges and a fade range a node
+    prefault(plan.uploads, slots_.size());
+    prefault(plan.cut.ranges, 9 * slots_.size());
+    prefault(plan.cut.nodes, slots_.size());
+    prefault(plan.cut.active, slots_.size());
+  }
   plan.pool_bytes_needed = 0;
   plan.stats = StreamStats{};
   drop_uploaded_pinned();

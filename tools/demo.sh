@@ -2,7 +2,8 @@
 # The main job on the default dataset, from nothing: installs the Debian packages, fetches libcgal-demo's
 # data, builds phongsplat, builds an out-of-core LOD store from fandisk sampled densely (1M samples) and
 # renders it through the streaming runtime (one converged image, and a budgeted camera path with one CSV
-# row of stats per frame); then fits Phong splats to fandisk (mesh, sharp creases), building.ply (point
+# row of stats per frame); builds building.ply into a store and takes a screenshot of the viewer on it (HUD
+# included, under a virtual display); then fits Phong splats to fandisk (mesh, sharp creases), building.ply (point
 # set with normals) and urban.las (aerial lidar without normals, normals estimated) and renders them.
 # usage: tools/demo.sh [OUT_DIR]   (default out/; as root on a fresh machine)
 set -euo pipefail
@@ -37,6 +38,11 @@ for mode in flat gouraud phong; do
     --stats "$out/fandisk_${mode}_stats.json"
 done
 "$ps" render "$data/data/meshes/fandisk.off" --mode mesh --size 640x480 --view 60,30 -o "$out/fandisk_mesh.png"
+
+echo "== building.ply -> LOD store -> the viewer (under a virtual display), HUD included"
+"$ps" build "$data/data/points_3/building.ply" -o "$out/building.store" --memory 16M --force --quiet
+xvfb-run -a -s "-screen 0 1280x800x24" "$ps" view "$out/building.store" --size 960x600 --view 40,25 --up z \
+  --frames 60 --screenshot "$out/viewer_building_store.png" --quiet | tail -1
 
 echo "== building.ply: point set with normals"
 "$ps" fit "$data/data/points_3/building.ply" -o "$out/building.ply"

@@ -3,9 +3,11 @@
 // spacing, with nothing streamed below the root; rays that miss find nothing; and a double click through
 // ViewerControls re-centres the orbit on the picked point.
 #include "app/store_picker.h"
+#include "app/store_view.h"
 #include "app/viewer_controls.h"
 #include "geom/procedural.h"
 #include "render/camera.h"
+#include "render/gl_context.h"
 #include "stream/streamer.h"
 
 #include "stream_fixture.h"
@@ -171,6 +173,31 @@ TEST(StorePicker, DoubleClickRecentresTheOrbitOnTheSurface) {
   EXPECT_FALSE(v.press(MouseButton::left, false, 2.0, 2.0, 20.1));
   v.release(MouseButton::left);
   EXPECT_EQ(v.camera().target, target);
+}
+
+TEST(StorePicker, DepthBufferPickAgreesOnTheDrawnSurface) {
+  // The viewer's pick for content without a grid (a splat PLY, a point set) reads the frame's depth.
+  auto context = render::create_headless_context();
+  stream::StreamConfig config;
+  config.deterministic = true;
+  StoreContent content(test::terrain_store(), config);
+  const render::Camera cam = test::terrain_camera(100.0, 150.0, 180.0, 500.0, 600.0);
+  render::RenderTarget target(320, 240);
+  for (int i = 0; i < 40; ++i) content.draw(cam, target, render::RenderSettings{});
+  ASSERT_TRUE(content.last_frame().stream.complete);
+  const double spacing = 1000.0 / std::sqrt(200000.0);
+  int picked = 0;
+  for (double y = 100.5; y < 240.0; y += 35.0)
+    for (double x = 20.5; x < 320.0; x += 70.0) {
+      const std::optional<glm::dvec3> p = pick_from_depth(cam, target, x, y);
+      ASSERT_TRUE(p) << x << "," << y;
+      ++picked;
+      EXPECT_LE(std::abs(p->z - terrain_height(p->x, p->y)), spacing) << x << "," << y;
+      const glm::dvec3 ray = render::pixel_ray(cam, x, y, 320, 240);
+      EXPECT_LT(glm::length(glm::cross(*p - cam.eye, ray)), 1e-6 * glm::length(*p - cam.eye)) << "on the pixel's ray";
+    }
+  EXPECT_GE(picked, 16);
+  EXPECT_FALSE(pick_from_depth(cam, target, -1.0, 10.0)) << "outside the image";
 }
 
 }  // namespace

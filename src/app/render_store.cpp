@@ -15,16 +15,10 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <set>
 #include <stdexcept>
 
 namespace ps::app {
 namespace {
-
-void warn_once(std::set<std::string>& seen, const std::vector<std::string>& warnings) {
-  for (const std::string& w : warnings)
-    if (seen.insert(w).second) std::fprintf(stderr, "phongsplat: warning: %s\n", w.c_str());
-}
 
 void write_image(const std::string& path, const render::RenderTarget& target) {
   render::write_png(path, render::image_from_gl(target.read_color(), target.width(), target.height()));
@@ -64,24 +58,14 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
   if (path && (job.depth || job.normals))
     throw UsageError("--depth and --normals are written for one image, not a path");
   const Store store(job.store);
-  std::set<std::string> warned;
-  std::vector<std::string> damage;
-  for (std::size_t i = 0; i < store.nodes().size(); ++i)
-    if (!store.damage(i).empty()) damage.push_back(store.damage(i) + "; its ancestors are drawn instead");
-  warn_once(warned, damage);
-
+  Warnings warned;
   stream::StreamConfig config = job.stream;
   std::vector<render::Camera> cameras;
   if (job.camera_path)
     cameras = render::read_camera_path(*job.camera_path);
   else if (!path)
     config.deterministic = true, config.fade_frames = 0;  // a single image is the converged cut, whatever the timing
-  std::unique_ptr<stream::Streamer> streamer;
-  try {
-    streamer = std::make_unique<stream::Streamer>(store, config);
-  } catch (const stream::BudgetError& e) {
-    throw UsageError(e.what());
-  }
+  const std::unique_ptr<stream::Streamer> streamer = start_streamer(store, config, warned);
   const Bounds bounds = store_data_bounds(store, streamer->hierarchy()[0].bounds);
   if (job.orbit_frames > 0) {
     // Once around the store from --view, closing in from the framing distance to half of it.
@@ -100,7 +84,7 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
   auto context = render::create_headless_context();
   render::RenderTarget target(view.width, view.height);
   render::StreamRenderer renderer(*streamer);
-  warn_once(warned, renderer.prime());
+  warned.warn(renderer.prime());
   if (job.frames_dir) std::filesystem::create_directories(*job.frames_dir);
 
   std::string csv = kStreamCsvHeader;
@@ -110,19 +94,19 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
     // Stream (deterministically) until nothing more is wanted, then draw that cut.
     for (; streamed < std::size_t(job.max_frames); ++streamed) {
       render::StreamFrame f = renderer.stream(cameras[0], view.width, view.height);
-      warn_once(warned, f.warnings);
+      warned.warn(f.warnings);
       csv += stream_csv_row(streamed, f);
       if (f.stream.complete && f.stream.upload_bytes == 0) break;
     }
     last = renderer.render(cameras[0], target, view.settings);
-    warn_once(warned, last.warnings);
+    warned.warn(last.warnings);
     csv += stream_csv_row(++streamed, last);
     write_image(*job.output, target);
     write_surface_outputs(target, job.depth, job.normals);
   } else {
     for (std::size_t i = 0; i < cameras.size(); ++i) {
       render::StreamFrame f = renderer.render(cameras[i], target, view.settings);
-      warn_once(warned, f.warnings);
+      warned.warn(f.warnings);
       csv += stream_csv_row(i, f);
       if (job.frames_dir) {
         char name[32];

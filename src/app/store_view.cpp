@@ -26,38 +26,40 @@ Bounds store_data_bounds(const Store& store, const Bounds& fallback) {
   return out.empty() ? fallback : out;
 }
 
-StoreContent::StoreContent(const std::string& dir, const stream::StreamConfig& config) : store_(dir) {
+void Warnings::warn(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings)
+    if (seen_.insert(w).second) std::fprintf(stderr, "phongsplat: warning: %s\n", w.c_str());
+}
+
+std::unique_ptr<stream::Streamer> start_streamer(const Store& store, const stream::StreamConfig& config,
+                                                 Warnings& warnings) {
   std::vector<std::string> damage;
-  for (std::size_t i = 0; i < store_.nodes().size(); ++i)
-    if (!store_.damage(i).empty()) damage.push_back(store_.damage(i) + "; its ancestors are drawn instead");
-  warn(damage);
+  for (std::size_t i = 0; i < store.nodes().size(); ++i)
+    if (!store.damage(i).empty()) damage.push_back(store.damage(i) + "; its ancestors are drawn instead");
+  warnings.warn(damage);
   try {
-    streamer_ = std::make_unique<stream::Streamer>(store_, config);
+    return std::make_unique<stream::Streamer>(store, config);
   } catch (const stream::BudgetError& e) {
     throw UsageError(e.what());
   }
+}
+
+StoreContent::StoreContent(const std::string& dir, const stream::StreamConfig& config)
+    : store_(dir), streamer_(start_streamer(store_, config, warnings_)) {
   bounds_ = store_data_bounds(store_, streamer_->hierarchy()[0].bounds);
   renderer_ = std::make_unique<render::StreamRenderer>(*streamer_);
-  warn(renderer_->prime());
+  warnings_.warn(renderer_->prime());
   try {
     picker_ = std::make_unique<StorePicker>(store_);
   } catch (const InputError& e) {
-    warn({std::string(e.what()) + "; picking uses the loaded splats only"});
-  }
-}
-
-void StoreContent::warn(const std::vector<std::string>& warnings) {
-  for (const std::string& w : warnings) {
-    if (std::find(warned_.begin(), warned_.end(), w) != warned_.end()) continue;
-    warned_.push_back(w);
-    std::fprintf(stderr, "phongsplat: warning: %s\n", w.c_str());
+    warnings_.warn({std::string(e.what()) + "; picking uses the loaded splats only"});
   }
 }
 
 render::FrameStats StoreContent::draw(const render::Camera& camera, render::RenderTarget& target,
                                       const render::RenderSettings& settings) {
   last_ = renderer_->render(camera, target, settings);
-  if (!last_.warnings.empty()) warn(last_.warnings);
+  warnings_.warn(last_.warnings);
   return last_.render;
 }
 

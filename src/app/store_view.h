@@ -10,9 +10,24 @@
 
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 
 namespace ps::app {
+
+/// Warnings for stderr, each printed once ("phongsplat: warning: ...").
+class Warnings {
+ public:
+  void warn(const std::vector<std::string>& warnings);
+
+ private:
+  std::set<std::string> seen_;
+};
+
+/// Warns about the store's damaged nodes (their ancestors are drawn instead) and starts the runtime;
+/// budgets below what the store needs are a UsageError naming the minimum.
+std::unique_ptr<stream::Streamer> start_streamer(const Store& store, const stream::StreamConfig& config,
+                                                 Warnings& warnings);
 
 class StoreContent : public ViewContent {
  public:
@@ -36,14 +51,13 @@ class StoreContent : public ViewContent {
   const Store& store() const { return store_; }
 
  private:
-  void warn(const std::vector<std::string>& warnings);
   Store store_;
+  Warnings warnings_;  ///< before streamer_: start_streamer() uses it
   std::unique_ptr<stream::Streamer> streamer_;
   std::unique_ptr<render::StreamRenderer> renderer_;
   std::unique_ptr<StorePicker> picker_;  ///< null when the store has no readable occupancy grid
   Bounds bounds_;
   render::StreamFrame last_;
-  std::vector<std::string> warned_;
 };
 
 /// The input's bounds as the store's meta.json records them, else `fallback`.

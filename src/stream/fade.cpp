@@ -24,9 +24,8 @@ std::uint32_t FadeTracker::apply(const Hierarchy& h, DrawnCut& cut, std::uint64_
     const std::int32_t p = h[n].parent;
     if (p < 0 || since_[i] == 0 || frame - since_[i] >= std::uint64_t(frames_)) continue;
     const std::uint64_t age = frame - since_[i];
-    int octant = 0;
-    while (octant < 8 && h[p].child[std::size_t(octant)] != n) ++octant;
-    const std::uint32_t count = octant < 8 ? h[p].octant_count[std::size_t(octant)] : 0;
+    const int octant = h[n].key.octant_in_parent();
+    const std::uint32_t count = h[p].octant_count[std::size_t(octant)];
     if (cut.splats + count > budget_splats) continue;
     const float w = float(double(age + 1) / double(frames_ + 1));
     weight_[i] = w;

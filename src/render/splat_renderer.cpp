@@ -117,7 +117,6 @@ SplatRenderer::~SplatRenderer() {
   glDeleteVertexArrays(1, &compact_vao_);
   glDeleteBuffers(1, &indirect_);
   glDeleteBuffers(1, &blend_indirect_);
-  glDeleteBuffers(1, &visible_indirect_);
   glDeleteBuffers(1, &node_draws_);
 }
 
@@ -137,7 +136,7 @@ void SplatRenderer::draw(const Program& program, std::span<const SplatBatch* con
   }
 }
 
-FrameStats SplatRenderer::run_passes(const Passes& p, RenderTarget& target, const RenderSettings& s,
+FrameStats SplatRenderer::run_passes(const Passes& p, RenderTarget& target, const RenderSettings& s, bool fading,
                                      const std::function<void(const Program&)>& draw_pass) {
   FrameStats stats;
   if (s.mode != ShadingMode::flat) {
@@ -180,14 +179,14 @@ FrameStats SplatRenderer::run_passes(const Passes& p, RenderTarget& target, cons
   stats.drawn = drawn;
   check_gl("splat passes");
 
-  stats.ms_normalize = frame_.resolve(target, fade_coverage_ && s.mode != ShadingMode::flat);
+  stats.ms_normalize = frame_.resolve(target, fading && s.mode != ShadingMode::flat);
   return stats;
 }
 
 FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatch* const> batches,
                                  RenderTarget& target, const RenderSettings& s) {
   begin(camera, target, s);
-  FrameStats stats = run_passes(batch_passes_, target, s, [&](const Program& program) {
+  FrameStats stats = run_passes(batch_passes_, target, s, false, [&](const Program& program) {
     draw(program, batches, s.cull_backfaces, GL_TRIANGLE_STRIP);
   });
   for (const SplatBatch* b : batches) stats.submitted += b->size();
@@ -215,18 +214,16 @@ FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraw
     throw std::invalid_argument("render_compact: one node entry per command expected");
   begin(camera, target, s);
   const bool split = !d.blend_commands.empty();
-  fade_coverage_ = false;
-  for (const GpuNodeDraw& n : d.nodes) fade_coverage_ |= n.weight != 1.0f;
+  bool fading = false;
+  for (const GpuNodeDraw& n : d.nodes) fading |= n.weight != 1.0f;
   if (split && (d.visible_commands.size() != d.commands.size() || d.blend_commands.size() != d.commands.size()))
     throw std::invalid_argument("render_compact: one visible and one blend command per command expected");
-  upload_growing(indirect_, indirect_capacity_, d.commands.data(), d.commands.size_bytes());
+  // The main passes draw the ordinary ranges only: with fades, `visible_commands`.
+  const std::span<const DrawArraysIndirectCommand> main = split ? d.visible_commands : d.commands;
+  upload_growing(indirect_, indirect_capacity_, main.data(), main.size_bytes());
   upload_growing(node_draws_, node_draws_capacity_, d.nodes.data(), d.nodes.size_bytes());
-  if (split) {
-    upload_growing(visible_indirect_, visible_indirect_capacity_, d.visible_commands.data(),
-                   d.visible_commands.size_bytes());
-    upload_growing(blend_indirect_, blend_indirect_capacity_, d.blend_commands.data(), d.blend_commands.size_bytes());
-  }
-  FrameStats stats = run_passes(compact_passes_, target, s, [&](const Program& program) {
+  if (split) upload_growing(blend_indirect_, blend_indirect_capacity_, d.blend_commands.data(), d.blend_commands.size_bytes());
+  FrameStats stats = run_passes(compact_passes_, target, s, fading, [&](const Program& program) {
     if (d.commands.empty()) return;
     program.use();
     const GLint cull_loc = glGetUniformLocation(program.id(), "cull_backfaces");
@@ -237,8 +234,8 @@ FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraw
     // Fades: the main passes draw the ordinary ranges (the picture after the fade), then the fading
     // parents' own visibility and accumulation passes go to the blend framebuffer (the parents' picture
     // before it); the resolve mixes the two (frame.h).
-    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, split ? visible_indirect_ : indirect_);
-    glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(d.commands.size()), 0);
+    glBindBuffer(GL_DRAW_INDIRECT_BUFFER, indirect_);
+    glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(main.size()), 0);
     if (split && &program != &compact_passes_.opaque_flat) {
       glBindFramebuffer(GL_FRAMEBUFFER, target.blend_fbo());
       glBindBuffer(GL_DRAW_INDIRECT_BUFFER, blend_indirect_);
@@ -247,7 +244,6 @@ FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraw
     }
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
   });
-  fade_coverage_ = false;
   for (const DrawArraysIndirectCommand& c : d.commands) stats.submitted += c.instance_count;
   return stats;
 }

@@ -44,8 +44,8 @@ struct CompactDraws {
   std::span<const GpuNodeDraw> nodes;  ///< one per command; `weight` scales the Gaussian blending weights
   /// With blend-only ranges (fades, stream/fade.h), one entry per command each: `visible_commands` has the
   /// blend-only ones at instance_count 0 (the visibility pass, the main accumulation, flat mode) and
-  /// `blend_commands` only them (a second accumulation draw). Empty: no blend-only ranges. When any node's
-  /// weight is not 1, the resolve composites over the background by the fade coverage (frame.h).
+  /// `blend_commands` only them (their own passes into the blend framebuffer). Empty: no blend-only
+  /// ranges. When any node's weight is not 1, the resolve mixes the two pictures (frame.h).
   std::span<const DrawArraysIndirectCommand> visible_commands, blend_commands;
 };
 
@@ -76,7 +76,8 @@ class SplatRenderer {
   /// Common start of a frame: Frame block, cleared targets, accumulation framebuffer bound.
   void begin(const Camera& camera, RenderTarget& target, const RenderSettings& settings);
   /// The visibility, accumulation and normalization passes; `draw` issues one pass's draw calls.
-  FrameStats run_passes(const Passes& passes, RenderTarget& target, const RenderSettings& settings,
+  /// `fading`: some node draws with a weight other than 1, so the resolve mixes in the fade targets.
+  FrameStats run_passes(const Passes& passes, RenderTarget& target, const RenderSettings& settings, bool fading,
                         const std::function<void(const Program&)>& draw);
   void draw(const Program& program, std::span<const SplatBatch* const> batches, bool cull, GLenum primitive);
 
@@ -85,10 +86,8 @@ class SplatRenderer {
   Program points_;
   PassTimer timer_;
   unsigned counters_ = 0;  // SSBO: splats that produced a quad in the last accumulation pass
-  unsigned compact_vao_ = 0, indirect_ = 0, visible_indirect_ = 0, blend_indirect_ = 0, node_draws_ = 0;
-  bool fade_coverage_ = false;  // this frame has fading nodes: the resolve composites by PS_OUT_COVER
-  std::size_t indirect_capacity_ = 0, visible_indirect_capacity_ = 0, blend_indirect_capacity_ = 0,
-              node_draws_capacity_ = 0;  // bytes of the compact draws' buffers
+  unsigned compact_vao_ = 0, indirect_ = 0, blend_indirect_ = 0, node_draws_ = 0;  // compact draws
+  std::size_t indirect_capacity_ = 0, blend_indirect_capacity_ = 0, node_draws_capacity_ = 0;  // bytes
 };
 
 }  // namespace ps::render

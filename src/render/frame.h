@@ -73,10 +73,11 @@ class FrameContext {
   /// Eye-space position of a batch origin, computed in double: (R (origin - eye)) as float.
   glm::vec3 origin_eye(const glm::dvec3& origin) const;
   /// Normalization pass: accumulation targets -> resolved colour and surface. Returns milliseconds.
-  /// `fade_coverage`: a frame with fades (stream/fade.h). The ordinary splats and the blend-only ones
-  /// (PS_OUT_BLEND) are normalized separately and mixed by their fade coverages a and b (PS_OUT_COVER):
-  /// (a M + b P) / max(a + b, 1), over the background by 1 - min(a + b, 1). So a fading child and its
-  /// parent cross-fade as two pictures would, silhouettes included.
+  /// `fade_coverage`: a frame with fades (stream/fade.h). The ordinary splats (M, the picture after the
+  /// fade) and the blend-only fading parents (P, PS_OUT_BLEND, drawn through passes of their own) are
+  /// normalized separately; where the parent lies in front of (or within 5% of the depth of) the surface M
+  /// shows, or only fading children make M, the pixel is mix(M, P, 1 - w) with 1 - w from PS_OUT_COVER;
+  /// where only the parent covers, P over the background; elsewhere M (shaders/normalize_fs.glsl).
   double resolve(RenderTarget& target, bool fade_coverage = false);
 
  private:

@@ -1,13 +1,13 @@
 // Smooth refinement: when a child node starts being drawn in place of its parent's octant, the two
 // cross-fade over a few frames instead of switching at once (popping).
 //
-// The splat passes normalize the blended colour by the sum of the Gaussian weights (Botsch et al. 2004,
-// Sec. 4.2), so scaling every weight of a node by w is a cross-fade for free: during the fade the child's
-// ranges carry w = (age + 1) / (frames + 1), age being the frames since it became active, and the parent's
-// octant that it replaced is drawn again with weight 1 - w as a blend-only range (left out of the
-// visibility pass, so it can never hide the child's surface; where the child does not reach, it is the
-// only contribution and shows at full strength after normalization: no holes). After `frames` frames the
-// child is drawn alone at weight 1, exactly as without fades.
+// During the fade the child's ranges carry w = (age + 1) / (frames + 1), age being the frames since it
+// became active, and the parent's octant that it replaced is drawn again with 1 - w as a blend-only
+// range. The renderer draws blend-only ranges through passes of their own (the parent's picture before
+// the fade, with its own visibility) and mixes that picture with the ordinary one by these weights in
+// the normalization pass (render/frame.h, resolve); scaling the Gaussian weights alone would not
+// cross-fade, since the normalization divides by their sum. After `frames` frames the child is drawn
+// alone, exactly as without fades.
 //
 // The extra parent ranges count against the splat budget: a fade that would exceed it is skipped (that
 // child switches at once). Everything is a function of the cuts and frame numbers, so deterministic mode

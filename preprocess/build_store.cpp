@@ -42,7 +42,7 @@ std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::ui
     std::error_code ec;
     s << f << ':' << fs::file_size(f, ec) << ':' << fs::last_write_time(f, ec).time_since_epoch().count() << ';';
   }
-  s << "format=" << kStoreFormatVersion << ";eps=" << lod.epsilon << ";leaf=" << lod.leaf_max
+  s << "format=" << kStoreFormatVersion << ";frame=cube;eps=" << lod.epsilon << ";leaf=" << lod.leaf_max
     << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance << ";crease=" << lod.cover.crease_angle_deg
     << ";reduction=" << lod.reduction << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
     << ";density=" << inputs.sampling.density << ";seed=" << inputs.sampling.seed;
@@ -197,6 +197,9 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   report.epsilon = lod.epsilon;
   report.chunks = plan.chunks.size();
   lod.leaf_level = std::min(plan.leaf_level, lod.max_level);
+  // Phases 4-7 work in the cube's own frame, as the chunk files are written: the store is then the same
+  // bytes for the same points moved by whole units (cube_around), and nothing is computed at 6e5 m.
+  const StoreCube frame = local_frame(plan.cube);
 
   // Phase 4: every chunk, in parallel, each a pure function of its samples.
   {
@@ -211,7 +214,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
           if (!chunk_result_complete(chunks_dir, chunk_name(i))) {
             ChunkResult r = build_chunk(read_raw(points_dir + "/" + chunk_name(i) + ".raw", true),
                                         read_raw(points_dir + "/" + chunk_name(i) + ".halo", false), plan.chunks[i],
-                                        plan.cube, lod, std::uint32_t(i + 1), plan.exterior);
+                                        frame, lod, std::uint32_t(i + 1), plan.exterior);
             estimated += r.normals_estimated;
             write_chunk_result(chunks_dir, chunk_name(i), r);
           } else if (estimates_normals) {  // finished by an earlier run: count what it estimated
@@ -235,15 +238,15 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     Phase phase(progress, report, "top");
     Terminals roots;
     for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
-      std::vector<NodeRecord> nodes = read_chunk_nodes(chunks_dir, chunk_name(i), plan.cube);
+      std::vector<NodeRecord> nodes = read_chunk_nodes(chunks_dir, chunk_name(i), frame);
       for (NodeRecord& r : nodes) r.file = std::uint32_t(i + 1);  // also for chunks built by `build --chunk`
       records.insert(records.end(), nodes.begin(), nodes.end());
-      roots[plan.chunks[i]] = [&, i] { return read_chunk_root(chunks_dir, chunk_name(i), plan.cube, lod); };
+      roots[plan.chunks[i]] = [&, i] { return read_chunk_root(chunks_dir, chunk_name(i), frame, lod); };
     }
     std::vector<std::uint8_t> payload;
     if (!(plan.chunks.size() == 1 && plan.chunks[0].level == 0)) {
-      const SubtreeOutput top = build_subtree(plan.cube, NodeKey{}, PointSet{}, lod, &roots);
-      encode_nodes(top.nodes, plan.cube, 0, records, payload);
+      const SubtreeOutput top = build_subtree(frame, NodeKey{}, PointSet{}, lod, &roots);
+      encode_nodes(top.nodes, frame, 0, records, payload);
     }
     write_file_atomic(chunks_dir + "/top.bin", payload.data(), payload.size());
     phase.finish(records.size());
@@ -269,7 +272,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   }
   for (const auto& [level, summary] : levels) report.levels.push_back(summary);
   report.nodes = records.size();
-  write_hierarchy(work + "/hierarchy.bin", records, plan.cube);
+  write_hierarchy(work + "/hierarchy.bin", records, frame);  // bounds relative to node boxes: frame-free
 
   // Phase 7: the occupancy grid at 4 voxels per side of the deepest leaf, each voxel naming its leaf. Its
   // memory grows with the surface area over the voxel size squared, so it stays coarse.
@@ -283,11 +286,11 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       for (const glm::dvec3& p : pts.positions) {
         std::int32_t leaf = -1;
         for (int l = plan.chunks[i].level; l <= deepest && leaf < 0; ++l) {
-          const auto it = leaf_index.find(plan.cube.key_at(p, l));
+          const auto it = leaf_index.find(frame.key_at(p, l));
           if (it != leaf_index.end()) leaf = it->second;
         }
         if (leaf < 0) throw std::logic_error("a sample in no leaf of its chunk");
-        const NodeKey v = plan.cube.key_at(p, voxel_level);
+        const NodeKey v = frame.key_at(p, voxel_level);
         occupancy.set({int(v.x), int(v.y), int(v.z)}, leaf);
       }
       phase.update(done += pts.size(), scan.points);

@@ -25,9 +25,19 @@ int initial_count_level(std::uint64_t points, std::uint64_t chunk_max) {
 
 StoreCube cube_around(const Bounds& bounds) {
   StoreCube cube;
-  const glm::dvec3 ext = bounds.extent();
-  cube.size = std::max({ext.x, ext.y, ext.z, 1e-9}) * (1.0 + 1e-6) + 1e-9;
-  cube.origin = bounds.center() - glm::dvec3(0.5 * cube.size);
+  const glm::dvec3 ext = bounds.extent();  // exact for the moved points too (Sterbenz), so is `side`
+  const double side = std::max({ext.x, ext.y, ext.z, 1e-9}) * (1.0 + 1e-6) + 1e-9;
+  // q: at most 1 (whole-unit shifts are multiples of it) and at least 2^-50 of the largest coordinate (so
+  // min / q stays an exact integer in double); about 2^-20 of the side, so the 4 q of margin cost nothing.
+  const double far = std::max({std::abs(bounds.min.x), std::abs(bounds.min.y), std::abs(bounds.min.z),
+                               std::abs(bounds.max.x), std::abs(bounds.max.y), std::abs(bounds.max.z)});
+  const int far_exp = far > 0.0 ? std::ilogb(far) - 50 : -1074;
+  const double q = std::ldexp(1.0, std::min(0, std::max(std::ilogb(side) - 20, far_exp)));
+  cube.size = side + 4.0 * q;
+  // origin = floor(min / q) q - ceil(h / q) q, h = (size - extent) / 2 >= 2 q: every product and the
+  // difference are exact multiples of q, so origin <= min - h and origin + size >= max + h - 2 q > max.
+  for (int i = 0; i < 3; ++i)
+    cube.origin[i] = q * (std::floor(bounds.min[i] / q) - std::ceil(0.5 * (cube.size - ext[i]) / q));
   return cube;
 }
 
@@ -35,7 +45,8 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
                       const std::function<void(std::uint64_t)>& progress) {
   ChunkPlan plan;
   plan.cube = cube_around(scan.bounds);
-  OccupancyPyramid occupancy(plan.cube);
+  const StoreCube frame = local_frame(plan.cube);  // the samples arrive in it (stream_inputs' frame_origin)
+  OccupancyPyramid occupancy(frame);
   bool first_pass = true;
   for (int level = initial_count_level(scan.points, chunk_max);; ++level) {
     SparseIntGrid counts(0);
@@ -43,11 +54,11 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
         inputs,
         [&](const PointSet& batch) {
           for (const auto& p : batch.positions) {
-            counts.add(cell_of(plan.cube.key_at(p, level)), 1);
+            counts.add(cell_of(frame.key_at(p, level)), 1);
             if (first_pass) occupancy.add(p);
           }
         },
-        progress);
+        progress, plan.cube.origin);
     if (first_pass) {
       // 16 samples per occupied cell: about 4 sample spacings across a cell of a surface.
       plan.exterior = ExteriorGrid::flood(occupancy, occupancy.choose_level(scan.points, 16.0));
@@ -98,6 +109,7 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
 void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string& dir, std::size_t buffer_bytes,
                 double halo, const std::function<void(std::uint64_t)>& progress) {
   const int level = plan.count_level;
+  const StoreCube frame = local_frame(plan.cube);  // the samples arrive in it (stream_inputs' frame_origin)
   const std::size_t n = plan.chunks.size();
   std::vector<std::vector<std::uint8_t>> buffers(halo > 0.0 ? 2 * n : n);  // [n, 2n): halos
   // The budget split evenly; at least one record each (so a huge chunk count costs flushes, not memory).
@@ -114,7 +126,7 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
   };
   // Lookup: the point's counting cell, then its ancestors, until one is a chunk (binary search).
   auto find_chunk = [&](const glm::dvec3& p) -> std::size_t {
-    const NodeKey cell = plan.cube.key_at(p, level);
+    const NodeKey cell = frame.key_at(p, level);
     for (int l = level; l >= 0; --l) {
       const NodeKey a = cell.ancestor(l);
       const auto it = std::lower_bound(plan.chunks.begin(), plan.chunks.end(), a);
@@ -136,7 +148,7 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
       append(c, batch, i);
       if (halo <= 0.0) continue;
       // Near a counting cell's face, the point may sit within `halo` of other chunks: copy it there.
-      const glm::dvec3 f = glm::fract((p - plan.cube.origin) / cell) * cell;
+      const glm::dvec3 f = glm::fract(p / cell) * cell;
       if (glm::all(glm::greaterThan(f, glm::dvec3(halo))) && glm::all(glm::lessThan(f, glm::dvec3(cell - halo)))) continue;
       std::size_t seen[27];
       std::size_t count = 0;
@@ -149,7 +161,7 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
             append(n + h, batch, i);
           }
     }
-  }, progress);
+  }, progress, plan.cube.origin);
   for (std::size_t i = 0; i < buffers.size(); ++i) flush(i);
 }
 

@@ -13,7 +13,7 @@
 namespace ps {
 
 struct ChunkPlan {
-  StoreCube cube;
+  StoreCube cube;                      ///< in the inputs' coordinates; plan.exterior is in its local_frame
   int count_level = 0;                 ///< the counting grid has 2^count_level cells per axis
   std::vector<NodeKey> chunks;         ///< sorted; disjoint; together they hold every counted cell
   std::vector<std::uint64_t> counts;   ///< samples per chunk
@@ -26,8 +26,16 @@ struct ChunkPlan {
   ExteriorGrid exterior;
 };
 
-/// The root cube around `bounds`: a cube a little larger than the box's longest side, centred on it.
+/// The root cube around `bounds`: a cube a little larger than the box's longest side, about centred on it,
+/// its origin a whole multiple of a power of two q <= 1 chosen from the side alone (about 2^-20 of it).
+/// So the same points moved by whole units (any multiple of q) give the same cube moved by the same
+/// amount, exactly, and since every phase after the scan works in the cube's own frame (`local_frame`:
+/// positions minus the origin, an exact subtraction then), the same store, byte for byte.
 StoreCube cube_around(const Bounds& bounds);
+
+/// The cube's own frame: the same size with its origin at 0. Chunk files, the exterior grid, fitting and
+/// the hierarchy's relative bounds all work in it; only meta.json and occupancy.vdb carry the origin.
+inline StoreCube local_frame(const StoreCube& cube) { return {glm::dvec3(0.0), cube.size}; }
 
 /// Counting pass (a sparse OpenVDB grid at a level chosen from the point count) and chunk selection: a
 /// node becomes a chunk when it holds at most `chunk_max` samples (or is a counting cell). A counting
@@ -35,8 +43,8 @@ StoreCube cube_around(const Bounds& bounds);
 ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64_t chunk_max, std::uint64_t leaf_max,
                       const std::function<void(std::uint64_t)>& progress = {});
 
-/// Distribution pass: streams the inputs once more and appends every sample, as a raw 40-byte record,
-/// to `dir`/<chunk index>.raw. With `halo` > 0 every sample within `halo` of another chunk also goes to
+/// Distribution pass: streams the inputs once more and appends every sample, as a raw 40-byte record
+/// in the cube's own frame (`local_frame`), to `dir`/<chunk index>.raw. With `halo` > 0 every sample within `halo` of another chunk also goes to
 /// that chunk's `dir`/<chunk index>.halo (neighbours across chunk borders, for normal estimation).
 /// Buffers hold at most `buffer_bytes` in all. Files are complete when it returns (the caller marks the
 /// phase done).

@@ -38,7 +38,7 @@ InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling
 }
 
 InputScan stream_inputs(const InputSet& inputs, const std::function<void(const PointSet&)>& visit,
-                        const std::function<void(std::uint64_t)>& progress) {
+                        const std::function<void(std::uint64_t)>& progress, const glm::dvec3& frame_origin) {
   InputScan scan;
   PointSet batch;
   for (const std::string& file : inputs.files) {
@@ -48,6 +48,8 @@ InputScan stream_inputs(const InputSet& inputs, const std::function<void(const P
     scan.has_colors |= source->info().has_colors;
     while (source->read(batch, 1 << 16)) {
       for (const auto& p : batch.positions) scan.bounds.extend(p);
+      if (frame_origin != glm::dvec3(0.0))
+        for (auto& p : batch.positions) p -= frame_origin;
       scan.points += batch.size();
       visit(batch);
       if (progress) progress(scan.points);

@@ -28,9 +28,11 @@ struct InputScan {
   ReadStats stats;           ///< summed over inputs
 };
 
-/// Streams every sample of every input in order, in batches; `visit` sees each batch once. Returns the
-/// totals. `progress(points so far)` is called after each batch.
+/// Streams every sample of every input in order, in batches; `visit` sees each batch once, its positions
+/// minus `frame_origin` (the builder's phases after the scan work in the root cube's own frame). Returns
+/// the totals, bounds as read (before the subtraction). `progress(points so far)` is called after each batch.
 InputScan stream_inputs(const InputSet& inputs, const std::function<void(const PointSet&)>& visit,
-                        const std::function<void(std::uint64_t)>& progress = {});
+                        const std::function<void(std::uint64_t)>& progress = {},
+                        const glm::dvec3& frame_origin = glm::dvec3(0.0));
 
 }  // namespace ps

@@ -244,9 +244,11 @@ TEST(BuildCommand, ChunkStepAloneReproducesTheFullBuild) {
   ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 1G --epsilon 2e-3 --quiet --force"), 0);
   const Store st(store);
   ASSERT_EQ(st.meta().find("counts")->find("chunks")->as_number(), 1.0);
-  // The raw records as the distribution pass writes them: the samples as read, in file order.
+  // The raw records as the distribution pass writes them: the samples as read, in file order, minus the
+  // cube's origin.
   auto source = open_point_source(xyz);
-  const PointSet read = read_all(*source);
+  PointSet read = read_all(*source);
+  for (glm::dvec3& p : read.positions) p -= st.cube().origin;
   std::vector<std::uint8_t> bytes;
   append_raw_points(bytes, read, 0, read.size());
   write_file_atomic(raw, bytes.data(), bytes.size());

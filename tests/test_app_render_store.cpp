@@ -262,9 +262,21 @@ TEST(RenderStore, FarFromOriginLidarRendersLikeTheSamePointsAtTheOrigin) {
   const std::string s_far = test::scratch_for_test("far.store"), s_moved = test::scratch_for_test("moved.store");
   ASSERT_EQ(ps_run("build " + far + " -o " + s_far + " --memory 16M --force --quiet").status, 0);
   ASSERT_EQ(ps_run("build " + moved + " -o " + s_moved + " --memory 16M --force --quiet").status, 0);
+  // The builder works in the root cube's own frame, whose origin moves with whole-unit shifts exactly
+  // (cube_around): both builds write the same hierarchy and payload bytes, and cube origins `shift` apart.
+  {
+    const Store f(s_far), m(s_moved);
+    EXPECT_EQ(f.cube().origin - shift, m.cube().origin);
+    EXPECT_EQ(f.cube().size, m.cube().size);
+    for (const auto& entry : fs::recursive_directory_iterator(s_far)) {
+      if (!entry.is_regular_file()) continue;
+      const std::string rel = fs::relative(entry.path(), s_far).string();
+      if (rel == "meta.json" || rel == "occupancy.vdb") continue;  // they carry the origin
+      EXPECT_TRUE(test::slurp(entry.path().string()) == test::slurp(s_moved + "/" + rel)) << rel << " differs";
+    }
+  }
   // The far store translated exactly: its meta.json cube origin moved by `shift` (an exact subtraction of
-  // doubles), every node and splat relative to it unchanged. This isolates the runtime's precision; the
-  // store rebuilt from the moved points (s_moved) also differs by the builder's rounding at 6e5 m.
+  // doubles), every node and splat relative to it unchanged. This isolates the runtime's precision.
   const std::string s_shifted = test::scratch_for_test("shifted.store");
   fs::remove_all(s_shifted);
   fs::copy(s_far, s_shifted, fs::copy_options::recursive);
@@ -315,7 +327,7 @@ TEST(RenderStore, FarFromOriginLidarRendersLikeTheSamePointsAtTheOrigin) {
             << " dB against a store rebuilt from the moved points\n";
   EXPECT_GT(fg, 320u * 240u / 10);
   EXPECT_GE(exact, 50.0);
-  EXPECT_GE(rebuilt, 30.0);
+  EXPECT_GE(rebuilt, 50.0);
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ constexpr const char* kBuildHelp =
     "                        [--halo RAW] [--exterior FILE] [--memory SIZE] [--leaf-level L]\n"
     "\n"
     "The per-chunk step alone, a pure function of its inputs (for distributed builds): reads the chunk's raw\n"
-    "samples (40-byte records, docs/FORMAT.md) and writes OUT.bin (payloads), OUT.reps (the chunk root's\n"
+    "samples (40-byte records relative to the cube's origin, docs/FORMAT.md) and writes OUT.bin (payloads), OUT.reps (the chunk root's\n"
     "representatives) and OUT.nodes (node records), exactly as a full build does for that chunk.\n"
     "--leaf-level is the store's parameters.leaf_level (meta.json): nodes above it split while they hold\n"
     "more than 1/16 of a leaf's samples, so that leaves sit at one depth (default 0: no such rule).\n"
@@ -104,7 +104,8 @@ int build_one_chunk(Args& args, const std::string& raw) {
                                 " and 0 <= X,Y,Z < 2^L");
   if (!(c[3] > 0.0) || !std::isfinite(c[0] + c[1] + c[2] + c[3])) throw UsageError("--cube: finite origin, size > 0");
   const NodeKey node{std::uint8_t(k[0]), std::uint32_t(k[1]), std::uint32_t(k[2]), std::uint32_t(k[3])};
-  const StoreCube store_cube{{c[0], c[1], c[2]}, c[3]};
+  // The raw records are in the cube's own frame (positions minus OX,OY,OZ), as the full build writes them.
+  const StoreCube store_cube{glm::dvec3(0.0), c[3]};
   LodParams lod;
   lod.epsilon = *epsilon;
   lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_capacity(memory));  // as build_store does

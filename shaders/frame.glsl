@@ -42,9 +42,11 @@ vec3 shade(vec3 n, vec3 v, vec3 albedo) {
 // Reversed-Z depth of an eye-space point in front of the near plane (Eq. 6's depth, far at infinity).
 float depth_of(vec3 q) { return frame.params.x / -q.z; }
 
-// The eye-space point on the near plane under window position `frag` (Eq. 6's q_n).
-vec3 near_plane_point(vec2 frag) {
-  vec2 ndc = frag * frame.viewport.zw * 2.0 - 1.0;
+// The eye-space point on the near plane under normalized device position `ndc` (Eq. 6's q_n).
+vec3 near_plane_point_ndc(vec2 ndc) {
   vec4 q = frame.inv_proj * vec4(ndc, 1.0, 1.0);
   return q.xyz / q.w;
 }
+
+// The same under window position `frag`.
+vec3 near_plane_point(vec2 frag) { return near_plane_point_ndc(frag * frame.viewport.zw * 2.0 - 1.0); }

@@ -5,6 +5,8 @@
 //   PASS_VISIBILITY: depth only, pushed back along the view ray (visibility splatting, [BK03]);
 //   PASS_ACCUMULATE: Gaussian weight times the lit colour, summed into float targets;
 //   PASS_OPAQUE:     flat shading without blending (weight 1, nearest splat wins).
+// Depth comes from the rasterizer (exact on the splat's plane, splat_vs.glsl), so the test runs before
+// this stage; LATE_DEPTH_TEST writes gl_FragDepth here instead (the reference, RenderSettings).
 // Normals: MODE_PHONG evaluates the linear normal field (Eq. 2); otherwise the constant centre normal.
 #include "frame.glsl"
 
@@ -43,13 +45,17 @@ void main() {
   if (dot(f_clip0, uv1) < 0.0 || dot(f_clip1, uv1) < 0.0) discard;
 
 #ifdef PASS_VISIBILITY
+#ifdef LATE_DEPTH_TEST
   gl_FragDepth = depth_of(q + normalize(q) * (frame.params.z * f_radius));
+#endif
   out_color = vec4(0.0);
   out_normal = vec4(0.0);
   out_cover = vec2(0.0);
   out_blend = vec4(0.0);
 #else
+#ifdef LATE_DEPTH_TEST
   gl_FragDepth = depth_of(q);
+#endif
 #ifdef MODE_PHONG
   vec3 n = normalize(f_normal + u * f_tilt.x * f_unit_u + v * f_tilt.y * f_unit_v);  // Eq. 2
 #else

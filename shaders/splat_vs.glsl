@@ -59,14 +59,57 @@ layout(std430, binding = PS_SSBO_COUNTERS) buffer Counters { uint drawn; } count
 #endif
 
 // Interval of screen coordinate s (x or y in NDC) covered by the conic; false when it is unbounded.
+// The discriminant (ts D tw)^2 - (ts D ts)(tw D tw) equals c1^2 + c2^2 - c3^2 for c = ts x tw (the
+// identity of Lagrange for D's signature). Computed as the difference of the two products it cancels
+// catastrophically for a small splat far away (both ~ (x w)^2, their difference ~ r^2 x w): its sign was
+// then noise, and a few thousand sub-pixel splats of a view to the horizon fell back to the whole viewport
+// (measured: 2,726 of 112k splats, 94% of the frame's time). The cross product keeps r in every term.
 bool extent(vec3 ts, vec3 tw, out vec2 range) {
   const vec3 D = vec3(1.0, 1.0, -1.0);
-  float ww = dot(tw, D * tw), sw = dot(ts, D * tw), ss = dot(ts, D * ts);
-  float disc = sw * sw - ww * ss;
-  if (ww >= 0.0 || disc < 0.0) return false;
+  float ww = dot(tw, D * tw), sw = dot(ts, D * tw);
+  vec3 c = cross(ts, tw);
+  float disc = max(dot(c, D * c), 0.0);
+  if (ww >= 0.0) return false;
   float root = sqrt(disc);
   float a = (sw + root) / ww, b = (sw - root) / ww;
   range = vec2(min(a, b), max(a, b));
+  return true;
+}
+
+// The same for an ellipse that crosses the eye plane, whose projection is unbounded: the interval covered
+// by its part in front of the near plane (w >= near), a convex set whose projection is bounded. Its
+// extremes along s lie at the ends of the chord the near plane cuts (w = t_w . (cos a, sin a, 1) = near)
+// or at points of the arc where a line s = X touches the conic (the roots above; the circle touches the
+// line l = X t_w - t_s at (u, v) = -(l_x, l_y) / l_z), if those lie in front. False when no part does.
+bool clipped_extent(vec3 ts, vec3 tw, float near, out vec2 range) {
+  float R = length(tw.xy), k = near - tw.z;
+  if (!(R > abs(k))) return false;  // the near plane misses it: wholly nearer (the case above covers farther)
+  float phi = atan(tw.y, tw.x), half_arc = acos(k / R);
+  range = vec2(1e30, -1e30);
+  for (int i = 0; i < 2; ++i) {
+    float a = phi + (i == 0 ? half_arc : -half_arc);
+    vec3 p = vec3(cos(a), sin(a), 1.0);
+    float x = dot(ts, p) / near;  // t_w . p = near there
+    range = vec2(min(range.x, x), max(range.y, x));
+  }
+  const vec3 D = vec3(1.0, 1.0, -1.0);
+  float ww = dot(tw, D * tw), sw = dot(ts, D * tw), ss = dot(ts, D * ts);
+  vec3 c = cross(ts, tw);
+  float disc = dot(c, D * c);
+  for (int i = 0; i < 2; ++i) {
+    float X;
+    if (ww != 0.0) {
+      if (disc < 0.0) break;
+      X = (sw + (i == 0 ? 1.0 : -1.0) * sqrt(disc)) / ww;
+    } else {  // a parabola: one tangent
+      if (i == 1 || sw == 0.0) break;
+      X = ss / (2.0 * sw);
+    }
+    vec3 l = X * tw - ts;
+    if (l.z == 0.0) continue;
+    vec3 p = vec3(-l.xy / l.z, 1.0);
+    if (dot(tw, p) >= near) range = vec2(min(range.x, X), max(range.y, X));
+  }
   return true;
 }
 
@@ -99,13 +142,15 @@ void main() {
   if (tc.w + length(tw.xy) <= 0.0) return;  // the whole ellipse is behind the eye
   vec2 lo = vec2(-1.0), hi = vec2(1.0);
   vec2 rx, ry;
-  // In front of the eye plane entirely (t_w D t_w < 0, centre in front): the projection is an ellipse;
-  // otherwise the conservative box is the whole viewport.
-  if (tc.w > 0.0 && extent(vec3(tu.x, tv.x, tc.x), tw, rx) && extent(vec3(tu.y, tv.y, tc.y), tw, ry)) {
-    vec2 pad = frame.viewport.zw;  // half a pixel (NDC spans 2): pixel centres are never lost to rounding
-    lo = max(lo, vec2(rx.x, ry.x) - pad);
-    hi = min(hi, vec2(rx.y, ry.y) + pad);
-  }
+  // In front of the eye plane entirely (t_w D t_w < 0, centre in front): the projection is an ellipse.
+  // Otherwise the box of its part in front of the near plane (the whole viewport was 94% of a low
+  // fly-through's frame time, for the few splats under and behind the camera).
+  vec3 sx = vec3(tu.x, tv.x, tc.x), sy = vec3(tu.y, tv.y, tc.y);
+  bool bounded = tc.w > 0.0 && extent(sx, tw, rx) && extent(sy, tw, ry);
+  if (!bounded && !(clipped_extent(sx, tw, frame.params.x, rx) && clipped_extent(sy, tw, frame.params.x, ry))) return;
+  vec2 pad = frame.viewport.zw;  // half a pixel (NDC spans 2): pixel centres are never lost to rounding
+  lo = max(lo, vec2(rx.x, ry.x) - pad);
+  hi = min(hi, vec2(rx.y, ry.y) + pad);
   if (lo.x >= hi.x || lo.y >= hi.y) return;
 #ifdef COUNT_DRAWN
   if (gl_VertexID == 0) atomicAdd(counters.drawn, 1u);
@@ -123,7 +168,25 @@ void main() {
   f_clip0 = clip0;
   f_clip1 = clip1;
   f_radius = max(ru, rv);
-  // z = 0 is infinitely far in reversed Z: the quad itself is never clipped; fragments write their depth.
+  // Depth from the rasterizer. The ray through near-plane point q_n meets the plane at t q_n, t =
+  // c.n / q_n.n (Eq. 6), where the reversed-Z depth near / -z is 1 / t = q_n.n / c.n: affine in the
+  // screen position, as q_n is. So the corners' values interpolate to each pixel's exact ray-plane depth,
+  // the depth test runs before the fragment stage, and splats behind the surface cost no shading. Where
+  // 1 / t leaves [0, 1] (behind the eye, or nearer than the near plane) depth clamping (not clipping, set
+  // by the renderer) keeps the quad whole and the fragment stage discards those pixels. The visibility pass draws the plane moved back along the
+  // centre's ray by `params.z` radii ([BK03]'s offset). LATE_DEPTH_TEST: z = 0 (the far end, never
+  // clipped) and the fragment stage writes its depth instead (the reference the tests compare with).
   vec2 corner = vec2(gl_VertexID & 1, gl_VertexID >> 1);
-  gl_Position = vec4(mix(lo, hi, corner), 0.0, 1.0);
+  vec2 p = mix(lo, hi, corner);
+  float z = 0.0;
+#ifndef LATE_DEPTH_TEST
+  vec3 cd = c;
+#ifdef PASS_VISIBILITY
+  cd += normalize(c) * (frame.params.z * max(ru, rv));
+#endif
+  float h = dot(cd, plane);
+  if (h == 0.0) return;  // the plane passes through the eye: the splat is a line
+  z = dot(near_plane_point_ndc(p), plane) / h;
+#endif
+  gl_Position = vec4(p, z, 1.0);
 }

@@ -7,6 +7,8 @@
 #include "render/image_io.h"
 #include "splat/cover.h"
 
+#include <epoxy/gl.h>
+
 #include <cmath>
 #include <iostream>
 
@@ -168,6 +170,76 @@ TEST(SplatPass, SplatFillingTheWholeViewportRendersCorrectly) {
   EXPECT_EQ(lit, std::size_t(kW) * kH);
 }
 
+TEST(SplatPass, SplatCrossingTheEyePlaneCoversItsVisiblePartAndLittleMore) {
+  // Ground under and behind the camera, the eye 0.3 above it: the ellipse's projection is unbounded, and
+  // the vertex stage bounds the part in front of the near plane (chord ends and tangent points). Coverage
+  // must match ray casting, and the fragments shaded must stay near that part's box, not the viewport
+  // (GL_FRAGMENT_SHADER_INVOCATIONS per splat pass; measured 1.04 and 1.08 times the covered pixels; the
+  // whole viewport, as the vertex stage drew before, would be 2.4 and 3.3 times).
+  gl();
+  ASSERT_TRUE(epoxy_has_gl_extension("GL_ARB_pipeline_statistics_query"));
+  for (const double radius : {5.0, 1.2}) {
+    render::Camera cam = front_camera(1.0);
+    cam.target = {0.0, 0.0, -5.0};
+    const Splat s = make_splat({0.3, -0.3, -0.2}, {radius, 0, 0}, {0, 0, -0.8 * radius});
+    GLuint query = 0;
+    glGenQueries(1, &query);  // glCreateQueries rejects this target on Mesa 22.3
+    glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, query);
+    const Frame f = draw({s}, cam, render::ShadingMode::gouraud);
+    glEndQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB);
+    GLuint64 invocations = 0;
+    glGetQueryObjectui64v(query, GL_QUERY_RESULT, &invocations);
+    glDeleteQueries(1, &query);
+    const MaskComparison m = compare(s, cam, f);
+    std::cout << "radius " << radius << ": " << m.analytic << " pixels analytic, " << m.mismatched
+              << " differ, " << invocations << " fragment invocations\n";
+    EXPECT_GT(m.analytic, std::size_t(kW) * kH / 8);
+    EXPECT_LT(m.analytic, std::size_t(kW) * kH * 3 / 4);
+    EXPECT_EQ(m.mismatched_far_from_edge, 0u);
+    // Two splat passes; the normalization pass shades every pixel once.
+    const double per_pass = (double(invocations) - double(kW) * kH) / 2.0;
+    EXPECT_LT(per_pass, 1.3 * double(m.analytic)) << "the quad is much larger than the splat";
+  }
+}
+
+TEST(SplatPass, GroundSplatsTowardsTheHorizonGetQuadsTheirSize) {
+  // The projected ellipse's discriminant, as a difference of two products, cancels for a small splat far
+  // away and its sign is noise: the vertex stage then took the projection for unbounded and drew the
+  // whole viewport, or a box that missed the splat. Ground splats of 0.8 m seen from 45 m up, out to 1.5 km
+  // (a fly-through over a city): every one must get a quad of a few pixels.
+  gl();
+  render::Camera cam;
+  cam.eye = {0.0, 45.0, 0.0};
+  cam.target = {0.0, 0.0, -300.0};
+  cam.up = {0.0, 1.0, 0.0};
+  cam.fov_y_deg = 50.0;
+  cam.near = 0.5;
+  std::vector<Splat> splats;
+  std::uint64_t state = 12345;
+  auto uniform = [&state] {  // xorshift, in [0, 1)
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return double(state >> 11) / double(1ull << 53);
+  };
+  for (int i = 0; i < 4000; ++i) {
+    const double z = -150.0 - 1350.0 * uniform(), x = (uniform() - 0.5) * 0.9 * -z, a = 6.28 * uniform();
+    splats.push_back(make_splat({x, 0.0, z}, 0.8 * glm::dvec3(std::cos(a), 0, std::sin(a)),
+                                0.5 * glm::dvec3(-std::sin(a), 0, std::cos(a))));
+  }
+  GLuint query = 0;
+  glGenQueries(1, &query);  // glCreateQueries rejects this target on Mesa 22.3
+  glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, query);
+  const Frame f = draw(splats, cam, render::ShadingMode::gouraud);
+  glEndQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB);
+  GLuint64 invocations = 0;
+  glGetQueryObjectui64v(query, GL_QUERY_RESULT, &invocations);
+  glDeleteQueries(1, &query);
+  const double per_splat = (double(invocations) - double(kW) * kH) / 2.0 / double(splats.size());
+  std::cout << f.stats.drawn << " of " << splats.size() << " drawn, " << per_splat
+            << " fragment invocations per splat and pass\n";
+  EXPECT_EQ(f.stats.drawn, splats.size());
+  EXPECT_LT(per_splat, 100.0);  // llvmpipe shades whole 4x4 blocks: a few per small quad
+}
+
 TEST(SplatPass, ModelFarFromTheOriginRendersLikeAtTheOrigin) {
   const PointSet pts = sample_analytic(AnalyticSurface::torus, 20000, 2);
   CoverParams params;
@@ -235,6 +307,100 @@ TEST(SplatPass, TinySplatsKeepEveryPixelCentreTheyCover) {
     EXPECT_EQ(m.mismatched_far_from_edge, 0u) << "radius " << r << " px";
     EXPECT_EQ(m.rendered, m.analytic) << "radius " << r << " px";
   }
+}
+
+}  // namespace
+}  // namespace ps
+
+namespace ps {
+namespace {
+
+// Splats tangent to a sphere at Fibonacci points, each with a linear normal field that bends it towards
+// the sphere's normals, large enough to overlap their neighbours several times.
+std::vector<Splat> sphere_splats(double radius, std::size_t n, glm::vec3 color) {
+  std::vector<Splat> out;
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  const double r_splat = radius * 3.0 / std::sqrt(double(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (double(i) + 0.5) / double(n), rho = std::sqrt(1.0 - z * z);
+    const glm::dvec3 nrm(rho * std::cos(golden * double(i)), rho * std::sin(golden * double(i)), z);
+    const glm::dvec3 t = glm::normalize(glm::cross(nrm, std::abs(nrm.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0)));
+    const glm::dvec3 b = glm::cross(nrm, t);
+    Splat s = make_splat(radius * nrm, r_splat * t, 0.7 * r_splat * b);
+    s.alpha = float(r_splat / radius);
+    s.beta = float(0.7 * r_splat / radius);
+    s.color = glm::u8vec3(glm::vec3(255.0f) * color);
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(SplatPass, RasterizedDepthAgreesWithTheFragmentStagesDepth) {
+  // Depth complexity: an inner sphere wholly hidden behind an outer one (the early test drops its
+  // fragments) and the outer one's back half, from outside, at a grazing angle and from inside the outer
+  // sphere, where splats cross the near plane. The reference computes each pixel's depth in the fragment
+  // stage and writes gl_FragDepth (tested after shading); the default takes it from the rasterizer,
+  // interpolated from the corners of the quad on the splat's plane. Both are the ray-plane depth in
+  // float, so the pictures agree to rounding: the same pixels covered but a few at coverage edges, eye
+  // depths within 1e-5 and colours within one level but for a few pixels where a tie falls the other way:
+  // a splat just at the visibility offset (0.1 radius behind the front, measured along the pixel's ray by
+  // the reference, along the splat centre's by the default) blended into the average or not, or two
+  // coincident splats in flat mode. Such a flip moves the blended eye depth by under one offset.
+  gl();
+  static render::SplatRenderer* renderer = new render::SplatRenderer();
+  std::vector<Splat> splats = sphere_splats(1.0, 1500, {0.9f, 0.5f, 0.2f});
+  const std::vector<Splat> inner = sphere_splats(0.6, 800, {0.2f, 0.4f, 0.9f});
+  splats.insert(splats.end(), inner.begin(), inner.end());
+  const render::SplatBatch batch(splats);
+  const render::SplatBatch* batches[] = {&batch};
+  render::Camera outside = front_camera(3.2), grazing = front_camera(3.2), inside = front_camera(0.8);
+  grazing.eye = {2.9, 0.3, 1.2};
+  inside.eye = {0.1, 0.75, 0.2};
+  inside.near = 0.01;
+  constexpr int w = 200, h = 160;
+  for (const render::Camera& cam : {outside, grazing, inside})
+    for (const render::ShadingMode mode : {render::ShadingMode::flat, render::ShadingMode::gouraud,
+                                           render::ShadingMode::phong}) {
+      std::vector<std::uint8_t> color[2];
+      std::vector<float> surface[2];
+      for (int early = 0; early < 2; ++early) {
+        render::RenderTarget target(w, h);
+        render::RenderSettings settings;
+        settings.mode = mode;
+        settings.early_depth_test = early == 1;
+        renderer->render(cam, batches, target, settings);
+        color[early] = target.read_color();
+        surface[early] = target.read_surface();
+      }
+      std::size_t covered = 0, cover_differs = 0, color_differs = 0, depth_differs = 0;
+      int worst_color = 0;
+      double worst_depth = 0.0;
+      for (std::size_t p = 0; p < std::size_t(w * h); ++p) {
+        const float d0 = surface[0][4 * p + 3], d1 = surface[1][4 * p + 3];
+        covered += d0 > 0.0f;
+        if ((d0 > 0.0f) != (d1 > 0.0f)) {
+          ++cover_differs;
+          continue;
+        }
+        const double rel = d0 > 0.0f ? std::abs(double(d1) - double(d0)) / double(d0) : 0.0;
+        worst_depth = std::max(worst_depth, rel);
+        depth_differs += rel > 1e-5;
+        int diff = 0;
+        for (int k = 0; k < 3; ++k) diff = std::max(diff, std::abs(int(color[0][4 * p + k]) - int(color[1][4 * p + k])));
+        color_differs += diff > 1;
+        worst_color = std::max(worst_color, diff);
+      }
+      std::cout << render::to_string(mode) << ", eye " << cam.eye.x << "," << cam.eye.y << "," << cam.eye.z << ": "
+                << covered << " px covered, " << cover_differs << " covered by one only, " << color_differs
+                << " differ by more than one level (worst " << worst_color << "), " << depth_differs
+                << " in eye depth by more than 1e-5 (worst " << worst_depth << ")\n";
+      EXPECT_GT(covered, std::size_t(w * h) / 4) << "the scene must fill the view";
+      EXPECT_LE(cover_differs, covered / 1000);
+      EXPECT_LE(color_differs, covered / 500);
+      EXPECT_LE(depth_differs, covered / 200);
+      const double offset = 0.1 * 3.0 / std::sqrt(1500.0);  // 0.1 splat radius of the outer sphere
+      EXPECT_LT(worst_depth, offset / 0.5) << "nearer than 0.5 the splats cross the near plane";
+    }
 }
 
 }  // namespace

@@ -330,6 +330,15 @@ int cmd_view(Args& args) {
 
   std::unique_ptr<render::RenderTarget> target;
   render::TextOverlay overlay;
+  {
+    // Every shader variant and GL state of a frame, drawn once before the first frame (the driver may
+    // compile each on first use): the passes in every mode and fade state, the HUD and the blit.
+    content->warm_up();
+    render::RenderTarget scratch(8, 8);
+    overlay.draw(scratch.resolve_fbo(), scratch.width(), scratch.height(), {"0"}, 1);
+    blit_to_window(scratch);
+    glFinish();
+  }
   std::string csv = stats_path ? std::string(kStreamCsvHeader) : std::string();
   if (stats_path) csv.insert(csv.size() - 1, ",ms_frame");
   std::vector<double> frame_times;

@@ -69,6 +69,7 @@ RenderOptions parse_render_options(Args& args) {
   o.quiet = args.flag("quiet");
   o.settings.cull_backfaces = args.flag("cull");
   o.settings.visibility_offset = float(args.number("blend-depth", 0.0, 10.0).value_or(o.settings.visibility_offset));
+  o.settings.early_depth_test = !args.flag("late-depth-test");
   o.settings.gaussian_sigma = float(args.number("sigma", 0.05, 10.0).value_or(o.settings.gaussian_sigma));
   return o;
 }

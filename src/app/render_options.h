@@ -21,7 +21,8 @@ namespace ps::app {
   "  --background R,G,B      sRGB in [0,1] (default 1,1,1)\n"                                              \
   "  --cull                  back-face culling of splats (closed models)\n"                                \
   "  --blend-depth F         splats blend where their depths differ by less than F radii (default 0.1)\n"   \
-  "  --sigma S               Gaussian blending kernel width, in radii (default 0.4)\n"
+  "  --sigma S               Gaussian blending kernel width, in radii (default 0.4)\n"                   \
+  "  --late-depth-test       benchmarks: the exact depth test only, after shading (same picture, slower)\n"
 
 struct RenderOptions {
   bool mesh_mode = false;                ///< --mode mesh: the ground-truth renderer

@@ -46,6 +46,7 @@ class StoreContent : public ViewContent {
   std::optional<std::string> scale_sse(double factor) override;
   std::optional<std::string> scale_splat_budget(double factor) override;
   std::optional<std::string> stats_row(std::size_t index) const override;
+  void warm_up() override { renderer_->warm_up(); }
 
   const render::StreamFrame& last_frame() const { return last_; }
   const Store& store() const { return store_; }

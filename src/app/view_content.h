@@ -37,6 +37,8 @@ class ViewContent {
   /// or nothing when the content has no such setting.
   virtual std::optional<std::string> scale_sse(double) { return std::nullopt; }
   virtual std::optional<std::string> scale_splat_budget(double) { return std::nullopt; }
+  /// Compiles the renderer's shader variants before the first frame (SplatRenderer::warm_up).
+  virtual void warm_up() = 0;
   /// A store: the last frame's row of `render STORE --stats` (without its newline); else nothing.
   virtual std::optional<std::string> stats_row(std::size_t) const { return std::nullopt; }
 };
@@ -53,6 +55,9 @@ class SceneContent : public ViewContent {
   std::optional<glm::dvec3> pick(const render::Camera& camera, const render::RenderTarget& target, double x,
                                  double y) override;
   std::optional<double> surface_distance(const glm::dvec3&, const glm::dvec3&) const override { return std::nullopt; }
+  void warm_up() override {
+    if (scene_.splat_renderer) scene_.splat_renderer->warm_up();
+  }
 
  private:
   Scene scene_;

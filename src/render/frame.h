@@ -34,6 +34,12 @@ struct RenderSettings {
   float visibility_offset = 0.1f;  ///< visibility-pass depth offset along the view ray, in splat radii
   float ambient = 0.08f, diffuse = 0.85f, specular = 0.35f, shininess = 48.0f;
   float headlight = 1.0f;  ///< intensity of the light at the eye
+  /// Every pass takes its per-pixel depth from the rasterizer: the depth of the splat's plane at the
+  /// quad's corners interpolates exactly to each pixel's ray-plane depth (splat_vs.glsl), so the test runs
+  /// before the fragment stage and hidden fragments cost no shading. false: the fragment stage computes
+  /// the depth and writes gl_FragDepth, which makes every driver test after shading (the reference; the
+  /// pictures agree to float rounding, test_render_splat).
+  bool early_depth_test = true;
   std::vector<DirectionalLight> lights;  ///< up to PS_MAX_LIGHTS - 1 more
 };
 

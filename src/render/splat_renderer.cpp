@@ -10,10 +10,14 @@
 #include "render/gl_context.h"
 #include "render/gl_util.h"
 #include "render/gpu_layout.h"
+#include "render/render_target.h"
+#include "splat/compact_splat.h"
 
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <vector>
 
@@ -91,6 +95,17 @@ SplatRenderer::Passes SplatRenderer::make_passes(const std::vector<std::string>&
           with({"PASS_ACCUMULATE", "MODE_PHONG", "COUNT_DRAWN"}), with({"PASS_OPAQUE", "COUNT_DRAWN"})};
 }
 
+const SplatRenderer::Passes& SplatRenderer::passes_for(const Passes& early, std::unique_ptr<Passes>& late, bool compact,
+                                                      const RenderSettings& settings) {
+  if (settings.early_depth_test) return early;
+  if (!late) {
+    std::vector<std::string> d = {"LATE_DEPTH_TEST"};
+    if (compact) d.push_back("COMPACT_INPUT");
+    late = std::make_unique<Passes>(make_passes(d));
+  }
+  return *late;
+}
+
 SplatRenderer::SplatRenderer()
     : batch_passes_(make_passes({})), compact_passes_(make_passes({"COMPACT_INPUT"})),
       points_("points_vs.glsl", "", "points_fs.glsl") {
@@ -139,6 +154,10 @@ void SplatRenderer::draw(const Program& program, std::span<const SplatBatch* con
 FrameStats SplatRenderer::run_passes(const Passes& p, RenderTarget& target, const RenderSettings& s, bool fading,
                                      const std::function<void(const Program&)>& draw_pass) {
   FrameStats stats;
+  // Depth clamping instead of clipping at the near and far planes: a quad whose corners' plane depths
+  // leave [0, 1] (the ground towards its horizon) is drawn whole, its fragments beyond the near plane or
+  // behind the eye discarded by the fragment stage as before, instead of cut into more triangles.
+  glEnable(GL_DEPTH_CLAMP);
   if (s.mode != ShadingMode::flat) {
     timer_.begin();
     glDepthFunc(GL_GREATER);
@@ -172,6 +191,7 @@ FrameStats SplatRenderer::run_passes(const Passes& p, RenderTarget& target, cons
     glDepthMask(GL_TRUE);
   }
   timer_.end();
+  glDisable(GL_DEPTH_CLAMP);
   stats.ms_accumulate = timer_.result_ms();
   GLuint drawn = 0;
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -186,7 +206,7 @@ FrameStats SplatRenderer::run_passes(const Passes& p, RenderTarget& target, cons
 FrameStats SplatRenderer::render(const Camera& camera, std::span<const SplatBatch* const> batches,
                                  RenderTarget& target, const RenderSettings& s) {
   begin(camera, target, s);
-  FrameStats stats = run_passes(batch_passes_, target, s, false, [&](const Program& program) {
+  FrameStats stats = run_passes(passes_for(batch_passes_, late_batch_passes_, false, s), target, s, false, [&](const Program& program) {
     draw(program, batches, s.cull_backfaces, GL_TRIANGLE_STRIP);
   });
   for (const SplatBatch* b : batches) stats.submitted += b->size();
@@ -223,7 +243,8 @@ FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraw
   upload_growing(indirect_, indirect_capacity_, main.data(), main.size_bytes());
   upload_growing(node_draws_, node_draws_capacity_, d.nodes.data(), d.nodes.size_bytes());
   if (split) upload_growing(blend_indirect_, blend_indirect_capacity_, d.blend_commands.data(), d.blend_commands.size_bytes());
-  FrameStats stats = run_passes(compact_passes_, target, s, fading, [&](const Program& program) {
+  const Passes& passes = passes_for(compact_passes_, late_compact_passes_, true, s);
+  FrameStats stats = run_passes(passes, target, s, fading, [&](const Program& program) {
     if (d.commands.empty()) return;
     program.use();
     const GLint cull_loc = glGetUniformLocation(program.id(), "cull_backfaces");
@@ -236,16 +257,58 @@ FrameStats SplatRenderer::render_compact(const Camera& camera, const CompactDraw
     // before it); the resolve mixes the two (frame.h).
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, indirect_);
     glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(main.size()), 0);
-    if (split && &program != &compact_passes_.opaque_flat) {
+    if (split && &program != &passes.opaque_flat) {
       glBindFramebuffer(GL_FRAMEBUFFER, target.blend_fbo());
       glBindBuffer(GL_DRAW_INDIRECT_BUFFER, blend_indirect_);
       glMultiDrawArraysIndirect(GL_TRIANGLE_STRIP, nullptr, GLsizei(d.blend_commands.size()), 0);
       glBindFramebuffer(GL_FRAMEBUFFER, target.accum_fbo());
+
     }
     glBindBuffer(GL_DRAW_INDIRECT_BUFFER, 0);
   });
   for (const DrawArraysIndirectCommand& c : d.commands) stats.submitted += c.instance_count;
   return stats;
+}
+
+void SplatRenderer::warm_up() {
+  Camera camera;
+  camera.eye = {0.0, 0.0, 3.0};
+  camera.target = {0.0, 0.0, 0.0};
+  camera.up = {0.0, 1.0, 0.0};
+  Splat s;
+  s.axis_u = {0.5f, 0.0f, 0.0f};
+  s.axis_v = {0.0f, 0.5f, 0.0f};
+  s.normal = {0.0f, 0.0f, 1.0f};
+  RenderTarget target(8, 8);
+  const SplatBatch batch(std::span<const Splat>(&s, 1));
+  const SplatBatch* batches[] = {&batch};
+  // Compact: the same splat twice in a cell around it, once ordinary and once blend-only (a fade).
+  const NodeFrame cell{glm::dvec3(-1.0), glm::dvec3(1.0)};
+  const CompactSplat c = encode_splat(s, cell, 0);
+  GLuint pool = 0;
+  glCreateBuffers(1, &pool);
+  std::uint8_t records[2 * PS_COMPACT_STRIDE];
+  std::memcpy(records, c.bytes, PS_COMPACT_STRIDE);
+  std::memcpy(records + PS_COMPACT_STRIDE, c.bytes, PS_COMPACT_STRIDE);
+  glNamedBufferStorage(pool, sizeof records, records, 0);
+  const glm::vec3 min_eye(camera.rotation() * (cell.min - camera.eye));
+  const float scale = float(std::ldexp(1.0, node_scale_exponent(cell)));
+  const GpuNodeDraw plain{{min_eye.x, min_eye.y, min_eye.z}, scale, {2.0f, 2.0f, 2.0f}, 1.0f};
+  GpuNodeDraw fading[2] = {plain, plain};
+  fading[0].weight = 0.5f, fading[1].weight = -0.5f;
+  const DrawArraysIndirectCommand one[1] = {{4u, 1u, 0u, 0u}};
+  const DrawArraysIndirectCommand both[2] = {{4u, 1u, 0u, 0u}, {4u, 1u, 0u, 1u}};
+  const DrawArraysIndirectCommand visible[2] = {{4u, 1u, 0u, 0u}, {4u, 0u, 0u, 1u}};
+  const DrawArraysIndirectCommand blend[2] = {{4u, 0u, 0u, 0u}, {4u, 1u, 0u, 1u}};
+  for (const ShadingMode mode : {ShadingMode::flat, ShadingMode::gouraud, ShadingMode::phong}) {
+    RenderSettings settings;
+    settings.mode = mode;
+    render(camera, batches, target, settings);
+    render_compact(camera, CompactDraws{pool, one, std::span<const GpuNodeDraw>(&plain, 1), {}, {}}, target, settings);
+    render_compact(camera, CompactDraws{pool, both, fading, visible, blend}, target, settings);
+  }
+  glFinish();
+  glDeleteBuffers(1, &pool);
 }
 
 FrameStats SplatRenderer::render_points(const Camera& camera, std::span<const SplatBatch* const> batches,

@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include <functional>
+#include <memory>
 #include <span>
 
 namespace ps::render {
@@ -68,11 +69,21 @@ class SplatRenderer {
 
   FrameContext& frame() { return frame_; }
 
+  /// Draws a one-splat frame through every program and GL state the passes use (each mode; batch and
+  /// compact input; with and without fades) into a small target and waits for it. Drivers that compile
+  /// a variant of a shader for each state on first use (llvmpipe does) then do it here, before a viewer's
+  /// first frame, instead of stalling the first frames that meet each state (measured on llvmpipe: the
+  /// first frame with fades took 210 ms longer than the next).
+  void warm_up();
+
  private:
   struct Passes {
     Program visibility, accumulate_flat, accumulate_phong, opaque_flat;
   };
   static Passes make_passes(const std::vector<std::string>& defines);
+  /// `early` or, when settings.early_depth_test is off, its LATE_DEPTH_TEST twin (`late`, made on first use).
+  const Passes& passes_for(const Passes& early, std::unique_ptr<Passes>& late, bool compact,
+                           const RenderSettings& settings);
   /// Common start of a frame: Frame block, cleared targets, accumulation framebuffer bound.
   void begin(const Camera& camera, RenderTarget& target, const RenderSettings& settings);
   /// The visibility, accumulation and normalization passes; `draw` issues one pass's draw calls.
@@ -83,6 +94,7 @@ class SplatRenderer {
 
   FrameContext frame_;
   Passes batch_passes_, compact_passes_;
+  std::unique_ptr<Passes> late_batch_passes_, late_compact_passes_;  // early_depth_test off: made when first asked
   Program points_;
   PassTimer timer_;
   unsigned counters_ = 0;  // SSBO: splats that produced a quad in the last accumulation pass

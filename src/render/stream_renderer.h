@@ -57,6 +57,7 @@ class StreamRenderer {
   /// Streams one frame (selection, loads, uploads) without drawing it, for a target of width x height.
   StreamFrame stream(const Camera& camera, int width, int height);
   const SplatPool& pool() const { return pool_; }
+  void warm_up() { renderer_.warm_up(); }  ///< SplatRenderer::warm_up
 
  private:
   StreamFrame advance(const Camera& camera, int width, int height);

@@ -2,7 +2,9 @@
 // 1M splats, next to one-pixel GL_POINTS of the same count in the same run. One JSON line per case.
 // usage: bench_render [--frames N] [--counts 100000,1000000]
 // Scene: splats tangent to a torus (one per uniform sample, radius 1.5x the sample spacing), seen whole,
-// so every splat lands on screen; the camera orbits a little between frames.
+// so every splat lands on screen; the camera orbits a little between frames. Modes "gouraud-late" and
+// "phong-late" switch off the accumulation pass's early depth test (RenderSettings::early_depth_test), the
+// A/B of that optimization in the same run: the torus hides about half of itself.
 #include "geom/analytic_surfaces.h"
 #include "render/gl_context.h"
 #include "render/splat_renderer.h"
@@ -73,26 +75,31 @@ int main(int argc, char** argv) {
     for (const auto& s : splats) box.extend(s.center);
     for (const auto& [w, h] : sizes) {
       ps::render::RenderTarget target(w, h);
-      for (const char* mode : {"points", "flat", "gouraud", "phong"}) {
+      for (const std::string mode : {"points", "flat", "gouraud", "phong", "gouraud-late", "phong-late"}) {
         ps::render::RenderSettings settings;
-        if (std::strcmp(mode, "points")) settings.mode = ps::render::parse_shading_mode(mode);
-        std::vector<double> wall, gpu;
+        const bool late = mode.ends_with("-late");
+        if (mode != "points") settings.mode = ps::render::parse_shading_mode(mode.substr(0, mode.find('-')));
+        settings.early_depth_test = !late;
+        std::vector<double> wall, gpu, accumulate;
         for (int f = -1; f < frames; ++f) {  // frame -1 warms up (shader compilation, first upload)
           const ps::render::Camera cam = ps::render::orbit_camera(box, 30.0 + 5.0 * f, 25.0, {0, 0, 1}, double(w) / h);
           glFinish();
           const auto t0 = std::chrono::steady_clock::now();
-          const ps::render::FrameStats st = std::strcmp(mode, "points") ? renderer.render(cam, batches, target, settings)
-                                                                        : renderer.render_points(cam, batches, target, settings);
+          const ps::render::FrameStats st = mode != "points" ? renderer.render(cam, batches, target, settings)
+                                                             : renderer.render_points(cam, batches, target, settings);
           glFinish();
           const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-          if (f >= 0) wall.push_back(ms), gpu.push_back(st.ms_total());
+          if (f >= 0) wall.push_back(ms), gpu.push_back(st.ms_total()), accumulate.push_back(st.ms_accumulate);
         }
         std::sort(wall.begin(), wall.end());
         std::sort(gpu.begin(), gpu.end());
+        std::sort(accumulate.begin(), accumulate.end());
         const double med = wall[wall.size() / 2], med_gpu = gpu[gpu.size() / 2];
         std::printf("{\"bench\":\"render\",\"mode\":\"%s\",\"splats\":%zu,\"width\":%d,\"height\":%d,\"frames\":%d,"
-                    "\"median_ms\":%.2f,\"median_gpu_ms\":%.2f,\"splats_per_second\":%.0f,\"gl\":\"%s\"}\n",
-                    mode, n, w, h, frames, med, med_gpu, double(n) / (med * 1e-3), gl.c_str());
+                    "\"median_ms\":%.2f,\"median_gpu_ms\":%.2f,\"median_accumulate_ms\":%.2f,"
+                    "\"splats_per_second\":%.0f,\"gl\":\"%s\"}\n",
+                    mode.c_str(), n, w, h, frames, med, med_gpu, accumulate[accumulate.size() / 2],
+                    double(n) / (med * 1e-3), gl.c_str());
         std::fflush(stdout);
       }
     }

@@ -7,7 +7,7 @@ packages=(
   libglm-dev libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev
   libtbb-dev libnanoflann-dev libopenvdb-dev libboost-iostreams-dev zlib1g-dev libstb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  xvfb xauth time
+  xvfb xauth time python3-matplotlib
 )
 missing=()
 for p in "${packages[@]}"; do

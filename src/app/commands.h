@@ -12,5 +12,6 @@ int cmd_build(Args& args);
 int cmd_info(Args& args);
 int cmd_export(Args& args);
 int cmd_view(Args& args);
+int cmd_tradeoff(Args& args);
 
 }  // namespace ps::app

@@ -34,6 +34,7 @@ RenderOptions parse_render_options(Args& args) {
     if (v[0] < 1 || v[1] < 1 || v[0] > 16384 || v[1] > 16384 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
       throw UsageError("--size: expected WxH with whole numbers in 1..16384, got '" + *size + "'");
     o.width = int(v[0]), o.height = int(v[1]);
+    o.size_given = true;
   }
   if (const auto view = args.value("view")) {
     const auto v = numbers("view", *view, ',', 2);
@@ -65,7 +66,9 @@ RenderOptions parse_render_options(Args& args) {
     }
   }
   o.epsilon = args.number("epsilon", 0.0, 1e300);
-  o.sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));
+  const auto samples = args.integer("samples", 1, 1ll << 40);
+  o.samples_given = samples.has_value();
+  o.sampling.samples = std::uint64_t(samples.value_or(100000));
   o.quiet = args.flag("quiet");
   o.settings.cull_backfaces = args.flag("cull");
   o.settings.visibility_offset = float(args.number("blend-depth", 0.0, 10.0).value_or(o.settings.visibility_offset));

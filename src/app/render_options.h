@@ -30,6 +30,7 @@ struct RenderOptions {
   MeshSampling sampling;                 ///< --samples, for mesh input
   bool quiet = false;
   int width = 800, height = 600;
+  bool size_given = false, samples_given = false;  ///< --size, --samples were on the command line
   double azimuth = 30.0, elevation = 20.0, fov = 40.0;
   glm::dvec3 up{0.0, 1.0, 0.0};
   std::optional<render::Camera> camera;  ///< from --camera

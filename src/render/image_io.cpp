@@ -110,8 +110,12 @@ std::vector<double> blur(const std::vector<double>& in, int w, int h, const doub
 
 }  // namespace
 
-double ssim(const Image& a, const Image& b) {
+double ssim(const Image& a, const Image& b) { return ssim(a, b, {}); }
+
+double ssim(const Image& a, const Image& b, const std::vector<std::uint8_t>& mask) {
   if (a.width != b.width || a.height != b.height) throw std::invalid_argument("ssim: image sizes differ");
+  if (!mask.empty() && mask.size() != std::size_t(a.width) * std::size_t(a.height))
+    throw std::invalid_argument("ssim: the mask is not one byte per pixel");
   if (a.width < 11 || a.height < 11) throw std::invalid_argument("ssim: images smaller than the 11 x 11 window");
   double k[11], sum = 0.0;
   for (int i = 0; i < 11; ++i) sum += k[i] = std::exp(-0.5 * double((i - 5) * (i - 5)) / (1.5 * 1.5));
@@ -124,12 +128,17 @@ double ssim(const Image& a, const Image& b) {
                             syy = blur(yy, w, h, k), sxy = blur(xy, w, h, k);
   const double c1 = (0.01 * 255.0) * (0.01 * 255.0), c2 = (0.03 * 255.0) * (0.03 * 255.0);
   double total = 0.0;
+  std::size_t count = 0;
+  const int ow = w - 10;
   for (std::size_t i = 0; i < mx.size(); ++i) {
+    // Window i is centred on pixel (i % ow + 5, i / ow + 5).
+    if (!mask.empty() && !mask[(i / std::size_t(ow) + 5) * std::size_t(w) + i % std::size_t(ow) + 5]) continue;
     const double vx = sxx[i] - mx[i] * mx[i], vy = syy[i] - my[i] * my[i], cov = sxy[i] - mx[i] * my[i];
     total += ((2.0 * mx[i] * my[i] + c1) * (2.0 * cov + c2)) /
              ((mx[i] * mx[i] + my[i] * my[i] + c1) * (vx + vy + c2));
+    ++count;
   }
-  return total / double(mx.size());
+  return count ? total / double(count) : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace ps::render

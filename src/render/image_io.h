@@ -35,4 +35,8 @@ double psnr(const Image& a, const Image& b);
 /// L = 255. 1 for identical images. Sizes must match and be at least 11 x 11 (std::invalid_argument).
 double ssim(const Image& a, const Image& b);
 
+/// The same mean taken only over the windows centred on pixels where `mask` (one byte per pixel, rows top
+/// down as in Image, nonzero = in) is set; NaN when no such window lies inside the image.
+double ssim(const Image& a, const Image& b, const std::vector<std::uint8_t>& mask);
+
 }  // namespace ps::render

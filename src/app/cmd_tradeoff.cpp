@@ -1,0 +1,270 @@
+// `phongsplat tradeoff`: the speed/accuracy trade of flat, Gouraud-blended and Phong splats, measured
+// (tradeoff.h) and written as a CSV, plots, contact sheets and a report.
+#include "app/commands.h"
+#include "app/tradeoff.h"
+#include "io/store_format.h"
+#include "render/gl_context.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+namespace ps::app {
+namespace {
+
+constexpr const char* kHelp =
+    "usage: phongsplat tradeoff INPUT -o REPORT_DIR [options]\n"
+    "\n"
+    "Fits INPUT (a mesh, sampled, or a point set) at several tolerances, renders every shading mode from the\n"
+    "same views, and measures each picture against a reference: the mesh itself drawn by the ground-truth\n"
+    "renderer (per-pixel Phong shading of its triangles), or for point sets the finest fit in Phong mode.\n"
+    "\n"
+    "Metrics, per mode, epsilon and view (results.csv; rows with view \"all\" average the views):\n"
+    "  psnr_db, ssim         colour on the pixels both pictures cover, --inset pixels inside both silhouettes\n"
+    "                        (full-image PSNR is dominated by where the edges fall and hides the shading)\n"
+    "  median_normal_deg,    angle between the eye-space normals of the two pictures on those pixels\n"
+    "  rms_normal_deg        (orientation ignored), from the renderers' normal images\n"
+    "  silhouette_fraction   pixels covered by one picture and not the other, over the reference's pixels\n"
+    "  splats, bytes         splats drawn and their size as a store holds them (32 bytes each)\n"
+    "  ms_frame              median wall time of --repeat frames, all passes, on this machine's GL\n"
+    "Equal quality: for each mode the splats needed to reach the best PSNR (and the smallest median angle)\n"
+    "every mode reaches, interpolated between measured points; the ratios gouraud/phong and flat/phong.\n"
+    "\n"
+    "Writes REPORT_DIR/results.csv, report.md, contact_sheet.png (view 0: the reference, then one column per\n"
+    "epsilon, one row per mode), error_sheet.png (the same as heat maps: black = equal, red, yellow, white =\n"
+    "32 levels or more; blue = silhouette), and plots/*.png through tools/plot_tradeoff.py (needs\n"
+    "python3-matplotlib; $PHONGSPLAT_PLOT names another script).\n"
+    "\n"
+    "options:\n"
+    "  -o, --output DIR        the report folder (created; files in it are replaced)\n"
+    "  --modes LIST            of flat, gouraud, phong (default all three)\n"
+    "  --epsilons LIST         tolerances as fractions of the bounding-box diagonal\n"
+    "                          (default 0.001,0.002,0.004,0.008,0.016)\n"
+    "  --reference R           mesh (default for mesh input) or finest (a fit at a quarter of the smallest\n"
+    "                          epsilon, Phong splats; the only choice for point sets)\n"
+    "  --views N               views around the model, 360/N degrees apart from --view (default 4)\n"
+    "  --inset PX              shading compared this many pixels inside both silhouettes (default 2)\n"
+    "  --repeat N              frames timed per picture, the median kept (default 3)\n"
+    "  --samples N             mesh input: samples to fit (default 400000)\n"
+    "  --size WxH              picture size (default 400x400)\n"
+    "  --view, --up, --fov, --background, --sigma, --blend-depth: as for `render`\n"
+    "  --quiet                 no progress on stderr\n"
+    "  -h, --help              this text\n";
+
+std::vector<std::string> split(const std::string& text, char sep) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  for (std::string item; std::getline(s, item, sep);) out.push_back(item);
+  return out;
+}
+
+// Pictures side by side: `cells` in row-major order, `columns` wide, a 4-pixel white gap.
+render::Image sheet(const std::vector<const render::Image*>& cells, int columns) {
+  const int gap = 4, w = cells.front()->width, h = cells.front()->height;
+  const int rows = int((cells.size() + std::size_t(columns) - 1) / std::size_t(columns));
+  render::Image out;
+  out.width = columns * w + (columns + 1) * gap, out.height = rows * h + (rows + 1) * gap;
+  out.rgba.assign(std::size_t(out.width) * std::size_t(out.height) * 4, 255);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (!cells[i]) continue;
+    const int x0 = gap + int(i % std::size_t(columns)) * (w + gap), y0 = gap + int(i / std::size_t(columns)) * (h + gap);
+    for (int y = 0; y < h; ++y)
+      std::copy_n(&cells[i]->rgba[std::size_t(y) * std::size_t(w) * 4], std::size_t(w) * 4,
+                  &out.rgba[(std::size_t(y0 + y) * std::size_t(out.width) + std::size_t(x0)) * 4]);
+  }
+  return out;
+}
+
+struct Summary {  // one (mode, epsilon), averaged over the views
+  render::ShadingMode mode;
+  double epsilon_relative = 0.0, psnr = 0.0, ssim = 0.0, median_deg = 0.0, rms_deg = 0.0, silhouette = 0.0, ms = 0.0;
+  std::size_t splats = 0, clipped = 0, views = 0;
+};
+
+std::string number(double v, int digits = 4) {
+  if (!std::isfinite(v)) return v > 0 ? "inf" : "nan";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*g", digits, v);
+  return text;
+}
+
+}  // namespace
+
+int cmd_tradeoff(Args& args) {
+  if (args.help()) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  TradeoffOptions o;
+  const auto output = args.value("output", "-o");
+  o.render = parse_render_options(args);
+  if (o.render.mesh_mode) throw UsageError("--mode is not an option of tradeoff: use --modes");
+  if (!o.render.size_given) o.render.width = o.render.height = 400;
+  if (!o.render.samples_given) o.render.sampling.samples = 400000;
+  if (const auto modes = args.value("modes")) {
+    o.modes.clear();
+    for (const std::string& m : split(*modes, ',')) {
+      try {
+        o.modes.push_back(render::parse_shading_mode(m));
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(std::string("--modes: ") + e.what());
+      }
+    }
+  }
+  if (const auto eps = args.value("epsilons")) {
+    o.epsilons.clear();
+    for (const std::string& e : split(*eps, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(e.c_str(), &end);
+      if (e.empty() || *end || !(v > 0.0) || !(v < 1.0))
+        throw UsageError("--epsilons: expected fractions of the diagonal in (0, 1), got '" + e + "'");
+      o.epsilons.push_back(v);
+    }
+  }
+  const std::string reference = args.value_or("reference", "mesh");
+  if (reference != "mesh" && reference != "finest") throw UsageError("--reference: mesh or finest");
+  o.mesh_reference = reference == "mesh";
+  o.views = int(args.integer("views", 1, 64).value_or(o.views));
+  o.inset = int(args.integer("inset", 0, 32).value_or(o.inset));
+  o.repeat = int(args.integer("repeat", 1, 100).value_or(o.repeat));
+  o.quiet = o.render.quiet;
+  const auto inputs = args.finish();
+  if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
+  if (!output) throw UsageError("-o REPORT_DIR is required");
+  if (o.modes.empty() || o.epsilons.empty()) throw UsageError("--modes and --epsilons need at least one entry");
+  std::sort(o.epsilons.begin(), o.epsilons.end());
+
+  auto context = render::create_headless_context();
+  const TradeoffResult r = run_tradeoff(inputs[0], o, [&](const std::string& line) {
+    if (!o.quiet) std::fprintf(stderr, "tradeoff: %s\n", line.c_str());
+  });
+  namespace fs = std::filesystem;
+  fs::create_directories(*output);
+  const std::string dir = *output;
+
+  // results.csv: one row per picture, then one per (mode, epsilon) over all views.
+  std::map<std::pair<int, double>, Summary> summaries;
+  std::ostringstream csv;
+  csv << "mode,epsilon_relative,epsilon,splats,clipped_splats,bytes,view,compared_pixels,psnr_db,ssim,"
+         "median_normal_deg,rms_normal_deg,silhouette_pixels,silhouette_fraction,ms_frame\n";
+  for (const TradeoffRow& row : r.rows) {
+    const ShadingErrors& e = row.errors;
+    csv << render::to_string(row.mode) << ',' << row.epsilon_relative << ',' << number(row.epsilon, 8) << ','
+        << row.splats << ',' << row.clipped_splats << ',' << row.bytes << ',' << row.view << ',' << e.compared << ','
+        << number(e.psnr_db) << ',' << number(e.ssim, 5) << ',' << number(e.median_normal_deg) << ','
+        << number(e.rms_normal_deg) << ',' << e.silhouette_pixels << ',' << number(e.silhouette_fraction) << ','
+        << number(row.ms_frame) << '\n';
+    Summary& s = summaries[{int(row.mode), row.epsilon_relative}];
+    s.mode = row.mode, s.epsilon_relative = row.epsilon_relative, s.splats = row.splats, s.clipped = row.clipped_splats;
+    s.psnr += e.psnr_db, s.ssim += e.ssim, s.median_deg += e.median_normal_deg, s.rms_deg += e.rms_normal_deg;
+    s.silhouette += e.silhouette_fraction, s.ms += row.ms_frame, ++s.views;
+  }
+  for (auto& [key, s] : summaries) {
+    const double n = double(s.views);
+    s.psnr /= n, s.ssim /= n, s.median_deg /= n, s.rms_deg /= n, s.silhouette /= n, s.ms /= n;
+    csv << render::to_string(s.mode) << ',' << s.epsilon_relative << ',' << number(s.epsilon_relative * r.diagonal, 8)
+        << ',' << s.splats << ',' << s.clipped << ',' << 32 * s.splats << ",all,," << number(s.psnr) << ','
+        << number(s.ssim, 5) << ',' << number(s.median_deg) << ',' << number(s.rms_deg) << ",," << number(s.silhouette)
+        << ',' << number(s.ms) << '\n';
+  }
+  const std::string csv_text = csv.str();
+  write_file_atomic(dir + "/results.csv", csv_text.data(), csv_text.size());
+
+  // Sheets: the reference, then a column per epsilon; a row per mode.
+  const int columns = int(o.epsilons.size()) + 1;
+  std::vector<const render::Image*> pictures, heats;
+  for (std::size_t m = 0; m < o.modes.size(); ++m) {
+    pictures.push_back(&r.reference_image);
+    heats.push_back(&r.reference_image);
+    for (std::size_t e = 0; e < o.epsilons.size(); ++e) {
+      pictures.push_back(&r.images[e * o.modes.size() + m]);
+      heats.push_back(&r.heat_maps[e * o.modes.size() + m]);
+    }
+  }
+  render::write_png(dir + "/contact_sheet.png", sheet(pictures, columns));
+  render::write_png(dir + "/error_sheet.png", sheet(heats, columns));
+
+  // Equal quality: the best PSNR (smallest median angle) every mode reaches, and the splats each needs.
+  double psnr_level = 1e300, angle_level = -1e300;
+  std::map<int, std::vector<std::pair<double, double>>> psnr_curve, angle_curve;
+  for (const auto& [key, s] : summaries) {
+    psnr_curve[key.first].push_back({double(s.splats), s.psnr});
+    angle_curve[key.first].push_back({double(s.splats), s.median_deg});
+  }
+  for (const auto& [mode, curve] : psnr_curve) {
+    double best = -1e300;
+    for (const auto& p : curve) best = std::max(best, p.second);
+    psnr_level = std::min(psnr_level, best);
+  }
+  for (const auto& [mode, curve] : angle_curve) {
+    double best = 1e300;
+    for (const auto& p : curve) best = std::min(best, p.second);
+    angle_level = std::max(angle_level, best);
+  }
+  std::ostringstream md, ratios;
+  auto ratio_lines = [&](const char* metric, double level, bool higher, const auto& curves, const char* unit) {
+    std::map<int, std::optional<Reach>> need;
+    for (const auto& [mode, curve] : curves) need[mode] = splats_to_reach(curve, level, higher);
+    ratios << "At " << metric << " " << number(level) << unit << ":";
+    for (const auto& [mode, n] : need)
+      ratios << " " << render::to_string(render::ShadingMode(mode)) << " "
+             << (n ? (n->at_coarsest ? "<= " : "") + number(n->splats, 5) : "-") << " splats;";
+    const auto phong = need.find(int(render::ShadingMode::phong));
+    if (phong != need.end() && phong->second)
+      for (const render::ShadingMode m : {render::ShadingMode::gouraud, render::ShadingMode::flat}) {
+        const auto it = need.find(int(m));
+        if (it == need.end() || !it->second) continue;
+        // Phong reached at its coarsest setting: it might need fewer, so the ratio is a lower bound.
+        const char* bound = phong->second->at_coarsest && !it->second->at_coarsest ? ">= " : "";
+        ratios << " " << render::to_string(m) << "/phong " << bound
+               << number(it->second->splats / phong->second->splats, 3) << ";";
+      }
+    ratios << "\n";
+  };
+  ratio_lines("PSNR", psnr_level, true, psnr_curve, " dB");
+  ratio_lines("median normal angle", angle_level, false, angle_curve, " deg");
+  std::fputs(ratios.str().c_str(), stdout);
+
+  md << "# Speed/accuracy trade: " << fs::path(inputs[0]).filename().string() << "\n\n"
+     << "`phongsplat tradeoff " << inputs[0] << "` : " << r.samples << " samples, bounding-box diagonal "
+     << number(r.diagonal) << ", " << o.views << " views of " << o.render.width << "x" << o.render.height
+     << ", reference: " << r.reference << ". Shading compared " << o.inset
+     << " pixels inside both silhouettes; silhouettes separately. GL: " << context->description() << ".\n\n"
+     << "| mode | epsilon / diagonal | splats | clip-lined | PSNR dB | SSIM | median angle | RMS angle | "
+        "silhouette | ms / frame |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [key, s] : summaries)
+    md << "| " << render::to_string(s.mode) << " | " << s.epsilon_relative << " | " << s.splats << " | " << s.clipped
+       << " | " << number(s.psnr) << " | " << number(s.ssim, 4) << " | " << number(s.median_deg, 3) << "° | "
+       << number(s.rms_deg, 3) << "° | " << number(100.0 * s.silhouette, 3) << "% | " << number(s.ms, 4) << " |\n";
+  md << "\n## Equal quality\n\n" << ratios.str()
+     << "\n(Splats interpolated log-linearly between the measured settings that bracket the level; \"-\": not "
+        "reached; \"<=\": reached at the coarsest setting measured, so the ratio against it is a lower bound "
+        "\">=\": add coarser --epsilons to close it.)\n\n## Pictures\n\n![contact sheet](contact_sheet.png)\n\n![errors](error_sheet.png)\n\n"
+        "First column: the reference; then one column per epsilon, smallest first; one row per mode (";
+  for (std::size_t m = 0; m < o.modes.size(); ++m) md << (m ? ", " : "") << render::to_string(o.modes[m]);
+  md << "). Heat maps: black = equal, red, yellow, white = 32 levels or more; blue = covered by one only.\n\n";
+
+  // Plots: a maintained library (matplotlib) through a script; the report says when it could not run.
+  const char* script_env = std::getenv("PHONGSPLAT_PLOT");
+  const std::string script = script_env ? script_env : PHONGSPLAT_PLOT_SCRIPT;
+  // Debian's interpreter first: python3-matplotlib is installed for it (a python3 earlier on PATH, e.g.
+  // a pyenv one, may lack it).
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  const std::string command = python + " '" + script + "' '" + dir + "/results.csv' '" + dir + "/plots'";
+  const bool plotted = fs::exists(script) && std::system(command.c_str()) == 0;
+  if (plotted)
+    md << "## Plots\n\n![PSNR against splats](plots/psnr_vs_splats.png)\n![angle against splats]"
+          "(plots/angle_vs_splats.png)\n![PSNR against frame time](plots/psnr_vs_ms.png)\n";
+  else
+    std::fprintf(stderr, "tradeoff: no plots (%s failed: is python3-matplotlib installed?)\n", command.c_str());
+  const std::string report = md.str();
+  write_file_atomic(dir + "/report.md", report.data(), report.size());
+  if (!o.quiet) std::fprintf(stderr, "tradeoff: wrote %s/report.md\n", dir.c_str());
+  return 0;
+}
+
+}  // namespace ps::app

@@ -1,0 +1,138 @@
+#include "app/tradeoff.h"
+
+#include "app/fit_pipeline.h"
+#include "io/mesh.h"
+#include "render/mesh_renderer.h"
+#include "render/splat_renderer.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+namespace ps::app {
+namespace {
+
+// Draws `draw` `repeat` times (at least once) and returns the median wall time; the target keeps the last.
+template <class Draw>
+double timed_median_ms(int repeat, Draw&& draw) {
+  std::vector<double> ms;
+  for (int i = 0; i < std::max(repeat, 1); ++i) {
+    glFinish();
+    const auto t0 = std::chrono::steady_clock::now();
+    draw();
+    glFinish();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms[ms.size() / 2];
+}
+
+std::string format_epsilon(double e) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.3g", e);
+  return text;
+}
+
+}  // namespace
+
+TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
+                            const std::function<void(const std::string&)>& progress) {
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  TradeoffResult result;
+  const bool is_mesh = open_point_source(input, o.render.sampling)->info().format.rfind("mesh", 0) == 0;
+  const LoadedSamples in = load_samples(input, o.render.sampling, 0, o.quiet);
+  const PointSet& points = in.points;
+  result.samples = points.size();
+  const Bounds bounds = bounds_of(points.positions);
+  result.diagonal = glm::length(bounds.extent());
+  const int w = o.render.width, h = o.render.height;
+  std::vector<render::Camera> cameras;
+  for (int v = 0; v < std::max(o.views, 1); ++v)
+    cameras.push_back(render::orbit_camera(bounds, o.render.azimuth + 360.0 * v / std::max(o.views, 1),
+                                           o.render.elevation, o.render.up, double(w) / double(h), o.render.fov));
+  render::RenderTarget target(w, h);
+  render::SplatRenderer splat_renderer;
+  render::RenderSettings settings = o.render.settings;
+
+  // The reference: the mesh itself (per-pixel Phong shading of its crease-aware corner normals), or the
+  // samples fitted finer than any setting of the sweep, drawn with Phong splats.
+  std::vector<RenderedView> reference;
+  if (is_mesh && o.mesh_reference) {
+    Mesh mesh = read_mesh(input);
+    compute_corner_normals(mesh, o.render.sampling.crease_angle_deg);
+    render::MeshRenderer mesh_renderer;
+    const render::MeshBatch batch(mesh);
+    for (const render::Camera& cam : cameras) {
+      mesh_renderer.render(cam, batch, target, settings);
+      reference.push_back(read_view(target));
+    }
+    result.reference = "mesh (" + std::to_string(batch.triangles()) + " triangles)";
+  } else {
+    const double smallest = *std::min_element(o.epsilons.begin(), o.epsilons.end());
+    CoverParams params;
+    const Cover cover = fit_samples(points, params, smallest * o.reference_factor * result.diagonal, true);
+    const render::SplatBatch batch(cover.splats);
+    const render::SplatBatch* batches[] = {&batch};
+    settings.mode = render::ShadingMode::phong;
+    for (const render::Camera& cam : cameras) {
+      splat_renderer.render(cam, batches, target, settings);
+      reference.push_back(read_view(target));
+    }
+    result.reference = "finest fit (epsilon " + format_epsilon(smallest * o.reference_factor) + " x diagonal, " +
+                       std::to_string(cover.splats.size()) + " Phong splats)";
+  }
+  result.reference_image = reference.front().color;
+  say("reference: " + result.reference);
+
+  for (const double eps : o.epsilons) {
+    CoverParams params;
+    const Cover cover = fit_samples(points, params, eps * result.diagonal, true);
+    const render::SplatBatch batch(cover.splats);
+    const render::SplatBatch* batches[] = {&batch};
+    say("epsilon " + format_epsilon(eps) + " x diagonal: " + std::to_string(cover.splats.size()) + " splats");
+    for (const render::ShadingMode mode : o.modes) {
+      settings.mode = mode;
+      for (std::size_t v = 0; v < cameras.size(); ++v) {
+        TradeoffRow row;
+        row.mode = mode;
+        row.epsilon = eps * result.diagonal;
+        row.epsilon_relative = eps;
+        row.splats = cover.splats.size();
+        row.clipped_splats = cover.stats.clipped_splats;
+        row.bytes = 32 * cover.splats.size();
+        row.view = int(v);
+        row.ms_frame = timed_median_ms(o.repeat, [&] { splat_renderer.render(cameras[v], batches, target, settings); });
+        const RenderedView view = read_view(target);
+        row.errors = compare_views(reference[v], view, o.inset);
+        if (v == 0) {
+          result.images.push_back(view.color);
+          result.heat_maps.push_back(error_heat_map(reference[v], view, o.inset));
+        }
+        result.rows.push_back(row);
+      }
+    }
+  }
+  return result;
+}
+
+std::optional<Reach> splats_to_reach(std::vector<std::pair<double, double>> points, double level,
+                                     bool higher_is_better) {
+  std::sort(points.begin(), points.end());
+  auto good = [&](double value) { return higher_is_better ? value >= level : value <= level; };
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!good(points[i].second)) continue;
+    if (i == 0) return Reach{points[0].first, true};  // reached at the coarsest measured setting already
+    const auto [s0, v0] = points[i - 1];
+    const auto [s1, v1] = points[i];
+    const double t = v1 != v0 ? std::clamp((level - v0) / (v1 - v0), 0.0, 1.0) : 1.0;
+    return Reach{std::exp(std::log(s0) + t * (std::log(s1) - std::log(s0))), false};
+  }
+  return std::nullopt;
+}
+
+}  // namespace ps::app

@@ -1,0 +1,64 @@
+// The speed/accuracy sweep behind `phongsplat tradeoff` (issue 11): fit the same samples at several
+// tolerances, render every shading mode from the same views, and measure each picture against a
+// reference (shading_metrics.h). GL-bound: needs a current context.
+#pragma once
+
+#include "app/render_options.h"
+#include "app/shading_metrics.h"
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ps::app {
+
+struct TradeoffOptions {
+  std::vector<render::ShadingMode> modes = {render::ShadingMode::flat, render::ShadingMode::gouraud,
+                                            render::ShadingMode::phong};
+  std::vector<double> epsilons = {0.001, 0.002, 0.004, 0.008, 0.016};  ///< fractions of the bbox diagonal
+  bool mesh_reference = true;  ///< a mesh input is its own reference; otherwise (or false) the finest fit
+  double reference_factor = 0.25;  ///< the finest fit's epsilon: this times the smallest of `epsilons`
+  int views = 4;                   ///< around the model from options.azimuth, 360 / views apart
+  int inset = 2;                   ///< shading compared this many pixels inside both silhouettes
+  int repeat = 3;                  ///< frames timed per measurement (the median is kept)
+  RenderOptions render;            ///< size, base view, up axis, lighting, sampling of meshes
+  bool quiet = false;
+};
+
+/// One picture: a mode at an epsilon from one view, against the reference.
+struct TradeoffRow {
+  render::ShadingMode mode = render::ShadingMode::phong;
+  double epsilon = 0.0, epsilon_relative = 0.0;
+  std::size_t splats = 0, clipped_splats = 0, bytes = 0;  ///< bytes: 32 per splat as a store holds them
+  int view = 0;
+  ShadingErrors errors;
+  double ms_frame = 0.0;  ///< median wall time of `repeat` frames (glFinish on both sides)
+};
+
+struct TradeoffResult {
+  std::string reference;  ///< "mesh" or "finest fit (epsilon E)"
+  double diagonal = 0.0;
+  std::size_t samples = 0;
+  std::vector<TradeoffRow> rows;
+  /// View 0: the reference image and, per (mode, epsilon) in row order, the image and its heat map.
+  render::Image reference_image;
+  std::vector<render::Image> images, heat_maps;
+};
+
+/// Runs the sweep. `progress` gets a line per finished fit and mode (may be empty).
+TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& options,
+                            const std::function<void(const std::string&)>& progress);
+
+/// The splat count at which a mode's curve first reaches `level` of a metric, interpolated linearly in
+/// the metric and logarithmically in splats between the two measured points that bracket it; nothing
+/// when the curve never reaches it. `higher_is_better`: PSNR (true) or an angle (false). `points` are
+/// (splats, value), any order.
+struct Reach {
+  double splats = 0.0;
+  bool at_coarsest = false;  ///< the fewest-splat point measured reaches it already: an upper bound
+};
+std::optional<Reach> splats_to_reach(std::vector<std::pair<double, double>> points, double level,
+                                     bool higher_is_better);
+
+}  // namespace ps::app

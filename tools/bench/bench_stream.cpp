@@ -2,6 +2,7 @@
 // usage: bench_stream --synthetic [--levels L]          selection + drawn-cut CPU time per frame on a
 //                                                       synthetic hierarchy (a full quadtree of L levels)
 //        bench_stream STORE [--budgets 1M,5M] [--frames N] [--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE]
+//                     [--sse PX]
 //                                                       budgets, bytes and frames per second per mode
 //                                                       along an orbit that closes in (deterministic)
 //        bench_stream STORE --curve [--size WxH] [--at T]
@@ -114,7 +115,7 @@ int synthetic_bench(int levels) {
 }
 
 int store_bench(const std::string& path, std::vector<std::uint64_t> budgets, int frames, int w, int hgt,
-                std::uint64_t gpu, std::uint64_t cache) {
+                std::uint64_t gpu, std::uint64_t cache, double sse) {
   const ps::Store store(path);
   auto context = ps::render::create_headless_context();
   ps::render::RenderTarget target(w, hgt);
@@ -124,6 +125,7 @@ int store_bench(const std::string& path, std::vector<std::uint64_t> budgets, int
     config.budgets.splats = budget;
     config.budgets.gpu_bytes = gpu;
     config.budgets.cache_bytes = cache;
+    config.sse_px = sse;
     ps::stream::Streamer streamer(store, config);
     ps::render::StreamRenderer renderer(streamer);
     renderer.prime();
@@ -250,7 +252,7 @@ int main(int argc, char** argv) {
     if (args.empty() || args[0] == "--help" || args[0] == "-h") {
       std::puts(
           "usage: bench_stream --synthetic [--levels L] | bench_stream STORE [--budgets 1M,5M] [--frames N] "
-          "[--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE] | bench_stream STORE --curve [--size WxH] [--at T]");
+          "[--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE] [--sse PX] | bench_stream STORE --curve [--size WxH] [--at T]");
       return args.empty() ? 2 : 0;
     }
     auto opt = [&](const std::string& name, const std::string& fallback) {
@@ -272,7 +274,8 @@ int main(int argc, char** argv) {
     if (curve) return curve_bench(args[0], w, h, std::stod(opt("--at", "0.5")));
     return store_bench(args[0], budgets, std::stoi(opt("--frames", "30")), w, h,
                        ps::app::parse_byte_size("budget-gpu", opt("--budget-gpu", "1G")),
-                       ps::app::parse_byte_size("budget-cache", opt("--budget-cache", "1G")));
+                       ps::app::parse_byte_size("budget-cache", opt("--budget-cache", "1G")),
+                       std::stod(opt("--sse", "1")));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_stream: %s\n", e.what());
     return 1;

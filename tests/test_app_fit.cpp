@@ -16,6 +16,7 @@
 #include <iostream>
 #include <map>
 #include <numbers>
+#include <random>
 #include <sstream>
 
 namespace ps {
@@ -136,6 +137,40 @@ TEST(FitCommand, BuildingPointSetEverySampleCovered) {
   ASSERT_EQ(pts.size(), 100000u);
   EXPECT_EQ(uncovered(pts, splats, eps), 0u);
   EXPECT_LT(splats.size(), pts.size() / 2);  // clusters of more than two samples on average
+}
+
+TEST(FitCommand, AutoEpsilonModelsTheSurfaceNotItsNoise) {
+  // A gently curved height field sampled on a 0.1 grid, no normals, 2 cm Gaussian noise in z: a tolerance
+  // below the noise models the noise (a splat every few samples); auto reads the noise and the spacing and
+  // fits at least 10 samples per splat, every sample still covered.
+  const std::string in = tmp("noisy_field.xyz"), out = tmp("noisy_field.ply");
+  {
+    std::ofstream f(in);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> noise(0.0, 0.02);
+    f.precision(17);
+    for (int j = 0; j < 150; ++j)
+      for (int i = 0; i < 150; ++i) {
+        const double x = 0.1 * i, y = 0.1 * j;
+        f << x << ' ' << y << ' ' << 0.5 * std::sin(x / 3.0) * std::cos(y / 4.0) + noise(rng) << '\n';
+      }
+  }
+  const CommandResult r = run("fit " + in + " -o " + out + " --epsilon auto --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::cout << r.out;
+  EXPECT_NE(r.out.find("\"epsilon_source\":\"auto\""), std::string::npos);
+  EXPECT_NEAR(json_number(r.out, "noise"), 0.02, 0.005);
+  EXPECT_NEAR(json_number(r.out, "spacing"), 0.1, 0.02);
+  EXPECT_LE(json_number(r.out, "splats_per_sample"), 0.1);
+  const double eps = json_number(r.out, "epsilon");
+  EXPECT_GE(eps, 3.0 * 0.02 * 0.75);
+  auto source = open_point_source(in);
+  EXPECT_EQ(uncovered(read_all(*source), read_splat_ply(out), eps), 0u);
+  // The default tolerance there (1e-3 of the diagonal, 2 cm) is the noise itself: far more splats.
+  const CommandResult d = run("fit " + in + " -o " + out + " --quiet");
+  ASSERT_EQ(d.status, 0) << d.err;
+  EXPECT_GT(json_number(d.out, "splats_per_sample"), 2.0 * json_number(r.out, "splats_per_sample"));
+  EXPECT_EQ(run("fit " + in + " -o " + out + " --epsilon automatic").status, 2);
 }
 
 TEST(FitCommand, BadInputFailsWithFileAndOffsetAndLeavesNoOutput) {

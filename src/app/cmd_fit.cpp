@@ -2,6 +2,7 @@
 #include "app/commands.h"
 #include "io/json.h"
 #include "app/fit_pipeline.h"
+#include "geom/surface_scale.h"
 #include "io/splat_ply.h"
 
 #include <chrono>
@@ -23,7 +24,9 @@ constexpr const char* kHelp =
     "\n"
     "options:\n"
     "  -o, --output FILE       splat PLY to write (required); written whole or not at all\n"
-    "  --epsilon E             tolerance in the input's units (default: 0.001 x bounding-box diagonal)\n"
+    "  --epsilon E|auto        tolerance in the input's units (default: 0.001 x bounding-box diagonal);\n"
+    "                          auto: 3 x the samples' noise about their local planes, at least half the\n"
+    "                          sample spacing (both measured, printed as noise and spacing)\n"
     "  --crease-angle DEG      sharper normal changes between neighbours are creases (default 40)\n"
     "  --max-radius R          largest splat radius around its seed, input units (default: none)\n"
     "  --samples N             mesh input: number of samples (default 100000)\n"
@@ -46,7 +49,18 @@ int cmd_fit(Args& args) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   const auto output = args.value("output", "-o");
-  const auto epsilon = args.number("epsilon", 0.0, 1e300);
+  std::optional<double> epsilon;
+  bool auto_eps = false;
+  if (const auto text = args.value("epsilon")) {
+    auto_eps = *text == "auto";
+    if (!auto_eps) {
+      char* end = nullptr;
+      const double v = std::strtod(text->c_str(), &end);
+      if (text->empty() || *end || !(v >= 0.0) || !std::isfinite(v))
+        throw UsageError("--epsilon: expected a number >= 0 or auto, got '" + *text + "'");
+      epsilon = v;
+    }
+  }
   CoverParams cover;
   cover.crease_angle_deg = args.number("crease-angle", 0.0, 180.0).value_or(cover.crease_angle_deg);
   cover.max_radius = args.number("max-radius", 0.0, 1e300).value_or(0.0);
@@ -66,16 +80,22 @@ int cmd_fit(Args& args) {
   const ReadStats& read = in.read;
   const NormalEstimationStats& nstats = in.normals;
   const PointSet& points = in.points;
+  // Measured always (20k probes: a fraction of the fit's time) and printed, so that a user sees what auto
+  // would pick.
+  const SurfaceScale scale = measure_surface_scale(points);
+  if (auto_eps) epsilon = auto_epsilon(scale);
   const Cover result = fit_samples(points, cover, epsilon, quiet);
   write_splat_ply(*output, result.splats);
 
   std::printf("{\"input\":%s,\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"
               "\"normals_estimated\":%llu,\"splats_written\":%zu,\"clip_lined_splats\":%zu,\"clip_lines\":%zu,"
-              "\"boundary_clip_lines\":%zu,\"splats_per_sample\":%.5f,\"epsilon\":%.9g,\"seconds\":%.3f}\n",
+              "\"boundary_clip_lines\":%zu,\"splats_per_sample\":%.5f,\"epsilon\":%.9g,\"epsilon_source\":\"%s\","
+              "\"noise\":%.9g,\"spacing\":%.9g,\"seconds\":%.3f}\n",
               json_string(inputs[0]).c_str(), (unsigned long long)read.accepted, (unsigned long long)read.skipped_nonfinite,
               (unsigned long long)read.normals_invalid, (unsigned long long)nstats.estimated, result.splats.size(),
               result.stats.clipped_splats, result.stats.clip_lines, result.stats.boundary_clip_lines,
-              double(result.splats.size()) / double(points.size()), cover.epsilon, seconds_since(t0));
+              double(result.splats.size()) / double(points.size()), cover.epsilon,
+              auto_eps ? "auto" : (epsilon ? "given" : "default"), scale.noise, scale.spacing, seconds_since(t0));
   return 0;
 }
 

@@ -1,0 +1,66 @@
+// The noise and spacing that `fit --epsilon auto` reads from the samples: known answers on synthetic sets.
+#include "geom/analytic_surfaces.h"
+#include "geom/surface_scale.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace ps {
+namespace {
+
+// A 200 x 200 grid of step h on the plane z = 0.3 x + 0.1 y (tilted: the estimate must not depend on the
+// axes), each point moved along the plane's normal by Gaussian noise of deviation sigma.
+PointSet noisy_plane(double h, double sigma) {
+  PointSet p;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, sigma);
+  const glm::dvec3 n = glm::normalize(glm::dvec3(-0.3, -0.1, 1.0));
+  for (int j = 0; j < 200; ++j)
+    for (int i = 0; i < 200; ++i) {
+      const double x = i * h, y = j * h;
+      p.positions.push_back(glm::dvec3(x, y, 0.3 * x + 0.1 * y) + (sigma > 0.0 ? noise(rng) : 0.0) * n);
+    }
+  return p;
+}
+
+TEST(SurfaceScale, ReadsGaussianNoiseOnAPlane) {
+  for (const double sigma : {0.002, 0.01, 0.03}) {
+    const SurfaceScale s = measure_surface_scale(noisy_plane(0.1, sigma));
+    EXPECT_NEAR(s.noise, sigma, 0.1 * sigma) << "sigma " << sigma;
+    EXPECT_GT(s.probes, 10000u);
+    // The tolerance: 3 sigma, or half the grid's nearest-neighbour step where that is larger.
+    const double expected = std::max(3.0 * sigma, 0.05 * std::sqrt(1.01));
+    EXPECT_NEAR(auto_epsilon(s), expected, 0.1 * expected) << "sigma " << sigma;
+  }
+}
+
+TEST(SurfaceScale, ReadsTheSpacingOfAGrid) {
+  // On the tilted plane the grid step is 0.1 in x, sqrt(0.1^2 + 0.03^2) along it: the nearest neighbour is
+  // the y step, 0.1 x sqrt(1 + 0.1^2).
+  const SurfaceScale s = measure_surface_scale(noisy_plane(0.1, 0.0));
+  EXPECT_NEAR(s.spacing, 0.1 * std::sqrt(1.01), 1e-9);
+  EXPECT_LT(s.noise, 1e-9);
+  EXPECT_NEAR(auto_epsilon(s), 0.05 * std::sqrt(1.01), 1e-9);
+}
+
+TEST(SurfaceScale, CleanCurvedSurfaceReadsItsSagittaNotNoise) {
+  // 100k exact samples of the unit sphere: spacing about sqrt(4 pi / 1e5) = 0.011; the 16 nearest lie
+  // within r = 0.025 or so, whose sagitta r^2 / 2 is 3e-4: the noise reads far below the spacing.
+  const SurfaceScale s = measure_surface_scale(sample_analytic(AnalyticSurface::sphere, 100000, 3));
+  EXPECT_GT(s.spacing, 0.002);
+  EXPECT_LT(s.spacing, 0.02);
+  EXPECT_LT(s.noise, 0.05 * s.spacing);
+}
+
+TEST(SurfaceScale, TinySetsGiveZeros) {
+  PointSet p;
+  p.positions = {{0, 0, 0}, {1, 0, 0}};
+  const SurfaceScale s = measure_surface_scale(p);
+  EXPECT_EQ(s.probes, 0u);
+  EXPECT_EQ(s.noise, 0.0);
+}
+
+}  // namespace
+}  // namespace ps

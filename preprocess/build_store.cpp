@@ -3,6 +3,7 @@
 #include "preprocess/build_store.h"
 
 #include "io/input_error.h"
+#include "geom/surface_scale.h"
 #include "io/json.h"
 #include "preprocess/chunk_job.h"
 #include "preprocess/chunking.h"
@@ -42,7 +43,10 @@ std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::ui
     std::error_code ec;
     s << f << ':' << fs::file_size(f, ec) << ':' << fs::last_write_time(f, ec).time_since_epoch().count() << ';';
   }
-  s << "format=" << kStoreFormatVersion << ";frame=cube;eps=" << lod.epsilon << ";leaf=" << lod.leaf_max
+  s << "format=" << kStoreFormatVersion << ";frame=cube;eps=";
+  if (lod.epsilon > 0.0) s << lod.epsilon;
+  else s << "auto";  // measured from the chunk files, which the signature guards
+  s << ";leaf=" << lod.leaf_max
     << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance << ";crease=" << lod.cover.crease_angle_deg
     << ";reduction=" << lod.reduction << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
     << ";density=" << inputs.sampling.density << ";seed=" << inputs.sampling.seed;
@@ -95,6 +99,35 @@ bool read_plan(const std::string& path, const std::string& signature, ChunkPlan&
     return false;
   }
   return true;
+}
+
+PointSet read_raw(const std::string& path, bool required);
+
+// auto_epsilon's measurement: up to four chunks (the largest, then three spread by index), 5,000 probes
+// each, the medians of their noise and spacing. Chunks are spatially compact at full density, so their
+// neighbourhoods are the input's (a chunk's border truncates a few).
+SurfaceScale chunk_surface_scale(const std::string& points_dir, const ChunkPlan& plan) {
+  std::vector<std::size_t> pick = {std::size_t(std::max_element(plan.counts.begin(), plan.counts.end()) -
+                                               plan.counts.begin())};
+  for (std::size_t q = 1; q <= 3; ++q) {
+    const std::size_t c = q * plan.chunks.size() / 4;
+    if (c < plan.chunks.size() && std::find(pick.begin(), pick.end(), c) == pick.end()) pick.push_back(c);
+  }
+  std::vector<double> noise, spacing;
+  for (const std::size_t c : pick) {
+    const SurfaceScale s = measure_surface_scale(read_raw(points_dir + "/" + chunk_name(c) + ".raw", true), 16, 5000);
+    if (s.probes == 0) continue;
+    noise.push_back(s.noise);
+    spacing.push_back(s.spacing);
+  }
+  SurfaceScale out;
+  if (noise.empty()) return out;
+  std::sort(noise.begin(), noise.end());
+  std::sort(spacing.begin(), spacing.end());
+  out.noise = noise[noise.size() / 2];
+  out.spacing = spacing[spacing.size() / 2];
+  out.probes = noise.size();
+  return out;
 }
 
 PointSet read_raw(const std::string& path, bool required) {
@@ -160,7 +193,9 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   }
   if (scan.points == 0) throw std::runtime_error("the inputs hold no usable samples");
   lod.epsilon = options.epsilon.value_or(1e-4 * glm::length(scan.bounds.extent()));
-  if (!(lod.epsilon > 0.0))
+  report.epsilon_source = options.auto_epsilon ? "auto" : options.epsilon ? "given" : "default";
+  if (options.auto_epsilon) lod.epsilon = 0.0;  // measured after distribution; the signature says "auto"
+  if (!(lod.epsilon > 0.0) && !options.auto_epsilon)
     throw std::runtime_error("epsilon must be positive (all samples coincide? then pass --epsilon)");
   lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_max);
   const bool estimates_normals = !scan.all_normals || scan.stats.normals_invalid > 0;
@@ -191,6 +226,13 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     write_plan(plan_path, plan, scan, signature);  // last: the mark that phases 1-3 are complete
   } else {
     plan.exterior = ExteriorGrid::decode(read_file_bytes(points_dir + "/exterior.bin"), points_dir + "/exterior.bin");
+  }
+  if (options.auto_epsilon) {
+    // The same chunk files give the same measurement, so a resumed build measures what the first run did.
+    const SurfaceScale s = chunk_surface_scale(points_dir, plan);
+    report.noise = s.noise, report.spacing = s.spacing;
+    lod.epsilon = auto_epsilon(s);
+    if (!(lod.epsilon > 0.0)) throw std::runtime_error("--epsilon auto: the samples coincide; pass --epsilon");
   }
   report.points = scan.points;
   report.skipped = scan.stats.skipped_nonfinite;
@@ -313,7 +355,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       << ", \"chunks\": " << report.chunks << ", \"nodes\": " << report.nodes << ", \"splats\": " << report.splats
       << "},\n"
       << "  \"bytes_per_splat\": 32,\n"
-      << "  \"parameters\": {\"epsilon\": " << lod.epsilon << ", \"lod_tolerance\": " << lod.lod_tolerance
+      << "  \"parameters\": {\"epsilon\": " << lod.epsilon << ", \"epsilon_source\": " << json_string(report.epsilon_source)
+      << ", \"noise\": " << report.noise << ", \"spacing\": " << report.spacing << ", \"lod_tolerance\": " << lod.lod_tolerance
       << ", \"leaf_max\": " << lod.leaf_max << ", \"leaf_level\": " << lod.leaf_level
       << ", \"reduction\": " << lod.reduction << ", \"rep_grid\": " << lod.rep_grid
       << ", \"crease_angle\": " << lod.cover.crease_angle_deg << ", \"memory_bytes\": " << options.memory_bytes

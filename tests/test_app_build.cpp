@@ -15,9 +15,11 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -234,6 +236,40 @@ TEST(BuildCommand, MultiFileRealDataFromLibcgalDemo) {
 
 namespace ps {
 namespace {
+
+TEST(BuildCommand, AutoEpsilonReadsTheNoiseAndStopsModellingIt) {
+  // 90k samples of a gently curved height field on a 0.1 grid with 2 cm Gaussian noise in z, no normals,
+  // in several chunks: auto measures noise and spacing on the chunks and fits well over 10 samples per
+  // finest splat; the default tolerance (1e-4 of the diagonal, 2 mm) models the noise.
+  const std::string xyz = tmp("auto_field.xyz");
+  {
+    std::ofstream f(xyz);
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> noise(0.0, 0.02);
+    f.precision(17);
+    for (int j = 0; j < 300; ++j)
+      for (int i = 0; i < 300; ++i) {
+        const double x = 0.1 * i, y = 0.1 * j;
+        f << x << ' ' << y << ' ' << 0.5 * std::sin(x / 3.0) * std::cos(y / 4.0) + noise(rng) << '\n';
+      }
+  }
+  auto finest_samples_per_splat = [](const Store& st) {
+    const auto& levels = st.meta().find("levels")->as_array();
+    return 90000.0 / levels.back().find("splats")->as_number();
+  };
+  const std::string store = tmp("auto_field.store"), fixed = tmp("fixed_field.store");
+  ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 16M --epsilon auto --quiet --force"), 0);
+  const Store st(store);
+  const JsonValue* p = st.meta().find("parameters");
+  EXPECT_EQ(p->find("epsilon_source")->as_string(), "auto");
+  EXPECT_NEAR(p->find("noise")->as_number(), 0.02, 0.005);
+  EXPECT_NEAR(p->find("spacing")->as_number(), 0.1, 0.02);
+  EXPECT_GT(st.meta().find("counts")->find("chunks")->as_number(), 1.0);
+  EXPECT_GE(finest_samples_per_splat(st), 10.0);
+  ASSERT_EQ(run("build " + xyz + " -o " + fixed + " --memory 16M --quiet --force"), 0);
+  EXPECT_LT(finest_samples_per_splat(Store(fixed)), 0.5 * finest_samples_per_splat(st));
+  EXPECT_NE(run("build " + xyz + " -o " + tmp("bad.store") + " --epsilon car --quiet"), 0);
+}
 
 TEST(BuildCommand, ChunkStepAloneReproducesTheFullBuild) {
   // A budget large enough for one chunk at the root: the whole build is that one chunk, so

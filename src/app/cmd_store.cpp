@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <cstdio>
 #include <unistd.h>
@@ -28,7 +29,9 @@ constexpr const char* kBuildHelp =
     "  -o, --output STORE      the store directory (written as STORE.building, renamed when complete)\n"
     "  --memory SIZE           memory budget, e.g. 512M, 4G (default 1G)\n"
     "  --threads N             worker threads (default: all cores)\n"
-    "  --epsilon E             leaf tolerance in input units (default: 1e-4 x bounding-box diagonal)\n"
+    "  --epsilon E|auto        leaf tolerance in input units (default: 1e-4 x bounding-box diagonal); auto:\n"
+    "                          3 x the samples' noise about their local planes, at least half their spacing,\n"
+    "                          measured on four chunks (printed, and kept in meta.json)\n"
     "  --resume                continue an interrupted build, reusing its finished phases and chunks\n"
     "  --force                 replace an existing STORE\n"
     "  --samples N             mesh inputs: samples per mesh (default 100000)\n"
@@ -136,8 +139,16 @@ int cmd_build(Args& args) {
   const auto output = args.value("output", "-o");
   if (const auto m = args.value("memory")) o.memory_bytes = parse_size(*m);
   o.threads = int(args.integer("threads", 1, 1024).value_or(0));
-  o.epsilon = args.number("epsilon", 0.0, 1e300);
-  if (o.epsilon && !(*o.epsilon > 0.0)) throw UsageError("--epsilon must be positive");
+  if (const auto e = args.value("epsilon")) {
+    o.auto_epsilon = *e == "auto";
+    if (!o.auto_epsilon) {
+      char* end = nullptr;
+      const double v = std::strtod(e->c_str(), &end);
+      if (e->empty() || *end || !std::isfinite(v)) throw UsageError("--epsilon: expected a number or auto, got '" + *e + "'");
+      if (!(v > 0.0)) throw UsageError("--epsilon must be positive");
+      o.epsilon = v;
+    }
+  }
   o.resume = args.flag("resume");
   o.force = args.flag("force");
   o.sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));
@@ -173,10 +184,12 @@ int cmd_build(Args& args) {
   const auto t0 = std::chrono::steady_clock::now();
   const BuildReport r = build_store(o, progress);
   std::printf("{\"store\":%s,\"points\":%llu,\"skipped\":%llu,\"normals_estimated\":%llu,\"chunks\":%llu,"
-              "\"nodes\":%llu,\"splats\":%llu,\"levels\":%zu,\"epsilon\":%.9g,\"resumed\":%s,\"seconds\":%.3f}\n",
+              "\"nodes\":%llu,\"splats\":%llu,\"levels\":%zu,\"epsilon\":%.9g,\"epsilon_source\":\"%s\","
+              "\"noise\":%.9g,\"spacing\":%.9g,\"resumed\":%s,\"seconds\":%.3f}\n",
               json_string(o.output).c_str(), (unsigned long long)r.points, (unsigned long long)r.skipped,
               (unsigned long long)r.normals_estimated, (unsigned long long)r.chunks, (unsigned long long)r.nodes,
-              (unsigned long long)r.splats, r.levels.size(), r.epsilon, r.resumed ? "true" : "false",
+              (unsigned long long)r.splats, r.levels.size(), r.epsilon, r.epsilon_source.c_str(), r.noise, r.spacing,
+              r.resumed ? "true" : "false",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return 0;
 }

@@ -30,8 +30,8 @@ TEST(SurfaceScale, ReadsGaussianNoiseOnAPlane) {
     const SurfaceScale s = measure_surface_scale(noisy_plane(0.1, sigma));
     EXPECT_NEAR(s.noise, sigma, 0.1 * sigma) << "sigma " << sigma;
     EXPECT_GT(s.probes, 10000u);
-    // The tolerance: 3 sigma, or half the grid's nearest-neighbour step where that is larger.
-    const double expected = std::max(3.0 * sigma, 0.05 * std::sqrt(1.01));
+    // The tolerance: 3 sigma, or a tenth of the grid's nearest-neighbour step where that is larger.
+    const double expected = std::max(3.0 * sigma, 0.01 * std::sqrt(1.01));
     EXPECT_NEAR(auto_epsilon(s), expected, 0.1 * expected) << "sigma " << sigma;
   }
 }
@@ -42,7 +42,7 @@ TEST(SurfaceScale, ReadsTheSpacingOfAGrid) {
   const SurfaceScale s = measure_surface_scale(noisy_plane(0.1, 0.0));
   EXPECT_NEAR(s.spacing, 0.1 * std::sqrt(1.01), 1e-9);
   EXPECT_LT(s.noise, 1e-9);
-  EXPECT_NEAR(auto_epsilon(s), 0.05 * std::sqrt(1.01), 1e-9);
+  EXPECT_NEAR(auto_epsilon(s), 0.01 * std::sqrt(1.01), 1e-9);
 }
 
 TEST(SurfaceScale, CleanCurvedSurfaceReadsItsSagittaNotNoise) {

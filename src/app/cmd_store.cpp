@@ -30,7 +30,7 @@ constexpr const char* kBuildHelp =
     "  --memory SIZE           memory budget, e.g. 512M, 4G (default 1G)\n"
     "  --threads N             worker threads (default: all cores)\n"
     "  --epsilon E|auto        leaf tolerance in input units (default: 1e-4 x bounding-box diagonal); auto:\n"
-    "                          3 x the samples' noise about their local planes, at least half their spacing,\n"
+    "                          3 x the samples' noise about their local planes, at least 1/10 their spacing,\n"
     "                          measured on four chunks (printed, and kept in meta.json)\n"
     "  --resume                continue an interrupted build, reusing its finished phases and chunks\n"
     "  --force                 replace an existing STORE\n"

@@ -43,7 +43,10 @@ constexpr const char* kHelp =
     "  -o, --output DIR        the report folder (created; files in it are replaced)\n"
     "  --modes LIST            of flat, gouraud, phong (default all three)\n"
     "  --epsilons LIST         tolerances as fractions of the bounding-box diagonal\n"
-    "                          (default 0.001,0.002,0.004,0.008,0.016)\n"
+    "                          (default 0.001,0.002,0.004,0.008,0.016); auto, auto/N, auto*F: relative to\n"
+    "                          `fit --epsilon auto` of INPUT (3 x its noise, at least 1/10 of its spacing)\n"
+    "  --reference-input FILE  the reference is FILE's mesh or finest fit instead of INPUT's (e.g. the same\n"
+    "                          surface sampled without noise)\n"
     "  --reference R           mesh (default for mesh input) or finest (a fit at a quarter of the smallest\n"
     "                          epsilon, Phong splats; the only choice for point sets)\n"
     "  --views N               views around the model, 360/N degrees apart from --view (default 4)\n"
@@ -119,6 +122,17 @@ int cmd_tradeoff(Args& args) {
     o.epsilons.clear();
     for (const std::string& e : split(*eps, ',')) {
       char* end = nullptr;
+      if (e.rfind("auto", 0) == 0) {  // auto, auto/N, auto*F: relative to the data-driven tolerance
+        double f = 1.0;
+        if (e.size() > 4) {
+          f = std::strtod(e.c_str() + 5, &end);
+          if ((e[4] != '/' && e[4] != '*') || *end || !(f > 0.0) || !std::isfinite(f))
+            throw UsageError("--epsilons: expected auto, auto/N or auto*F, got '" + e + "'");
+          if (e[4] == '/') f = 1.0 / f;
+        }
+        o.auto_factors.push_back(f);
+        continue;
+      }
       const double v = std::strtod(e.c_str(), &end);
       if (e.empty() || *end || !(v > 0.0) || !(v < 1.0))
         throw UsageError("--epsilons: expected fractions of the diagonal in (0, 1), got '" + e + "'");
@@ -132,10 +146,12 @@ int cmd_tradeoff(Args& args) {
   o.inset = int(args.integer("inset", 0, 32).value_or(o.inset));
   o.repeat = int(args.integer("repeat", 1, 100).value_or(o.repeat));
   o.quiet = o.render.quiet;
+  o.reference_input = args.value_or("reference-input", "");
   const auto inputs = args.finish();
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
   if (!output) throw UsageError("-o REPORT_DIR is required");
-  if (o.modes.empty() || o.epsilons.empty()) throw UsageError("--modes and --epsilons need at least one entry");
+  if (o.modes.empty() || (o.epsilons.empty() && o.auto_factors.empty()))
+    throw UsageError("--modes and --epsilons need at least one entry");
   std::sort(o.epsilons.begin(), o.epsilons.end());
 
   auto context = render::create_headless_context();
@@ -175,12 +191,13 @@ int cmd_tradeoff(Args& args) {
   write_file_atomic(dir + "/results.csv", csv_text.data(), csv_text.size());
 
   // Sheets: the reference, then a column per epsilon; a row per mode.
-  const int columns = int(o.epsilons.size()) + 1;
+  const std::size_t settings = o.epsilons.size() + o.auto_factors.size();
+  const int columns = int(settings) + 1;
   std::vector<const render::Image*> pictures, heats;
   for (std::size_t m = 0; m < o.modes.size(); ++m) {
     pictures.push_back(&r.reference_image);
     heats.push_back(&r.reference_image);
-    for (std::size_t e = 0; e < o.epsilons.size(); ++e) {
+    for (std::size_t e = 0; e < settings; ++e) {
       pictures.push_back(&r.images[e * o.modes.size() + m]);
       heats.push_back(&r.heat_maps[e * o.modes.size() + m]);
     }
@@ -233,7 +250,9 @@ int cmd_tradeoff(Args& args) {
      << "`phongsplat tradeoff " << inputs[0] << "` : " << r.samples << " samples, bounding-box diagonal "
      << number(r.diagonal) << ", " << o.views << " views of " << o.render.width << "x" << o.render.height
      << ", reference: " << r.reference << ". Shading compared " << o.inset
-     << " pixels inside both silhouettes; silhouettes separately. GL: " << context->description() << ".\n\n"
+     << " pixels inside both silhouettes; silhouettes separately. The samples' noise about their local planes "
+     << number(r.noise) << ", spacing " << number(r.spacing) << ": auto epsilon " << number(r.auto_epsilon) << " = "
+     << number(r.auto_epsilon / r.diagonal) << " x diagonal. GL: " << context->description() << ".\n\n"
      << "| mode | epsilon / diagonal | splats | clip-lined | PSNR dB | SSIM | median angle | RMS angle | "
         "silhouette | ms / frame |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [key, s] : summaries)

@@ -1,6 +1,7 @@
 #include "app/tradeoff.h"
 
 #include "app/fit_pipeline.h"
+#include "geom/surface_scale.h"
 #include "io/mesh.h"
 #include "render/mesh_renderer.h"
 #include "render/splat_renderer.h"
@@ -44,12 +45,19 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
     if (progress) progress(line);
   };
   TradeoffResult result;
-  const bool is_mesh = open_point_source(input, o.render.sampling)->info().format.rfind("mesh", 0) == 0;
+  const std::string ref_input = o.reference_input.empty() ? input : o.reference_input;
+  const bool is_mesh = open_point_source(ref_input, o.render.sampling)->info().format.rfind("mesh", 0) == 0;
   const LoadedSamples in = load_samples(input, o.render.sampling, 0, o.quiet);
   const PointSet& points = in.points;
   result.samples = points.size();
   const Bounds bounds = bounds_of(points.positions);
   result.diagonal = glm::length(bounds.extent());
+  const SurfaceScale scale = measure_surface_scale(points);
+  result.auto_epsilon = auto_epsilon(scale), result.noise = scale.noise, result.spacing = scale.spacing;
+  // Every setting as a fraction of the diagonal, smallest first.
+  std::vector<double> settings_rel = o.epsilons;
+  for (const double f : o.auto_factors) settings_rel.push_back(f * result.auto_epsilon / result.diagonal);
+  std::sort(settings_rel.begin(), settings_rel.end());
   const int w = o.render.width, h = o.render.height;
   std::vector<render::Camera> cameras;
   for (int v = 0; v < std::max(o.views, 1); ++v)
@@ -63,7 +71,7 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
   // samples fitted finer than any setting of the sweep, drawn with Phong splats.
   std::vector<RenderedView> reference;
   if (is_mesh && o.mesh_reference) {
-    Mesh mesh = read_mesh(input);
+    Mesh mesh = read_mesh(ref_input);
     compute_corner_normals(mesh, o.render.sampling.crease_angle_deg);
     render::MeshRenderer mesh_renderer;
     const render::MeshBatch batch(mesh);
@@ -73,9 +81,11 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
     }
     result.reference = "mesh (" + std::to_string(batch.triangles()) + " triangles)";
   } else {
-    const double smallest = *std::min_element(o.epsilons.begin(), o.epsilons.end());
+    const double smallest = settings_rel.front();
+    const LoadedSamples other = o.reference_input.empty() ? LoadedSamples{} : load_samples(ref_input, o.render.sampling, 0, true);
+    const PointSet& ref_points = o.reference_input.empty() ? points : other.points;
     CoverParams params;
-    const Cover cover = fit_samples(points, params, smallest * o.reference_factor * result.diagonal, true);
+    const Cover cover = fit_samples(ref_points, params, smallest * o.reference_factor * result.diagonal, true);
     const render::SplatBatch batch(cover.splats);
     const render::SplatBatch* batches[] = {&batch};
     settings.mode = render::ShadingMode::phong;
@@ -84,12 +94,13 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
       reference.push_back(read_view(target));
     }
     result.reference = "finest fit (epsilon " + format_epsilon(smallest * o.reference_factor) + " x diagonal, " +
-                       std::to_string(cover.splats.size()) + " Phong splats)";
+                       std::to_string(cover.splats.size()) + " Phong splats" +
+                       (o.reference_input.empty() ? "" : " of " + o.reference_input) + ")";
   }
   result.reference_image = reference.front().color;
   say("reference: " + result.reference);
 
-  for (const double eps : o.epsilons) {
+  for (const double eps : settings_rel) {
     CoverParams params;
     const Cover cover = fit_samples(points, params, eps * result.diagonal, true);
     const render::SplatBatch batch(cover.splats);

@@ -17,6 +17,11 @@ struct TradeoffOptions {
   std::vector<render::ShadingMode> modes = {render::ShadingMode::flat, render::ShadingMode::gouraud,
                                             render::ShadingMode::phong};
   std::vector<double> epsilons = {0.001, 0.002, 0.004, 0.008, 0.016};  ///< fractions of the bbox diagonal
+  /// Settings relative to the data-driven tolerance (auto_epsilon of the samples): 1 = auto, 0.25 = auto/4.
+  std::vector<double> auto_factors;
+  /// Another input whose mesh (or finest fit) is the reference, e.g. the same surface sampled without
+  /// noise; empty: INPUT itself.
+  std::string reference_input;
   bool mesh_reference = true;  ///< a mesh input is its own reference; otherwise (or false) the finest fit
   double reference_factor = 0.25;  ///< the finest fit's epsilon: this times the smallest of `epsilons`
   int views = 4;                   ///< around the model from options.azimuth, 360 / views apart
@@ -39,6 +44,7 @@ struct TradeoffRow {
 struct TradeoffResult {
   std::string reference;  ///< "mesh" or "finest fit (epsilon E)"
   double diagonal = 0.0;
+  double auto_epsilon = 0.0, noise = 0.0, spacing = 0.0;  ///< the samples' surface scale (surface_scale.h)
   std::size_t samples = 0;
   std::vector<TradeoffRow> rows;
   /// View 0: the reference image and, per (mode, epsilon) in row order, the image and its heat map.

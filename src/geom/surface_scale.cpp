@@ -46,6 +46,6 @@ SurfaceScale measure_surface_scale(const PointSet& points, int k, std::size_t ma
   return s;
 }
 
-double auto_epsilon(const SurfaceScale& scale) { return std::max(3.0 * scale.noise, 0.5 * scale.spacing); }
+double auto_epsilon(const SurfaceScale& scale) { return std::max(3.0 * scale.noise, 0.1 * scale.spacing); }
 
 }  // namespace ps

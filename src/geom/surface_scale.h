@@ -23,8 +23,11 @@ struct SurfaceScale {
 SurfaceScale measure_surface_scale(const PointSet& points, int k = 16, std::size_t max_probes = 20000);
 
 /// The tolerance that models the surface but not its noise: 3 x noise (samples of a Gaussian spread lie
-/// within 3 sigma of their plane, 99.7%), and at least half the spacing (on clean data the tolerance then
-/// follows the sampling density rather than a fixed fraction of the extent).
+/// within 3 sigma of their plane, 99.7%), and at least a tenth of the spacing (on clean data the tolerance
+/// then follows the sampling density rather than a fixed fraction of the extent). Measured on the
+/// generated terrain with 2 cm noise (docs/PERFORMANCE.md): below 3 sigma the shading against the clean
+/// surface gets worse while the splats multiply, above it too; a floor of half the spacing (the first
+/// version) sat at 3.5 x that optimum there.
 double auto_epsilon(const SurfaceScale& scale);
 
 }  // namespace ps

@@ -242,17 +242,7 @@ TEST(BuildCommand, AutoEpsilonReadsTheNoiseAndStopsModellingIt) {
   // in several chunks: auto measures noise and spacing on the chunks and fits well over 10 samples per
   // finest splat; the default tolerance (1e-4 of the diagonal, 2 mm) models the noise.
   const std::string xyz = tmp("auto_field.xyz");
-  {
-    std::ofstream f(xyz);
-    std::mt19937_64 rng(5);
-    std::normal_distribution<double> noise(0.0, 0.02);
-    f.precision(17);
-    for (int j = 0; j < 300; ++j)
-      for (int i = 0; i < 300; ++i) {
-        const double x = 0.1 * i, y = 0.1 * j;
-        f << x << ' ' << y << ' ' << 0.5 * std::sin(x / 3.0) * std::cos(y / 4.0) + noise(rng) << '\n';
-      }
-  }
+  test::write_noisy_height_field(xyz, 300, 0.02, 5);
   auto finest_samples_per_splat = [](const Store& st) {
     const auto& levels = st.meta().find("levels")->as_array();
     return 90000.0 / levels.back().find("splats")->as_number();

@@ -6,6 +6,7 @@
 #include "io/splat_ply.h"
 
 #include "test_tmp.h"
+#include "xyz_fixture.h"
 
 #include <gtest/gtest.h>
 
@@ -144,17 +145,7 @@ TEST(FitCommand, AutoEpsilonModelsTheSurfaceNotItsNoise) {
   // below the noise models the noise (a splat every few samples); auto reads the noise and the spacing and
   // fits at least 10 samples per splat, every sample still covered.
   const std::string in = tmp("noisy_field.xyz"), out = tmp("noisy_field.ply");
-  {
-    std::ofstream f(in);
-    std::mt19937_64 rng(3);
-    std::normal_distribution<double> noise(0.0, 0.02);
-    f.precision(17);
-    for (int j = 0; j < 150; ++j)
-      for (int i = 0; i < 150; ++i) {
-        const double x = 0.1 * i, y = 0.1 * j;
-        f << x << ' ' << y << ' ' << 0.5 * std::sin(x / 3.0) * std::cos(y / 4.0) + noise(rng) << '\n';
-      }
-  }
+  test::write_noisy_height_field(in, 150, 0.02, 3);
   const CommandResult r = run("fit " + in + " -o " + out + " --epsilon auto --quiet");
   ASSERT_EQ(r.status, 0) << r.err;
   std::cout << r.out;

@@ -4,7 +4,9 @@
 
 #include "geom/point_set.h"
 
+#include <cmath>
 #include <fstream>
+#include <random>
 #include <string>
 
 namespace ps::test {
@@ -19,6 +21,20 @@ inline void write_xyz(const std::string& path, const PointSet& pts, const glm::d
     if (pts.has_normals()) f << ' ' << pts.normals[i].x << ' ' << pts.normals[i].y << ' ' << pts.normals[i].z;
     f << '\n';
   }
+}
+
+/// A gently curved height field z = 0.5 sin(x / 3) cos(y / 4) sampled on a `side` x `side` grid of step
+/// 0.1, no normals, with Gaussian noise of deviation `sigma` in z (a noisy scan whose noise is known).
+inline void write_noisy_height_field(const std::string& path, int side, double sigma, unsigned seed) {
+  std::ofstream f(path);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  f.precision(17);
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      const double x = 0.1 * i, y = 0.1 * j;
+      f << x << ' ' << y << ' ' << 0.5 * std::sin(x / 3.0) * std::cos(y / 4.0) + noise(rng) << '\n';
+    }
 }
 
 }  // namespace ps::test

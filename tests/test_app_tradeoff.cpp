@@ -3,6 +3,7 @@
 // mode, Phong beats Gouraud at equal splats).
 #include "app/shading_metrics.h"
 #include "app/tradeoff.h"
+#include "stream_fixture.h"
 #include "test_tmp.h"
 
 #include <cmath>
@@ -127,6 +128,42 @@ TEST(Tradeoff, SmallSweepOfASphereMesh) {
     EXPECT_GT(value, psnr["gouraud"].at(splats)) << "phong beats gouraud at " << splats << " splats";
     EXPECT_GT(psnr["gouraud"].at(splats), psnr["flat"].at(splats)) << "gouraud beats flat at " << splats << " splats";
   }
+}
+
+TEST(Tradeoff, StoreSweepOfSseAndBudget) {
+  // A terrain store: every mode at two --sse and two budgets; the error falls as --sse tightens, a
+  // budget below the cut draws fewer splats, and --sse needs a store.
+  const std::string store = test::procedural_store(ProceduralSurface::terrain, 5, 60000, "tradeoff_terrain");
+  const std::string dir = test::scratch_for_test("store_report");
+  fs::remove_all(dir);
+  const auto r = test::run_command(std::string(PHONGSPLAT_BINARY) + " tradeoff " + store + " -o " + dir +
+                                       " --views 1 --size 160x160 --up z --view 30,40 --sse 8,1 --budgets 2k,none "
+                                       "--repeat 1 --quiet",
+                                   "tradeoff_store");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto csv = test::read_csv(dir + "/results.csv");
+  ASSERT_EQ(csv.at("mode").size(), 3u * 4u * 2u);  // 3 modes x 4 settings, one view, then the same over all
+  std::map<std::string, double> psnr;  // "mode sse budget" -> PSNR
+  std::map<std::string, double> splats;
+  for (std::size_t i = 0; i < csv.at("mode").size(); ++i) {
+    if (csv.at("view")[i] != "all") continue;
+    const std::string key = csv.at("mode")[i] + " " + csv.at("sse_px")[i] + " " + csv.at("budget_splats")[i];
+    psnr[key] = std::stod(csv.at("psnr_db")[i]);
+    splats[key] = std::stod(csv.at("splats")[i]);
+  }
+  ASSERT_EQ(psnr.size(), 12u);
+  for (const char* mode : {"flat", "gouraud", "phong"}) {
+    const std::string m = mode;
+    EXPECT_GT(psnr.at(m + " 1 0"), psnr.at(m + " 8 0")) << m;
+    EXPECT_GT(splats.at(m + " 1 0"), splats.at(m + " 8 0")) << m;
+    EXPECT_LE(splats.at(m + " 1 2000"), 2000.0) << m;
+  }
+  EXPECT_EQ(test::run_command(std::string(PHONGSPLAT_BINARY) + " tradeoff " +
+                                  std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/sphere966.off -o " + dir +
+                                  "2 --sse 1",
+                              "tradeoff_sse")
+                .status,
+            2);
 }
 
 TEST(Tradeoff, BadOptionsAreUsageErrors) {

@@ -1,6 +1,8 @@
 // `phongsplat tradeoff`: the speed/accuracy trade of flat, Gouraud-blended and Phong splats, measured
 // (tradeoff.h) and written as a CSV, plots, contact sheets and a report.
 #include "app/commands.h"
+#include "app/render_store.h"
+#include "app/stream_options.h"
 #include "app/tradeoff.h"
 #include "io/store_format.h"
 #include "render/gl_context.h"
@@ -12,12 +14,14 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 namespace ps::app {
 namespace {
 
 constexpr const char* kHelp =
     "usage: phongsplat tradeoff INPUT -o REPORT_DIR [options]\n"
+    "       phongsplat tradeoff STORE -o REPORT_DIR [--sse LIST] [--budgets LIST] [options]\n"
     "\n"
     "Fits INPUT (a mesh, sampled, or a point set) at several tolerances, renders every shading mode from the\n"
     "same views, and measures each picture against a reference: the mesh itself drawn by the ground-truth\n"
@@ -56,6 +60,9 @@ constexpr const char* kHelp =
     "  --size WxH              picture size (default 400x400)\n"
     "  --view, --up, --fov, --background, --sigma, --blend-depth: as for `render`\n"
     "  --quiet                 no progress on stderr\n"
+    "STORE (from `phongsplat build`): every mode at every --sse (default 4,2,1,0.5) and splat budget (default\n"
+    "none; e.g. 20k,100k,none), each picture the deterministic runtime's converged frame; the reference is the\n"
+    "converged frame at --reference-sse PX (default 0.1), no budget, Phong splats. splats = splats drawn.\n"
     "  -h, --help              this text\n";
 
 std::vector<std::string> split(const std::string& text, char sep) {
@@ -82,8 +89,10 @@ render::Image sheet(const std::vector<const render::Image*>& cells, int columns)
   return out;
 }
 
-struct Summary {  // one (mode, epsilon), averaged over the views
+struct Summary {  // one (mode, setting), averaged over the views
   render::ShadingMode mode;
+  double sse = 0.0;
+  std::uint64_t budget = 0;
   double epsilon_relative = 0.0, psnr = 0.0, ssim = 0.0, median_deg = 0.0, rms_deg = 0.0, silhouette = 0.0, ms = 0.0;
   std::size_t splats = 0, clipped = 0, views = 0;
 };
@@ -147,35 +156,60 @@ int cmd_tradeoff(Args& args) {
   o.repeat = int(args.integer("repeat", 1, 100).value_or(o.repeat));
   o.quiet = o.render.quiet;
   o.reference_input = args.value_or("reference-input", "");
+  const auto sse_list = args.value("sse"), budget_list = args.value("budgets");
+  const double reference_sse = args.number("reference-sse", 0.01, 100.0).value_or(0.1);
   const auto inputs = args.finish();
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
   if (!output) throw UsageError("-o REPORT_DIR is required");
+  const bool store = is_store(inputs[0]);
   if (o.modes.empty() || (o.epsilons.empty() && o.auto_factors.empty()))
     throw UsageError("--modes and --epsilons need at least one entry");
   std::sort(o.epsilons.begin(), o.epsilons.end());
 
+  if (!store && (sse_list || budget_list)) throw UsageError("--sse and --budgets need a STORE");
   auto context = render::create_headless_context();
-  const TradeoffResult r = run_tradeoff(inputs[0], o, [&](const std::string& line) {
+  auto say = [&](const std::string& line) {
     if (!o.quiet) std::fprintf(stderr, "tradeoff: %s\n", line.c_str());
-  });
+  };
+  std::vector<double> sse = {4.0, 2.0, 1.0, 0.5};
+  std::vector<std::uint64_t> budgets = {0};
+  if (sse_list) {
+    sse.clear();
+    for (const std::string& v : split(*sse_list, ',')) {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      if (v.empty() || *end || !(x > 0.0) || !std::isfinite(x)) throw UsageError("--sse: expected pixels > 0, got '" + v + "'");
+      sse.push_back(x);
+    }
+    std::sort(sse.rbegin(), sse.rend());
+  }
+  if (budget_list) {
+    budgets.clear();
+    for (const std::string& v : split(*budget_list, ',')) budgets.push_back(v == "none" ? 0 : parse_count("budgets", v));
+  }
+  const TradeoffResult r = store ? run_store_tradeoff(inputs[0], o, sse, budgets, reference_sse, say)
+                                 : run_tradeoff(inputs[0], o, say);
   namespace fs = std::filesystem;
   fs::create_directories(*output);
   const std::string dir = *output;
 
   // results.csv: one row per picture, then one per (mode, epsilon) over all views.
-  std::map<std::pair<int, double>, Summary> summaries;
+  using Key = std::tuple<int, double, double, std::uint64_t>;  // mode, epsilon, sse, budget
+  std::map<Key, Summary> summaries;
   std::ostringstream csv;
   csv << "mode,epsilon_relative,epsilon,splats,clipped_splats,bytes,view,compared_pixels,psnr_db,ssim,"
-         "median_normal_deg,rms_normal_deg,silhouette_pixels,silhouette_fraction,ms_frame\n";
+         "median_normal_deg,rms_normal_deg,silhouette_pixels,silhouette_fraction,ms_frame,sse_px,budget_splats\n";
   for (const TradeoffRow& row : r.rows) {
     const ShadingErrors& e = row.errors;
     csv << render::to_string(row.mode) << ',' << row.epsilon_relative << ',' << number(row.epsilon, 8) << ','
         << row.splats << ',' << row.clipped_splats << ',' << row.bytes << ',' << row.view << ',' << e.compared << ','
         << number(e.psnr_db) << ',' << number(e.ssim, 5) << ',' << number(e.median_normal_deg) << ','
         << number(e.rms_normal_deg) << ',' << e.silhouette_pixels << ',' << number(e.silhouette_fraction) << ','
-        << number(row.ms_frame) << '\n';
-    Summary& s = summaries[{int(row.mode), row.epsilon_relative}];
-    s.mode = row.mode, s.epsilon_relative = row.epsilon_relative, s.splats = row.splats, s.clipped = row.clipped_splats;
+        << number(row.ms_frame) << ',' << row.sse_px << ',' << row.budget_splats << '\n';
+    Summary& s = summaries[Key{int(row.mode), row.epsilon_relative, -row.sse_px, row.budget_splats}];
+    s.mode = row.mode, s.epsilon_relative = row.epsilon_relative, s.clipped = row.clipped_splats;
+    s.sse = row.sse_px, s.budget = row.budget_splats;
+    s.splats = std::max(s.splats, row.splats);  // a store draws a different cut per view: the largest
     s.psnr += e.psnr_db, s.ssim += e.ssim, s.median_deg += e.median_normal_deg, s.rms_deg += e.rms_normal_deg;
     s.silhouette += e.silhouette_fraction, s.ms += row.ms_frame, ++s.views;
   }
@@ -185,13 +219,13 @@ int cmd_tradeoff(Args& args) {
     csv << render::to_string(s.mode) << ',' << s.epsilon_relative << ',' << number(s.epsilon_relative * r.diagonal, 8)
         << ',' << s.splats << ',' << s.clipped << ',' << 32 * s.splats << ",all,," << number(s.psnr) << ','
         << number(s.ssim, 5) << ',' << number(s.median_deg) << ',' << number(s.rms_deg) << ",," << number(s.silhouette)
-        << ',' << number(s.ms) << '\n';
+        << ',' << number(s.ms) << ',' << s.sse << ',' << s.budget << '\n';
   }
   const std::string csv_text = csv.str();
   write_file_atomic(dir + "/results.csv", csv_text.data(), csv_text.size());
 
   // Sheets: the reference, then a column per epsilon; a row per mode.
-  const std::size_t settings = o.epsilons.size() + o.auto_factors.size();
+  const std::size_t settings = r.settings;
   const int columns = int(settings) + 1;
   std::vector<const render::Image*> pictures, heats;
   for (std::size_t m = 0; m < o.modes.size(); ++m) {
@@ -209,8 +243,8 @@ int cmd_tradeoff(Args& args) {
   double psnr_level = 1e300, angle_level = -1e300;
   std::map<int, std::vector<std::pair<double, double>>> psnr_curve, angle_curve;
   for (const auto& [key, s] : summaries) {
-    psnr_curve[key.first].push_back({double(s.splats), s.psnr});
-    angle_curve[key.first].push_back({double(s.splats), s.median_deg});
+    psnr_curve[std::get<0>(key)].push_back({double(s.splats), s.psnr});
+    angle_curve[std::get<0>(key)].push_back({double(s.splats), s.median_deg});
   }
   for (const auto& [mode, curve] : psnr_curve) {
     double best = -1e300;
@@ -250,20 +284,28 @@ int cmd_tradeoff(Args& args) {
      << "`phongsplat tradeoff " << inputs[0] << "` : " << r.samples << " samples, bounding-box diagonal "
      << number(r.diagonal) << ", " << o.views << " views of " << o.render.width << "x" << o.render.height
      << ", reference: " << r.reference << ". Shading compared " << o.inset
-     << " pixels inside both silhouettes; silhouettes separately. The samples' noise about their local planes "
-     << number(r.noise) << ", spacing " << number(r.spacing) << ": auto epsilon " << number(r.auto_epsilon) << " = "
-     << number(r.auto_epsilon / r.diagonal) << " x diagonal. GL: " << context->description() << ".\n\n"
-     << "| mode | epsilon / diagonal | splats | clip-lined | PSNR dB | SSIM | median angle | RMS angle | "
-        "silhouette | ms / frame |\n|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& [key, s] : summaries)
-    md << "| " << render::to_string(s.mode) << " | " << s.epsilon_relative << " | " << s.splats << " | " << s.clipped
-       << " | " << number(s.psnr) << " | " << number(s.ssim, 4) << " | " << number(s.median_deg, 3) << "° | "
+     << " pixels inside both silhouettes; silhouettes separately. ";
+  if (!store)
+    md << "The samples' noise about their local planes " << number(r.noise) << ", spacing " << number(r.spacing)
+       << ": auto epsilon " << number(r.auto_epsilon) << " = " << number(r.auto_epsilon / r.diagonal) << " x diagonal. ";
+  md << "GL: " << context->description() << ".\n\n"
+     << (store ? "| mode | --sse | splat budget | splats drawn (most of the views) | PSNR dB | SSIM | median angle | "
+                 "RMS angle | silhouette | ms / frame |\n|---|---|---|---|---|---|---|---|---|---|\n"
+               : "| mode | epsilon / diagonal | splats | clip-lined | PSNR dB | SSIM | median angle | RMS angle | "
+                 "silhouette | ms / frame |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto& [key, s] : summaries) {
+    md << "| " << render::to_string(s.mode) << " | ";
+    if (store) md << s.sse << " | " << (s.budget ? std::to_string(s.budget) : std::string("none")) << " | " << s.splats;
+    else md << s.epsilon_relative << " | " << s.splats << " | " << s.clipped;
+    md << " | " << number(s.psnr) << " | " << number(s.ssim, 4) << " | " << number(s.median_deg, 3) << "° | "
        << number(s.rms_deg, 3) << "° | " << number(100.0 * s.silhouette, 3) << "% | " << number(s.ms, 4) << " |\n";
+  }
   md << "\n## Equal quality\n\n" << ratios.str()
      << "\n(Splats interpolated log-linearly between the measured settings that bracket the level; \"-\": not "
         "reached; \"<=\": reached at the coarsest setting measured, so the ratio against it is a lower bound "
         "\">=\": add coarser --epsilons to close it.)\n\n## Pictures\n\n![contact sheet](contact_sheet.png)\n\n![errors](error_sheet.png)\n\n"
-        "First column: the reference; then one column per epsilon, smallest first; one row per mode (";
+        "First column: the reference; then one column per setting (epsilons smallest first; for a store each "
+        "--sse, largest first, with each budget); one row per mode (";
   for (std::size_t m = 0; m < o.modes.size(); ++m) md << (m ? ", " : "") << render::to_string(o.modes[m]);
   md << "). Heat maps: black = equal, red, yellow, white = 32 levels or more; blue = covered by one only.\n\n";
 

@@ -106,6 +106,7 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
     const render::SplatBatch batch(cover.splats);
     const render::SplatBatch* batches[] = {&batch};
     say("epsilon " + format_epsilon(eps) + " x diagonal: " + std::to_string(cover.splats.size()) + " splats");
+    ++result.settings;
     for (const render::ShadingMode mode : o.modes) {
       settings.mode = mode;
       for (std::size_t v = 0; v < cameras.size(); ++v) {

@@ -37,6 +37,8 @@ struct TradeoffRow {
   double epsilon = 0.0, epsilon_relative = 0.0;
   std::size_t splats = 0, clipped_splats = 0, bytes = 0;  ///< bytes: 32 per splat as a store holds them
   int view = 0;
+  double sse_px = 0.0;              ///< stores: the setting (0 for fits)
+  std::uint64_t budget_splats = 0;  ///< stores: the splat budget (0 for fits and for no budget)
   ShadingErrors errors;
   double ms_frame = 0.0;  ///< median wall time of `repeat` frames (glFinish on both sides)
 };
@@ -47,7 +49,8 @@ struct TradeoffResult {
   double auto_epsilon = 0.0, noise = 0.0, spacing = 0.0;  ///< the samples' surface scale (surface_scale.h)
   std::size_t samples = 0;
   std::vector<TradeoffRow> rows;
-  /// View 0: the reference image and, per (mode, epsilon) in row order, the image and its heat map.
+  std::size_t settings = 0;  ///< epsilons (fits) or (sse, budget) pairs (stores), each drawn in every mode
+  /// View 0: the reference image and, per (setting, mode) in row order, the image and its heat map.
   render::Image reference_image;
   std::vector<render::Image> images, heat_maps;
 };
@@ -55,6 +58,13 @@ struct TradeoffResult {
 /// Runs the sweep. `progress` gets a line per finished fit and mode (may be empty).
 TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& options,
                             const std::function<void(const std::string&)>& progress);
+
+/// The same for a store (`phongsplat build`): every mode at every --sse and splat budget (0 = none),
+/// each picture the deterministic runtime's converged frame, timed over `repeat` frames once converged;
+/// the reference is the converged frame at `reference_sse` with no budget, in Phong mode.
+TradeoffResult run_store_tradeoff(const std::string& store, const TradeoffOptions& options,
+                                  const std::vector<double>& sse, const std::vector<std::uint64_t>& budgets,
+                                  double reference_sse, const std::function<void(const std::string&)>& progress);
 
 /// The splat count at which a mode's curve first reaches `level` of a metric, interpolated linearly in
 /// the metric and logarithmically in splats between the two measured points that bracket it; nothing

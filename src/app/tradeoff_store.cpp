@@ -1,0 +1,128 @@
+// `phongsplat tradeoff STORE`: the runtime's knobs (--sse, splat budget) against shading error and frame
+// time, each picture the deterministic runtime's converged frame (tradeoff.h).
+#include "app/store_view.h"
+#include "app/tradeoff.h"
+#include "io/store_reader.h"
+#include "render/stream_renderer.h"
+#include "stream/hierarchy.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+namespace ps::app {
+namespace {
+
+struct Converged {
+  std::unique_ptr<stream::Streamer> streamer;
+  std::unique_ptr<render::StreamRenderer> renderer;
+};
+
+// A deterministic runtime streamed at `camera` until its cut is complete and nothing more uploads.
+Converged converge(const Store& store, stream::StreamConfig config, const render::Camera& camera, int w, int h) {
+  config.deterministic = true;
+  Converged c;
+  c.streamer = std::make_unique<stream::Streamer>(store, config);
+  c.renderer = std::make_unique<render::StreamRenderer>(*c.streamer);
+  c.renderer->prime();
+  for (int i = 0; i < 100000; ++i) {
+    const render::StreamFrame f = c.renderer->stream(camera, w, h);
+    if (f.stream.complete && f.stream.upload_bytes == 0) break;
+  }
+  return c;
+}
+
+std::string text(double v) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%g", v);
+  return s;
+}
+
+}  // namespace
+
+TradeoffResult run_store_tradeoff(const std::string& path, const TradeoffOptions& o, const std::vector<double>& sse,
+                                  const std::vector<std::uint64_t>& budgets, double reference_sse,
+                                  const std::function<void(const std::string&)>& progress) {
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+  };
+  const Store store(path);
+  const stream::Hierarchy hierarchy(store);
+  TradeoffResult result;
+  const Bounds bounds = store_data_bounds(store, hierarchy[0].bounds);
+  result.diagonal = glm::length(bounds.extent());
+  result.samples = std::uint64_t(store.meta().find("counts")->find("points")->as_number());
+  const double epsilon = store.meta().find("parameters")->find("epsilon")->as_number();
+  const int w = o.render.width, h = o.render.height;
+  std::vector<render::Camera> cameras;
+  for (int v = 0; v < std::max(o.views, 1); ++v)
+    cameras.push_back(render::orbit_camera(bounds, o.render.azimuth + 360.0 * v / std::max(o.views, 1),
+                                           o.render.elevation, o.render.up, double(w) / double(h), o.render.fov));
+  render::RenderTarget target(w, h);
+  render::RenderSettings settings = o.render.settings;
+
+  std::vector<RenderedView> reference;
+  std::uint64_t reference_splats = 0;
+  settings.mode = render::ShadingMode::phong;
+  for (const render::Camera& cam : cameras) {
+    stream::StreamConfig config;
+    config.sse_px = reference_sse;
+    Converged c = converge(store, config, cam, w, h);
+    reference_splats = std::max(reference_splats, c.renderer->render(cam, target, settings).stream.splats_drawn);
+    reference.push_back(read_view(target));
+  }
+  result.reference = "the store's converged frame at --sse " + text(reference_sse) + ", no budget (up to " +
+                     std::to_string(reference_splats) + " Phong splats)";
+  result.reference_image = reference.front().color;
+  say("reference: " + result.reference);
+
+  const std::uint64_t minimum = stream::Streamer::minimum_budgets(hierarchy).splats;
+  for (const double s : sse)
+    for (const std::uint64_t b : budgets) {
+      stream::StreamConfig config;
+      config.sse_px = s;
+      if (b) config.budgets.splats = std::max(b, minimum);
+      ++result.settings;
+      for (const render::ShadingMode mode : o.modes) {
+        settings.mode = mode;
+        for (std::size_t v = 0; v < cameras.size(); ++v) {
+          Converged c = converge(store, config, cameras[v], w, h);
+          std::vector<double> ms;
+          render::StreamFrame f;
+          for (int i = 0; i < std::max(o.repeat, 1); ++i) {
+            glFinish();
+            const auto t0 = std::chrono::steady_clock::now();
+            f = c.renderer->render(cameras[v], target, settings);
+            glFinish();
+            ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+          }
+          std::sort(ms.begin(), ms.end());
+          TradeoffRow row;
+          row.mode = mode;
+          row.epsilon = epsilon;
+          row.epsilon_relative = epsilon / result.diagonal;
+          row.splats = f.stream.splats_drawn;
+          row.bytes = 32 * f.stream.splats_drawn;
+          row.view = int(v);
+          row.sse_px = s;
+          row.budget_splats = b ? config.budgets.splats : 0;
+          row.ms_frame = ms[ms.size() / 2];
+          const RenderedView view = read_view(target);
+          row.errors = compare_views(reference[v], view, o.inset);
+          if (v == 0) {
+            result.images.push_back(view.color);
+            result.heat_maps.push_back(error_heat_map(reference[v], view, o.inset));
+          }
+          result.rows.push_back(row);
+        }
+      }
+      say("--sse " + text(s) + (b ? ", budget " + std::to_string(config.budgets.splats) + " splats" : ", no budget") +
+          ": done");
+    }
+  return result;
+}
+
+}  // namespace ps::app

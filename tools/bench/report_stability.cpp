@@ -1,0 +1,142 @@
+// Numerical stability at the extremes (issue 11), per shading mode: grazing views of a plane (80, 85, 89
+// degrees from its normal), a camera close to a sphere (splats larger than the screen), the sphere at 1e7
+// m, a near/far ratio of 1e6 (near = 1e-6 of the distance; the far plane is at infinity), and sub-pixel
+// splats (the sphere 20 pixels wide). Each picture against the mesh renderer's (or, for 1e7 m and the near
+// plane, against the same splats and mode in the plain setting: there any difference is the extreme's): shading PSNR inside the silhouettes, the
+// silhouette fraction, NaN pixels, and holes (pixels inside the reference's silhouette, 2 px in, that no
+// splat covers). One JSON line per case and mode, then a Markdown table.
+// usage: report_stability [--size WxH]
+#include "app/fit_pipeline.h"
+#include "app/shading_metrics.h"
+#include "io/mesh.h"
+#include "render/gl_context.h"
+#include "render/mesh_renderer.h"
+#include "render/splat_renderer.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace ps;
+
+struct Scene {
+  Mesh mesh;
+  std::vector<Splat> splats;
+};
+
+// Samples `mesh` (100k) and fits them at 1e-3 of the diagonal, then moves mesh and splats by `offset`.
+Scene make_scene(Mesh mesh, const glm::dvec3& offset) {
+  compute_corner_normals(mesh, 45.0);
+  MeshSampling sampling;
+  sampling.samples = 100000;
+  auto source = sample_mesh(mesh, sampling, "scene");
+  const PointSet points = read_all(*source);
+  CoverParams params;
+  Scene s;
+  s.splats = app::fit_samples(points, params, std::nullopt, true).splats;
+  for (auto& v : mesh.vertices) v += offset;
+  for (auto& sp : s.splats) sp.center += offset;
+  s.mesh = std::move(mesh);
+  return s;
+}
+
+Mesh plane_mesh() {
+  Mesh m;
+  m.vertices = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  return m;
+}
+
+struct Case {
+  std::string name;
+  const Scene* scene;
+  render::Camera camera;
+  const Scene* reference_scene = nullptr;  ///< splats in the plain setting; null: the mesh
+  render::Camera reference_camera;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int w = 320, h = 240;
+  for (int i = 1; i + 1 < argc; i += 2)
+    if (!std::strcmp(argv[i], "--size")) std::sscanf(argv[i + 1], "%dx%d", &w, &h);
+  auto context = render::create_headless_context();
+  render::SplatRenderer splat_renderer;
+  render::MeshRenderer mesh_renderer;
+  render::RenderTarget target(w, h);
+  const std::string sphere_path = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/sphere966.off";
+  const Scene plane = make_scene(plane_mesh(), glm::dvec3(0.0));
+  const Scene sphere = make_scene(read_mesh(sphere_path), glm::dvec3(0.0));
+  const Scene far_sphere = make_scene(read_mesh(sphere_path), glm::dvec3(1e7, -3e6, 5e6));
+  const Bounds sb = bounds_of(sphere.mesh.vertices);
+  const double r = 0.5 * glm::length(sb.extent()) / std::sqrt(3.0);
+  auto look = [](glm::dvec3 eye, glm::dvec3 target, glm::dvec3 up, double fov = 40.0) {
+    render::Camera c;
+    c.eye = eye, c.target = target, c.up = up, c.fov_y_deg = fov;
+    return c;
+  };
+  std::vector<Case> cases;
+  for (const double deg : {80.0, 85.0, 89.0}) {
+    const double a = deg * 3.14159265358979 / 180.0;
+    cases.push_back({"grazing " + std::to_string(int(deg)) + " deg", &plane,
+                     look({0.0, -2.5 * std::sin(a), 2.5 * std::cos(a)}, {0, 0, 0}, {0, 0, 1})});
+  }
+  const glm::dvec3 c = sb.center();
+  cases.push_back({"camera at 1.05 r", &sphere, look(c + glm::dvec3(0, 0, 1.05 * r), c + glm::dvec3(0.3 * r, 0, 0), {0, 1, 0}, 70.0)});
+  const render::Camera plain = look(c + glm::dvec3(0.4, 0.3, 1.0) * (3.0 * r), c, {0, 1, 0});
+  render::Camera far_cam = plain;
+  far_cam.eye += glm::dvec3(1e7, -3e6, 5e6), far_cam.target += glm::dvec3(1e7, -3e6, 5e6);
+  cases.push_back({"at 1e7 m", &far_sphere, far_cam, &sphere, plain});
+  render::Camera tiny_near = plain;
+  tiny_near.near = 1e-6 * glm::length(plain.eye - plain.target);
+  cases.push_back({"near/far 1e6", &sphere, tiny_near, &sphere, plain});
+  cases.push_back({"sub-pixel (sphere 20 px wide)", &sphere,
+                   look(c + glm::dvec3(0, 0, r / std::tan(20.0 * 3.14159265358979 / 180.0) * double(h) / 20.0), c, {0, 1, 0})});
+
+  std::vector<std::string> table;
+  for (const Case& k : cases) {
+    app::RenderedView reference;
+    if (!k.reference_scene) {
+      const render::MeshBatch mesh(k.scene->mesh);
+      mesh_renderer.render(k.camera, mesh, target, render::RenderSettings{});
+      reference = app::read_view(target);
+    }
+    const render::SplatBatch batch(k.scene->splats);
+    const render::SplatBatch* batches[] = {&batch};
+    std::string row = "| " + k.name + " |";
+    for (const render::ShadingMode mode : {render::ShadingMode::flat, render::ShadingMode::gouraud, render::ShadingMode::phong}) {
+      render::RenderSettings s;
+      s.mode = mode;
+      if (k.reference_scene) {  // the same splats and mode in the plain setting
+        const render::SplatBatch plain_batch(k.reference_scene->splats);
+        const render::SplatBatch* plain_batches[] = {&plain_batch};
+        splat_renderer.render(k.reference_camera, plain_batches, target, s);
+        reference = app::read_view(target);
+      }
+      splat_renderer.render(k.camera, batches, target, s);
+      const app::RenderedView view = app::read_view(target);
+      std::size_t nan = 0, holes = 0;
+      for (const float v : view.surface) nan += std::isnan(v);
+      const std::vector<std::uint8_t> inside = app::interior_mask(reference, reference, 2);
+      for (std::size_t i = 0; i < inside.size(); ++i) holes += inside[i] && !view.covered(i);
+      const app::ShadingErrors e = app::compare_views(reference, view, 2);
+      std::printf("{\"report\":\"stability\",\"case\":\"%s\",\"mode\":\"%s\",\"psnr_db\":%.2f,\"median_normal_deg\":%.3f,"
+                  "\"silhouette_fraction\":%.4f,\"nan_values\":%zu,\"holes\":%zu,\"compared\":%zu,\"size\":\"%dx%d\"}\n",
+                  k.name.c_str(), render::to_string(mode), e.psnr_db, e.median_normal_deg, e.silhouette_fraction, nan,
+                  holes, e.compared, w, h);
+      char cell[160];
+      std::snprintf(cell, sizeof cell, " %.1f dB, %.2f deg, sil. %.2f%%, %zu holes, %zu NaN |", e.psnr_db,
+                    e.median_normal_deg, 100.0 * e.silhouette_fraction, holes, nan);
+      row += cell;
+    }
+    table.push_back(row);
+  }
+  std::printf("\n| case | flat | gouraud | phong |\n|---|---|---|---|\n");
+  for (const std::string& row : table) std::printf("%s\n", row.c_str());
+  return 0;
+}

@@ -56,6 +56,7 @@ constexpr const char* kHelp =
     "  --views N               views around the model, 360/N degrees apart from --view (default 4)\n"
     "  --inset PX              shading compared this many pixels inside both silhouettes (default 2)\n"
     "  --repeat N              frames timed per picture, the median kept (default 3)\n"
+    "  --crease-angle DEG      the fits' crease angle, as for `fit` (default 40; 180: no clip lines)\n"
     "  --samples N             mesh input: samples to fit (default 400000)\n"
     "  --size WxH              picture size (default 400x400)\n"
     "  --view, --up, --fov, --background, --sigma, --blend-depth: as for `render`\n"
@@ -154,6 +155,7 @@ int cmd_tradeoff(Args& args) {
   o.views = int(args.integer("views", 1, 64).value_or(o.views));
   o.inset = int(args.integer("inset", 0, 32).value_or(o.inset));
   o.repeat = int(args.integer("repeat", 1, 100).value_or(o.repeat));
+  o.crease_angle_deg = args.number("crease-angle", 0.0, 180.0).value_or(o.crease_angle_deg);
   o.quiet = o.render.quiet;
   o.reference_input = args.value_or("reference-input", "");
   const auto sse_list = args.value("sse"), budget_list = args.value("budgets");

@@ -102,6 +102,7 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
 
   for (const double eps : settings_rel) {
     CoverParams params;
+    params.crease_angle_deg = o.crease_angle_deg;
     const Cover cover = fit_samples(points, params, eps * result.diagonal, true);
     const render::SplatBatch batch(cover.splats);
     const render::SplatBatch* batches[] = {&batch};

@@ -5,6 +5,7 @@
 
 #include "app/render_options.h"
 #include "app/shading_metrics.h"
+#include "splat/cover.h"
 
 #include <functional>
 #include <optional>
@@ -27,6 +28,7 @@ struct TradeoffOptions {
   int views = 4;                   ///< around the model from options.azimuth, 360 / views apart
   int inset = 2;                   ///< shading compared this many pixels inside both silhouettes
   int repeat = 3;                  ///< frames timed per measurement (the median is kept)
+  double crease_angle_deg = CoverParams{}.crease_angle_deg;  ///< of the sweep's fits (the reference keeps the default)
   RenderOptions render;            ///< size, base view, up axis, lighting, sampling of meshes
   bool quiet = false;
 };

@@ -1,6 +1,9 @@
 // The streaming runtime's costs. One JSON line per measurement.
 // usage: bench_stream --synthetic [--levels L]          selection + drawn-cut CPU time per frame on a
 //                                                       synthetic hierarchy (a full quadtree of L levels)
+//        bench_stream --synthetic-store DIR [--levels L] [--splats N]
+//                                                       the Streamer's whole CPU share per frame on that
+//                                                       hierarchy written as a store (N splats a node)
 //        bench_stream STORE [--budgets 1M,5M] [--frames N] [--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE]
 //                     [--sse PX]
 //                                                       budgets, bytes and frames per second per mode
@@ -15,6 +18,8 @@
 #include "render/stream_renderer.h"
 #include "stream/selection.h"
 #include "stream/streamer.h"
+#include "io/store_format.h"
+#include "io/store_reader.h"
 
 #include <sys/resource.h>
 
@@ -23,6 +28,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -110,6 +116,65 @@ int synthetic_bench(int levels) {
         "\"ms_median\":%.4f,\"ms_max\":%.4f,\"max_nodes_wanted\":%zu,\"max_splats\":%zu}\n",
         h.size(), (unsigned long long)budget, median(times), *std::max_element(times.begin(), times.end()), nodes,
         splats);
+  }
+  return 0;
+}
+
+// The Streamer's whole CPU share of a frame (selection, cache, pool, loader bookkeeping: StreamStats::
+// ms_select) on a store of the synthetic hierarchy, written to `dir` with `splats` random 32-byte records a
+// node (the Streamer never decodes them; no GL), streamed deterministically along the orbit at 1920x1080.
+int synthetic_store_bench(const std::string& dir, int levels, std::uint32_t splats) {
+  ps::StoreCube cube;
+  cube.size = 10000.0;
+  std::vector<ps::NodeRecord> records = synthetic(levels, cube);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/chunks");
+  std::vector<std::uint8_t> payload;
+  std::uint64_t state = 1;
+  for (ps::NodeRecord& r : records) {
+    const std::uint32_t scale = 1000 / splats;
+    r.splat_count = 0;
+    for (std::uint32_t& c : r.octant_count) r.splat_count += c /= scale;
+    r.file = 0;
+    r.offset = payload.size();
+    for (std::uint32_t i = 0; i < 32 * r.splat_count; ++i) {
+      state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+      payload.push_back(std::uint8_t(state));
+    }
+    r.checksum = ps::crc32(payload.data() + r.offset, payload.size() - r.offset);
+  }
+  ps::write_file_atomic(dir + "/chunks/top.bin", payload.data(), payload.size());
+  ps::write_hierarchy(dir + "/hierarchy.bin", records, cube);
+  const std::string meta = "{\"format\": \"phongsplat-store\", \"format_version\": 2, \"cube\": {\"origin\": [0, 0, 0], "
+                           "\"size\": 10000}, \"counts\": {\"chunks\": 0, \"nodes\": " +
+                           std::to_string(records.size()) + "}}\n";
+  ps::write_file_atomic(dir + "/meta.json", meta.data(), meta.size());
+  const ps::Store store(dir);
+  ps::Bounds world;
+  world.extend(cube.origin);
+  world.extend(cube.origin + glm::dvec3(cube.size, cube.size, 0.0));
+  for (std::uint64_t budget : {1000000ull, 5000000ull}) {
+    ps::stream::StreamConfig config;
+    config.deterministic = true;
+    config.budgets.splats = budget;
+    ps::stream::Streamer streamer(store, config);
+    ps::stream::FramePlan plan;
+    while (streamer.prime(plan)) {
+    }
+    std::vector<double> select;
+    std::uint64_t drawn = 0, wanted = 0;
+    for (int f = 0; f < 200; ++f) {
+      streamer.frame(ps::render::stream_view_of(orbit(world, f / 199.0), 1920, 1080), plan);
+      select.push_back(plan.stats.ms_select);
+      drawn = std::max<std::uint64_t>(drawn, plan.stats.nodes_drawn);
+      wanted = std::max<std::uint64_t>(wanted, plan.stats.nodes_wanted);
+    }
+    std::printf("{\"bench\":\"stream_synthetic_store\",\"nodes\":%zu,\"splats_per_node\":%u,\"budget_splats\":%llu,"
+                "\"frames\":200,\"ms_select_median\":%.4f,\"ms_select_max\":%.4f,\"max_nodes_wanted\":%llu,"
+                "\"max_nodes_drawn\":%llu}\n",
+                records.size(), splats, (unsigned long long)budget, median(select),
+                *std::max_element(select.begin(), select.end()), (unsigned long long)wanted, (unsigned long long)drawn);
+    std::fflush(stdout);
   }
   return 0;
 }
@@ -261,6 +326,8 @@ int main(int argc, char** argv) {
       return fallback;
     };
     if (args[0] == "--synthetic") return synthetic_bench(std::stoi(opt("--levels", "9")));
+    if (args[0] == "--synthetic-store")
+      return synthetic_store_bench(args.at(1), std::stoi(opt("--levels", "9")), std::uint32_t(std::stoi(opt("--splats", "40"))));
     const bool curve = std::find(args.begin(), args.end(), "--curve") != args.end();
     std::vector<std::uint64_t> budgets;
     const std::string list = opt("--budgets", "1M,5M");

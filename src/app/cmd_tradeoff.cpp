@@ -189,10 +189,10 @@ int cmd_tradeoff(Args& args) {
     budgets.clear();
     for (const std::string& v : split(*budget_list, ',')) budgets.push_back(v == "none" ? 0 : parse_count("budgets", v));
   }
+  namespace fs = std::filesystem;
+  fs::create_directories(*output);  // first: a folder that cannot be made fails before the sweep, not after
   const TradeoffResult r = store ? run_store_tradeoff(inputs[0], o, sse, budgets, reference_sse, say)
                                  : run_tradeoff(inputs[0], o, say);
-  namespace fs = std::filesystem;
-  fs::create_directories(*output);
   const std::string dir = *output;
 
   // results.csv: one row per picture, then one per (mode, epsilon) over all views.

@@ -22,7 +22,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kXvfb = "xvfb-run -a -s \"-screen 0 1024x768x24\" ";
 
 std::string fandisk() {
   const std::string p = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/fandisk.off";
@@ -111,7 +110,7 @@ TEST(AppView, BadInputFailsLikeRender) {
   const std::string garbage = tmp("garbage.ply");
   std::ofstream(garbage) << "this is not a ply file\n";
   for (const std::string& input : {missing, garbage}) {
-    const CommandResult v = run(kXvfb, "view " + input + " --frames 1 --quiet");
+    const CommandResult v = run(ps::test::xvfb_run(), "view " + input + " --frames 1 --quiet");
     const CommandResult r = run("", "render " + input + " -o " + tmp("unused.png") + " --quiet");
     EXPECT_EQ(v.status, 1) << v.err;
     EXPECT_EQ(v.status, r.status);
@@ -126,7 +125,7 @@ TEST(AppView, ScreenshotShowsTheModelAsRenderDoes) {
   const std::string options = " --samples 20000 --size 320x240 --quiet";
   const std::string shot = tmp("view.png"), reference = tmp("render.png"), stats = tmp("render.json");
   fs::remove(shot);
-  const CommandResult v = run(kXvfb, "view " + input + options + " --frames 3 --no-hud --screenshot " + shot);
+  const CommandResult v = run(ps::test::xvfb_run(), "view " + input + options + " --frames 3 --no-hud --screenshot " + shot);
   ASSERT_EQ(v.status, 0) << v.out << v.err;
   ASSERT_TRUE(fs::exists(shot));
   const Png img = read_png(shot);

@@ -19,7 +19,6 @@ namespace fs = std::filesystem;
 using render::Image;
 using render::read_png;
 
-const std::string kXvfb = "xvfb-run -a -s \"-screen 0 1024x768x24\" ";
 
 bool have_xvfb() {
   const bool ok = std::system("command -v xvfb-run >/dev/null 2>&1 && command -v xauth >/dev/null 2>&1") == 0;
@@ -32,7 +31,7 @@ test::CommandResult ps_run(const std::string& args, bool window = false) {
   const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   test::CommandResult r;
   for (int attempt = 0; attempt < 3; ++attempt) {
-    r = test::run_command((window ? kXvfb : std::string()) + PHONGSPLAT_BINARY + " " + args, "app_view_store_" + test);
+    r = test::run_command((window ? test::xvfb_run() : std::string()) + PHONGSPLAT_BINARY + " " + args, "app_view_store_" + test);
     if (r.err.find("Xvfb failed to start") == std::string::npos) break;
   }
   return r;

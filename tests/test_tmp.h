@@ -55,4 +55,11 @@ inline CommandResult run_command(const std::string& command, const std::string& 
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(o), slurp(e)};
 }
 
+/// `xvfb-run` with the X authority file in this test's scratch folder: without -f, xvfb-run makes its own
+/// temporary folder and, when the command exits quickly, sometimes fails removing it ("problem while
+/// cleaning up temporary directory", exit 5) although the command itself succeeded.
+inline std::string xvfb_run() {
+  return "xvfb-run -a -f '" + scratch_for_test("Xauthority") + "' -s \"-screen 0 1024x768x24\" ";
+}
+
 }  // namespace ps::test

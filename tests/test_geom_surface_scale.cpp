@@ -54,6 +54,25 @@ TEST(SurfaceScale, CleanCurvedSurfaceReadsItsSagittaNotNoise) {
   EXPECT_LT(s.noise, 0.05 * s.spacing);
 }
 
+TEST(SurfaceScale, ReadsTheNormalsOwnNoise) {
+  // Exact normals read 0; each normal tilted by exactly 5 degrees (random azimuth) reads 5; no normals, 0.
+  PointSet p = noisy_plane(0.1, 0.0);
+  EXPECT_EQ(measure_surface_scale(p).normal_noise_deg, 0.0);
+  const glm::dvec3 n = glm::normalize(glm::dvec3(-0.3, -0.1, 1.0));
+  const glm::dvec3 t = glm::normalize(glm::cross(n, glm::dvec3(1, 0, 0))), b = glm::cross(n, t);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> azimuth(0.0, 6.283185307179586);
+  const double tilt = 5.0 * 3.141592653589793 / 180.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double a = azimuth(rng);
+    p.normals.push_back(glm::vec3(std::cos(tilt) * n + std::sin(tilt) * (std::cos(a) * t + std::sin(a) * b)));
+  }
+  EXPECT_NEAR(measure_surface_scale(p).normal_noise_deg, 5.0, 1e-3);
+  p.normals.clear();
+  p.normals.assign(p.size(), glm::vec3(glm::normalize(n)));
+  EXPECT_LT(measure_surface_scale(p).normal_noise_deg, 1e-3);
+}
+
 TEST(SurfaceScale, TinySetsGiveZeros) {
   PointSet p;
   p.positions = {{0, 0, 0}, {1, 0, 0}};

@@ -90,12 +90,13 @@ int cmd_fit(Args& args) {
   std::printf("{\"input\":%s,\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"
               "\"normals_estimated\":%llu,\"splats_written\":%zu,\"clip_lined_splats\":%zu,\"clip_lines\":%zu,"
               "\"boundary_clip_lines\":%zu,\"splats_per_sample\":%.5f,\"epsilon\":%.9g,\"epsilon_source\":\"%s\","
-              "\"noise\":%.9g,\"spacing\":%.9g,\"seconds\":%.3f}\n",
+              "\"noise\":%.9g,\"spacing\":%.9g,\"normal_noise_deg\":%.4g,\"seconds\":%.3f}\n",
               json_string(inputs[0]).c_str(), (unsigned long long)read.accepted, (unsigned long long)read.skipped_nonfinite,
               (unsigned long long)read.normals_invalid, (unsigned long long)nstats.estimated, result.splats.size(),
               result.stats.clipped_splats, result.stats.clip_lines, result.stats.boundary_clip_lines,
               double(result.splats.size()) / double(points.size()), cover.epsilon,
-              auto_eps ? "auto" : (epsilon ? "given" : "default"), scale.noise, scale.spacing, seconds_since(t0));
+              auto_eps ? "auto" : (epsilon ? "given" : "default"), scale.noise, scale.spacing, scale.normal_noise_deg,
+              seconds_since(t0));
   return 0;
 }
 

@@ -19,7 +19,7 @@ SurfaceScale measure_surface_scale(const PointSet& points, int k, std::size_t ma
   const KdTree tree(points.positions);
   const std::size_t step = std::max<std::size_t>(1, n / max_probes);
   const std::size_t probes = (n + step - 1) / step;
-  std::vector<double> noise(probes), spacing(probes);
+  std::vector<double> noise(probes), spacing(probes), angle(points.has_normals() ? probes : 0);
   tbb::parallel_for(std::size_t(0), probes, [&](std::size_t p) {
     std::vector<Neighbor> nb;
     tree.knn(points.positions[p * step], std::size_t(k), nb);
@@ -32,8 +32,15 @@ SurfaceScale measure_surface_scale(const PointSet& points, int k, std::size_t ma
       cov += glm::outerProduct(d, d);
     }
     // The smallest eigenvalue of the scatter is the sum of squared distances from the best plane.
-    const double residual = std::max(sym_eigen3(cov).values[2], 0.0);
+    const SymEigen3 eig = sym_eigen3(cov);
+    const double residual = std::max(eig.values[2], 0.0);
     noise[p] = std::sqrt(residual / double(nb.size() - 3));
+    if (!angle.empty()) {
+      const glm::dvec3 n(points.normals[p * step]);
+      const double len = glm::length(n);
+      const double c = len > 0.0 ? std::abs(glm::dot(n / len, eig.vectors[2])) : 1.0;
+      angle[p] = std::acos(std::min(c, 1.0)) * 180.0 / 3.14159265358979323846;
+    }
     spacing[p] = nb.size() > 1 ? std::sqrt(nb[1].distance_sq) : 0.0;
   });
   auto median = [](std::vector<double>& v) {
@@ -42,6 +49,7 @@ SurfaceScale measure_surface_scale(const PointSet& points, int k, std::size_t ma
   };
   s.noise = median(noise);
   s.spacing = median(spacing);
+  if (!angle.empty()) s.normal_noise_deg = median(angle);
   s.probes = probes;
   return s;
 }

@@ -16,6 +16,10 @@ struct SurfaceScale {
   /// curvature's sagitta over the neighbourhood, about kappa r^2 / 4 for radius r.
   double noise = 0.0;
   double spacing = 0.0;      ///< median distance from a probe to its nearest other sample
+  /// Median angle (degrees, orientation ignored) between a probe's normal and the normal of the plane
+  /// through its k nearest samples; 0 when the set has no normals. The normals' own noise, as the crease
+  /// test sees it.
+  double normal_noise_deg = 0.0;
   std::size_t probes = 0;    ///< samples probed (spread evenly through the set)
 };
 

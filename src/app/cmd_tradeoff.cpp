@@ -98,12 +98,7 @@ struct Summary {  // one (mode, setting), averaged over the views
   std::size_t splats = 0, clipped = 0, views = 0;
 };
 
-std::string number(double v, int digits = 4) {
-  if (!std::isfinite(v)) return v > 0 ? "inf" : "nan";
-  char text[64];
-  std::snprintf(text, sizeof text, "%.*g", digits, v);
-  return text;
-}
+using tradeoff_detail::number;
 
 }  // namespace
 

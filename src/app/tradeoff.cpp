@@ -14,11 +14,19 @@
 #include <cstdio>
 
 namespace ps::app {
-namespace {
 
-// Draws `draw` `repeat` times (at least once) and returns the median wall time; the target keeps the last.
-template <class Draw>
-double timed_median_ms(int repeat, Draw&& draw) {
+namespace tradeoff_detail {
+
+std::vector<render::Camera> views_around(const Bounds& bounds, const TradeoffOptions& o) {
+  std::vector<render::Camera> cameras;
+  const double aspect = double(o.render.width) / double(o.render.height);
+  for (int v = 0; v < std::max(o.views, 1); ++v)
+    cameras.push_back(render::orbit_camera(bounds, o.render.azimuth + 360.0 * v / std::max(o.views, 1),
+                                           o.render.elevation, o.render.up, aspect, o.render.fov));
+  return cameras;
+}
+
+double timed_median_ms(int repeat, const std::function<void()>& draw) {
   std::vector<double> ms;
   for (int i = 0; i < std::max(repeat, 1); ++i) {
     glFinish();
@@ -31,13 +39,27 @@ double timed_median_ms(int repeat, Draw&& draw) {
   return ms[ms.size() / 2];
 }
 
-std::string format_epsilon(double e) {
+void record(TradeoffResult& result, TradeoffRow row, const render::RenderTarget& target,
+            const RenderedView& reference, int inset) {
+  const RenderedView view = read_view(target);
+  row.errors = compare_views(reference, view, inset);
+  if (row.view == 0) {
+    result.images.push_back(view.color);
+    result.heat_maps.push_back(error_heat_map(reference, view, inset));
+  }
+  result.rows.push_back(row);
+}
+
+std::string number(double v, int digits) {
+  if (!std::isfinite(v)) return v > 0 ? "inf" : "nan";
   char text[64];
-  std::snprintf(text, sizeof text, "%.3g", e);
+  std::snprintf(text, sizeof text, "%.*g", digits, v);
   return text;
 }
 
-}  // namespace
+}  // namespace tradeoff_detail
+
+using namespace tradeoff_detail;
 
 TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
                             const std::function<void(const std::string&)>& progress) {
@@ -58,12 +80,8 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
   std::vector<double> settings_rel = o.epsilons;
   for (const double f : o.auto_factors) settings_rel.push_back(f * result.auto_epsilon / result.diagonal);
   std::sort(settings_rel.begin(), settings_rel.end());
-  const int w = o.render.width, h = o.render.height;
-  std::vector<render::Camera> cameras;
-  for (int v = 0; v < std::max(o.views, 1); ++v)
-    cameras.push_back(render::orbit_camera(bounds, o.render.azimuth + 360.0 * v / std::max(o.views, 1),
-                                           o.render.elevation, o.render.up, double(w) / double(h), o.render.fov));
-  render::RenderTarget target(w, h);
+  const std::vector<render::Camera> cameras = views_around(bounds, o);
+  render::RenderTarget target(o.render.width, o.render.height);
   render::SplatRenderer splat_renderer;
   render::RenderSettings settings = o.render.settings;
 
@@ -93,7 +111,7 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
       splat_renderer.render(cam, batches, target, settings);
       reference.push_back(read_view(target));
     }
-    result.reference = "finest fit (epsilon " + format_epsilon(smallest * o.reference_factor) + " x diagonal, " +
+    result.reference = "finest fit (epsilon " + number(smallest * o.reference_factor, 3) + " x diagonal, " +
                        std::to_string(cover.splats.size()) + " Phong splats" +
                        (o.reference_input.empty() ? "" : " of " + o.reference_input) + ")";
   }
@@ -106,7 +124,7 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
     const Cover cover = fit_samples(points, params, eps * result.diagonal, true);
     const render::SplatBatch batch(cover.splats);
     const render::SplatBatch* batches[] = {&batch};
-    say("epsilon " + format_epsilon(eps) + " x diagonal: " + std::to_string(cover.splats.size()) + " splats");
+    say("epsilon " + number(eps, 3) + " x diagonal: " + std::to_string(cover.splats.size()) + " splats");
     ++result.settings;
     for (const render::ShadingMode mode : o.modes) {
       settings.mode = mode;
@@ -120,13 +138,7 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
         row.bytes = 32 * cover.splats.size();
         row.view = int(v);
         row.ms_frame = timed_median_ms(o.repeat, [&] { splat_renderer.render(cameras[v], batches, target, settings); });
-        const RenderedView view = read_view(target);
-        row.errors = compare_views(reference[v], view, o.inset);
-        if (v == 0) {
-          result.images.push_back(view.color);
-          result.heat_maps.push_back(error_heat_map(reference[v], view, o.inset));
-        }
-        result.rows.push_back(row);
+        record(result, row, target, reference[v], o.inset);
       }
     }
   }

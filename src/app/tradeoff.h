@@ -68,6 +68,20 @@ TradeoffResult run_store_tradeoff(const std::string& store, const TradeoffOption
                                   const std::vector<double>& sse, const std::vector<std::uint64_t>& budgets,
                                   double reference_sse, const std::function<void(const std::string&)>& progress);
 
+/// Pieces both sweeps share (tradeoff.cpp, tradeoff_store.cpp).
+namespace tradeoff_detail {
+/// `options.views` orbit cameras around `bounds`, 360 / views degrees apart from options' azimuth.
+std::vector<render::Camera> views_around(const Bounds& bounds, const TradeoffOptions& options);
+/// Draws `draw` `repeat` times (at least once), glFinish on both sides; the median wall time in ms.
+double timed_median_ms(int repeat, const std::function<void()>& draw);
+/// Reads the frame `target` holds, measures it against `reference` into `row`, keeps view 0's picture and
+/// heat map, and appends the row.
+void record(TradeoffResult& result, TradeoffRow row, const render::RenderTarget& target,
+            const RenderedView& reference, int inset);
+/// `v` with `digits` significant digits ("inf", "nan" where not finite).
+std::string number(double v, int digits = 4);
+}  // namespace tradeoff_detail
+
 /// The splat count at which a mode's curve first reaches `level` of a metric, interpolated linearly in
 /// the metric and logarithmically in splats between the two measured points that bracket it; nothing
 /// when the curve never reaches it. `higher_is_better`: PSNR (true) or an angle (false). `points` are

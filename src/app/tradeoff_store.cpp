@@ -6,10 +6,7 @@
 #include "render/stream_renderer.h"
 #include "stream/hierarchy.h"
 
-#include <epoxy/gl.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <memory>
 
@@ -35,13 +32,9 @@ Converged converge(const Store& store, stream::StreamConfig config, const render
   return c;
 }
 
-std::string text(double v) {
-  char s[32];
-  std::snprintf(s, sizeof s, "%g", v);
-  return s;
-}
-
 }  // namespace
+
+using namespace tradeoff_detail;
 
 TradeoffResult run_store_tradeoff(const std::string& path, const TradeoffOptions& o, const std::vector<double>& sse,
                                   const std::vector<std::uint64_t>& budgets, double reference_sse,
@@ -57,10 +50,7 @@ TradeoffResult run_store_tradeoff(const std::string& path, const TradeoffOptions
   result.samples = std::uint64_t(store.meta().find("counts")->find("points")->as_number());
   const double epsilon = store.meta().find("parameters")->find("epsilon")->as_number();
   const int w = o.render.width, h = o.render.height;
-  std::vector<render::Camera> cameras;
-  for (int v = 0; v < std::max(o.views, 1); ++v)
-    cameras.push_back(render::orbit_camera(bounds, o.render.azimuth + 360.0 * v / std::max(o.views, 1),
-                                           o.render.elevation, o.render.up, double(w) / double(h), o.render.fov));
+  const std::vector<render::Camera> cameras = views_around(bounds, o);
   render::RenderTarget target(w, h);
   render::RenderSettings settings = o.render.settings;
 
@@ -74,7 +64,7 @@ TradeoffResult run_store_tradeoff(const std::string& path, const TradeoffOptions
     reference_splats = std::max(reference_splats, c.renderer->render(cam, target, settings).stream.splats_drawn);
     reference.push_back(read_view(target));
   }
-  result.reference = "the store's converged frame at --sse " + text(reference_sse) + ", no budget (up to " +
+  result.reference = "the store's converged frame at --sse " + number(reference_sse, 6) + ", no budget (up to " +
                      std::to_string(reference_splats) + " Phong splats)";
   result.reference_image = reference.front().color;
   say("reference: " + result.reference);
@@ -86,21 +76,14 @@ TradeoffResult run_store_tradeoff(const std::string& path, const TradeoffOptions
       config.sse_px = s;
       if (b) config.budgets.splats = std::max(b, minimum);
       ++result.settings;
-      for (const render::ShadingMode mode : o.modes) {
-        settings.mode = mode;
-        for (std::size_t v = 0; v < cameras.size(); ++v) {
-          Converged c = converge(store, config, cameras[v], w, h);
-          std::vector<double> ms;
+      // The cut does not depend on the mode: one converged runtime per view draws every mode.
+      for (std::size_t v = 0; v < cameras.size(); ++v) {
+        Converged c = converge(store, config, cameras[v], w, h);
+        for (const render::ShadingMode mode : o.modes) {
+          settings.mode = mode;
           render::StreamFrame f;
-          for (int i = 0; i < std::max(o.repeat, 1); ++i) {
-            glFinish();
-            const auto t0 = std::chrono::steady_clock::now();
-            f = c.renderer->render(cameras[v], target, settings);
-            glFinish();
-            ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-          }
-          std::sort(ms.begin(), ms.end());
           TradeoffRow row;
+          row.ms_frame = timed_median_ms(o.repeat, [&] { f = c.renderer->render(cameras[v], target, settings); });
           row.mode = mode;
           row.epsilon = epsilon;
           row.epsilon_relative = epsilon / result.diagonal;
@@ -109,17 +92,10 @@ TradeoffResult run_store_tradeoff(const std::string& path, const TradeoffOptions
           row.view = int(v);
           row.sse_px = s;
           row.budget_splats = b ? config.budgets.splats : 0;
-          row.ms_frame = ms[ms.size() / 2];
-          const RenderedView view = read_view(target);
-          row.errors = compare_views(reference[v], view, o.inset);
-          if (v == 0) {
-            result.images.push_back(view.color);
-            result.heat_maps.push_back(error_heat_map(reference[v], view, o.inset));
-          }
-          result.rows.push_back(row);
+          record(result, row, target, reference[v], o.inset);
         }
       }
-      say("--sse " + text(s) + (b ? ", budget " + std::to_string(config.budgets.splats) + " splats" : ", no budget") +
+      say("--sse " + number(s, 6) + (b ? ", budget " + std::to_string(config.budgets.splats) + " splats" : ", no budget") +
           ": done");
     }
   return result;

@@ -43,16 +43,32 @@ std::string Args::value_or(const std::string& name, const std::string& fallback,
   return value(name, alias).value_or(fallback);
 }
 
+namespace {
+
+double parse_number(const std::string& name, const std::string& v, double lo, double hi, const std::string& expected) {
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (ec != std::errc() || end != v.data() + v.size() || !std::isfinite(x))
+    throw UsageError("--" + name + ": expected " + expected + ", got '" + v + "'");
+  if (x < lo || x > hi)
+    throw UsageError("--" + name + ": " + v + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return x;
+}
+
+}  // namespace
+
 std::optional<double> Args::number(const std::string& name, double lo, double hi, const std::string& alias) {
   const auto v = value(name, alias);
   if (!v) return std::nullopt;
-  double x = 0.0;
-  const auto [end, ec] = std::from_chars(v->data(), v->data() + v->size(), x);
-  if (ec != std::errc() || end != v->data() + v->size() || !std::isfinite(x))
-    throw UsageError("--" + name + ": expected a number, got '" + *v + "'");
-  if (x < lo || x > hi)
-    throw UsageError("--" + name + ": " + *v + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return x;
+  return parse_number(name, *v, lo, hi, "a number");
+}
+
+std::optional<double> Args::number_or_word(const std::string& name, const std::string& word, double lo, double hi,
+                                           bool& word_given) {
+  const auto v = value(name);
+  word_given = v && *v == word;
+  if (!v || word_given) return std::nullopt;
+  return parse_number(name, *v, lo, hi, "a number or " + word);
 }
 
 std::optional<long long> Args::integer(const std::string& name, long long lo, long long hi) {

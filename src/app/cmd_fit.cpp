@@ -49,18 +49,8 @@ int cmd_fit(Args& args) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   const auto output = args.value("output", "-o");
-  std::optional<double> epsilon;
   bool auto_eps = false;
-  if (const auto text = args.value("epsilon")) {
-    auto_eps = *text == "auto";
-    if (!auto_eps) {
-      char* end = nullptr;
-      const double v = std::strtod(text->c_str(), &end);
-      if (text->empty() || *end || !(v >= 0.0) || !std::isfinite(v))
-        throw UsageError("--epsilon: expected a number >= 0 or auto, got '" + *text + "'");
-      epsilon = v;
-    }
-  }
+  std::optional<double> epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_eps);
   CoverParams cover;
   cover.crease_angle_deg = args.number("crease-angle", 0.0, 180.0).value_or(cover.crease_angle_deg);
   cover.max_radius = args.number("max-radius", 0.0, 1e300).value_or(0.0);

@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <cstdio>
 #include <unistd.h>
@@ -139,16 +138,8 @@ int cmd_build(Args& args) {
   const auto output = args.value("output", "-o");
   if (const auto m = args.value("memory")) o.memory_bytes = parse_size(*m);
   o.threads = int(args.integer("threads", 1, 1024).value_or(0));
-  if (const auto e = args.value("epsilon")) {
-    o.auto_epsilon = *e == "auto";
-    if (!o.auto_epsilon) {
-      char* end = nullptr;
-      const double v = std::strtod(e->c_str(), &end);
-      if (e->empty() || *end || !std::isfinite(v)) throw UsageError("--epsilon: expected a number or auto, got '" + *e + "'");
-      if (!(v > 0.0)) throw UsageError("--epsilon must be positive");
-      o.epsilon = v;
-    }
-  }
+  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, o.auto_epsilon);
+  if (o.epsilon && !(*o.epsilon > 0.0)) throw UsageError("--epsilon must be positive");
   o.resume = args.flag("resume");
   o.force = args.flag("force");
   o.sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));

@@ -31,7 +31,7 @@ struct RenderSettings {
   glm::vec3 background{1.0f};  ///< sRGB
   bool cull_backfaces = false;  ///< drop splats whose centre normal and plane both face away (closed models)
   float gaussian_sigma = 0.4f;  ///< blending kernel exp(-r^2 / 2 sigma^2), r in units of the splat radius
-  float visibility_offset = 0.1f;  ///< visibility-pass depth offset along the view ray, in splat radii
+  float visibility_offset = 0.1f;  ///< visibility-pass depth offset along the splat centre's view ray, in radii
   float ambient = 0.08f, diffuse = 0.85f, specular = 0.35f, shininess = 48.0f;
   float headlight = 1.0f;  ///< intensity of the light at the eye
   /// Every pass takes its per-pixel depth from the rasterizer: the depth of the splat's plane at the

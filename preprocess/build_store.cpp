@@ -192,11 +192,11 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     phase.finish(scan.points);
   }
   if (scan.points == 0) throw std::runtime_error("the inputs hold no usable samples");
-  lod.epsilon = options.epsilon.value_or(1e-4 * glm::length(scan.bounds.extent()));
-  report.epsilon_source = options.auto_epsilon ? "auto" : options.epsilon ? "given" : "default";
-  if (options.auto_epsilon) lod.epsilon = 0.0;  // measured after distribution; the signature says "auto"
-  if (!(lod.epsilon > 0.0) && !options.auto_epsilon)
-    throw std::runtime_error("epsilon must be positive (all samples coincide? then pass --epsilon)");
+  const bool auto_eps = !options.epsilon;
+  // Auto: measured after distribution; until then 0, which the plan's signature records as "auto".
+  lod.epsilon = options.epsilon.value_or(0.0);
+  report.epsilon_source = auto_eps ? "auto" : "given";
+  if (!(lod.epsilon > 0.0) && !auto_eps) throw std::runtime_error("epsilon must be positive");
   lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_max);
   const bool estimates_normals = !scan.all_normals || scan.stats.normals_invalid > 0;
   const std::string signature = plan_signature(inputs, lod, chunk_max);
@@ -227,12 +227,13 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   } else {
     plan.exterior = ExteriorGrid::decode(read_file_bytes(points_dir + "/exterior.bin"), points_dir + "/exterior.bin");
   }
-  if (options.auto_epsilon) {
+  if (auto_eps) {
     // The same chunk files give the same measurement, so a resumed build measures what the first run did.
     const SurfaceScale s = chunk_surface_scale(points_dir, plan);
     report.noise = s.noise, report.spacing = s.spacing;
     lod.epsilon = auto_epsilon(s);
-    if (!(lod.epsilon > 0.0)) throw std::runtime_error("--epsilon auto: the samples coincide; pass --epsilon");
+    if (!(lod.epsilon > 0.0))
+      throw std::runtime_error("automatic epsilon: the samples have no spacing (all coincide?); pass --epsilon E");
   }
   report.points = scan.points;
   report.skipped = scan.stats.skipped_nonfinite;

@@ -18,10 +18,10 @@ struct BuildOptions {
   std::string output;                  ///< the store directory
   std::uint64_t memory_bytes = 1ull << 30;
   int threads = 0;                     ///< 0 = all cores
-  std::optional<double> epsilon;       ///< leaf tolerance; default 1e-4 x bounding-box diagonal
-  /// Leaf tolerance from the data (geom/surface_scale.h auto_epsilon), measured on up to four chunks after
-  /// distribution (the largest and three spread by index): the medians of their noise and spacing.
-  bool auto_epsilon = false;
+  /// Leaf tolerance in input units. None (the default): from the data (geom/surface_scale.h auto_epsilon),
+  /// measured on up to four chunks after distribution (the largest and three spread by index): the
+  /// medians of their noise and spacing.
+  std::optional<double> epsilon;
   bool resume = false;                 ///< reuse a previous interrupted build's finished phases and chunks
   bool force = false;                  ///< replace an existing store
   MeshSampling sampling;               ///< for mesh inputs
@@ -44,7 +44,7 @@ struct BuildReport {
   std::uint64_t points = 0, skipped = 0, normals_estimated = 0;
   std::uint64_t chunks = 0, nodes = 0, splats = 0;
   double epsilon = 0.0;
-  std::string epsilon_source;           ///< "given", "default" or "auto"
+  std::string epsilon_source;           ///< "given" or "auto"
   double noise = 0.0, spacing = 0.0;    ///< measured (auto only; 0 otherwise)
   std::vector<LevelSummary> levels;
   std::vector<std::pair<std::string, double>> phase_seconds;

@@ -239,8 +239,9 @@ namespace {
 
 TEST(BuildCommand, AutoEpsilonReadsTheNoiseAndStopsModellingIt) {
   // 90k samples of a gently curved height field on a 0.1 grid with 2 cm Gaussian noise in z, no normals,
-  // in several chunks: auto measures noise and spacing on the chunks and fits well over 10 samples per
-  // finest splat; the default tolerance (1e-4 of the diagonal, 2 mm) models the noise.
+  // in several chunks: auto (the default) measures noise and spacing on the chunks and fits well over 10
+  // samples per finest splat; a tolerance below the noise (4 mm, the old default of 1e-4 of the diagonal)
+  // models the noise.
   const std::string xyz = tmp("auto_field.xyz");
   test::write_noisy_height_field(xyz, 300, 0.02, 5);
   auto finest_samples_per_splat = [](const Store& st) {
@@ -256,8 +257,13 @@ TEST(BuildCommand, AutoEpsilonReadsTheNoiseAndStopsModellingIt) {
   EXPECT_NEAR(p->find("spacing")->as_number(), 0.1, 0.02);
   EXPECT_GT(st.meta().find("counts")->find("chunks")->as_number(), 1.0);
   EXPECT_GE(finest_samples_per_splat(st), 10.0);
-  ASSERT_EQ(run("build " + xyz + " -o " + fixed + " --memory 16M --quiet --force"), 0);
+  ASSERT_EQ(run("build " + xyz + " -o " + fixed + " --memory 16M --epsilon 0.004 --quiet --force"), 0);
   EXPECT_LT(finest_samples_per_splat(Store(fixed)), 0.5 * finest_samples_per_splat(st));
+  EXPECT_EQ(Store(fixed).meta().find("parameters")->find("epsilon_source")->as_string(), "given");
+  // Leaving --epsilon out is auto: the same store.
+  const std::string plain = tmp("plain_field.store");
+  ASSERT_EQ(run("build " + xyz + " -o " + plain + " --memory 16M --quiet --force"), 0);
+  EXPECT_EQ(read_file_bytes(plain + "/hierarchy.bin"), read_file_bytes(store + "/hierarchy.bin"));
   EXPECT_NE(run("build " + xyz + " -o " + tmp("bad.store") + " --epsilon car --quiet"), 0);
 }
 

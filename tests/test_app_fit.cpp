@@ -143,7 +143,7 @@ TEST(FitCommand, BuildingPointSetEverySampleCovered) {
 TEST(FitCommand, AutoEpsilonModelsTheSurfaceNotItsNoise) {
   // A gently curved height field sampled on a 0.1 grid, no normals, 2 cm Gaussian noise in z: a tolerance
   // below the noise models the noise (a splat every few samples); auto reads the noise and the spacing and
-  // fits at least 10 samples per splat, every sample still covered.
+  // (the default) fits at least 10 samples per splat, every sample still covered.
   const std::string in = tmp("noisy_field.xyz"), out = tmp("noisy_field.ply");
   test::write_noisy_height_field(in, 150, 0.02, 3);
   const CommandResult r = run("fit " + in + " -o " + out + " --epsilon auto --quiet");
@@ -157,10 +157,16 @@ TEST(FitCommand, AutoEpsilonModelsTheSurfaceNotItsNoise) {
   EXPECT_GE(eps, 3.0 * 0.02 * 0.75);
   auto source = open_point_source(in);
   EXPECT_EQ(uncovered(read_all(*source), read_splat_ply(out), eps), 0u);
-  // The default tolerance there (1e-3 of the diagonal, 2 cm) is the noise itself: far more splats.
-  const CommandResult d = run("fit " + in + " -o " + out + " --quiet");
+  // A tolerance of the noise itself (2 cm, the old default of 1e-3 of the diagonal): far more splats.
+  const CommandResult d = run("fit " + in + " -o " + out + " --epsilon 0.02 --quiet");
   ASSERT_EQ(d.status, 0) << d.err;
+  EXPECT_NE(d.out.find("\"epsilon_source\":\"given\""), std::string::npos);
   EXPECT_GT(json_number(d.out, "splats_per_sample"), 2.0 * json_number(r.out, "splats_per_sample"));
+  // Leaving --epsilon out is auto.
+  const CommandResult plain = run("fit " + in + " -o " + out + " --quiet");
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  EXPECT_NE(plain.out.find("\"epsilon_source\":\"auto\""), std::string::npos);
+  EXPECT_EQ(json_number(plain.out, "splats_written"), json_number(r.out, "splats_written"));
   EXPECT_EQ(run("fit " + in + " -o " + out + " --epsilon automatic").status, 2);
 }
 

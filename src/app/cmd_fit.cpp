@@ -24,9 +24,9 @@ constexpr const char* kHelp =
     "\n"
     "options:\n"
     "  -o, --output FILE       splat PLY to write (required); written whole or not at all\n"
-    "  --epsilon E|auto        tolerance in the input's units (default: 0.001 x bounding-box diagonal);\n"
-    "                          auto: 3 x the samples' noise about their local planes, at least a tenth of\n"
-    "                          the sample spacing (both measured, printed as noise and spacing)\n"
+    "  --epsilon E|auto        tolerance in the input's units (default auto: 3 x the samples' noise about\n"
+    "                          their local planes, at least a tenth of the sample spacing; both measured\n"
+    "                          and printed as noise and spacing)\n"
     "  --crease-angle DEG      sharper normal changes between neighbours are creases (default 40)\n"
     "  --max-radius R          largest splat radius around its seed, input units (default: none)\n"
     "  --samples N             mesh input: number of samples (default 100000)\n"
@@ -49,8 +49,9 @@ int cmd_fit(Args& args) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   const auto output = args.value("output", "-o");
-  bool auto_eps = false;
-  std::optional<double> epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_eps);
+  bool auto_word = false;  // `--epsilon auto` says what leaving it out does
+  std::optional<double> epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_word);
+  const bool auto_eps = !epsilon;
   CoverParams cover;
   cover.crease_angle_deg = args.number("crease-angle", 0.0, 180.0).value_or(cover.crease_angle_deg);
   cover.max_radius = args.number("max-radius", 0.0, 1e300).value_or(0.0);
@@ -70,10 +71,11 @@ int cmd_fit(Args& args) {
   const ReadStats& read = in.read;
   const NormalEstimationStats& nstats = in.normals;
   const PointSet& points = in.points;
-  // Measured always (20k probes: a fraction of the fit's time) and printed, so that a user sees what auto
-  // would pick.
+  // Measured always (20k probes: a fraction of the fit's time) and printed, so that a user who gives
+  // --epsilon sees what auto would have picked.
   const SurfaceScale scale = measure_surface_scale(points);
   if (auto_eps) epsilon = auto_epsilon(scale);
+  if (!(*epsilon > 0.0)) throw std::runtime_error("automatic epsilon: the samples have no spacing (all coincide?); pass --epsilon E");
   const Cover result = fit_samples(points, cover, epsilon, quiet);
   write_splat_ply(*output, result.splats);
 
@@ -85,7 +87,7 @@ int cmd_fit(Args& args) {
               (unsigned long long)read.normals_invalid, (unsigned long long)nstats.estimated, result.splats.size(),
               result.stats.clipped_splats, result.stats.clip_lines, result.stats.boundary_clip_lines,
               double(result.splats.size()) / double(points.size()), cover.epsilon,
-              auto_eps ? "auto" : (epsilon ? "given" : "default"), scale.noise, scale.spacing, scale.normal_noise_deg,
+              auto_eps ? "auto" : "given", scale.noise, scale.spacing, scale.normal_noise_deg,
               seconds_since(t0));
   return 0;
 }

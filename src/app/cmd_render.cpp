@@ -34,7 +34,7 @@ constexpr const char* kHelp =
     "  --stats FILE.json       write splats submitted/drawn/culled and milliseconds per pass\n"
     "  --depth FILE.pfm        eye-space depth per pixel (PFM, 0 = background)\n"
     "  --normals FILE.png      eye-space normals as colours (n * 0.5 + 0.5)\n"
-    "  --epsilon E             fitting tolerance for point/mesh input (default 0.001 x diagonal)\n"
+    "  --epsilon E|auto        fitting tolerance for point/mesh input (default auto, as in `fit --help`)\n"
     "  --samples N             mesh input: samples to fit (default 100000)\n"
     "  --quiet                 no progress on stderr\n"
     "\n"

@@ -28,9 +28,9 @@ constexpr const char* kBuildHelp =
     "  -o, --output STORE      the store directory (written as STORE.building, renamed when complete)\n"
     "  --memory SIZE           memory budget, e.g. 512M, 4G (default 1G)\n"
     "  --threads N             worker threads (default: all cores)\n"
-    "  --epsilon E|auto        leaf tolerance in input units (default: 1e-4 x bounding-box diagonal); auto:\n"
-    "                          3 x the samples' noise about their local planes, at least 1/10 their spacing,\n"
-    "                          measured on four chunks (printed, and kept in meta.json)\n"
+    "  --epsilon E|auto        leaf tolerance in input units (default auto: 3 x the samples' noise about\n"
+    "                          their local planes, at least 1/10 of their spacing, measured on four chunks;\n"
+    "                          printed, and kept in meta.json)\n"
     "  --resume                continue an interrupted build, reusing its finished phases and chunks\n"
     "  --force                 replace an existing STORE\n"
     "  --samples N             mesh inputs: samples per mesh (default 100000)\n"
@@ -138,7 +138,8 @@ int cmd_build(Args& args) {
   const auto output = args.value("output", "-o");
   if (const auto m = args.value("memory")) o.memory_bytes = parse_size(*m);
   o.threads = int(args.integer("threads", 1, 1024).value_or(0));
-  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, o.auto_epsilon);
+  bool auto_word = false;  // `--epsilon auto` says what leaving it out does
+  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_word);
   if (o.epsilon && !(*o.epsilon > 0.0)) throw UsageError("--epsilon must be positive");
   o.resume = args.flag("resume");
   o.force = args.flag("force");

@@ -71,7 +71,7 @@ constexpr const char* kHelp =
     "  --no-hud                start with the heads-up display hidden (H toggles it)\n"
     "  --stats FILE.csv        STORE: one row per frame, the columns of `render STORE --stats` and ms_frame\n"
     "                          (the frame's wall time); --frames and --camera-path also print its median, p99\n"
-    "  --epsilon E             fitting tolerance for point/mesh input (default 0.001 x diagonal)\n"
+    "  --epsilon E|auto        fitting tolerance for point/mesh input (default auto, as in `fit --help`)\n"
     "  --samples N             mesh input: samples to fit (default 100000)\n"
     "  --quiet                 no progress on stderr\n"
     "  --help                  this text\n"

@@ -1,6 +1,7 @@
 #include "app/fit_pipeline.h"
 
 #include "app/progress.h"
+#include "geom/surface_scale.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -35,8 +36,9 @@ LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling
 }
 
 Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet) {
-  const double diagonal = glm::length(bounds_of(points.positions).extent());
-  params.epsilon = epsilon.value_or(1e-3 * diagonal);
+  params.epsilon = epsilon ? *epsilon : auto_epsilon(measure_surface_scale(points));
+  if (!(params.epsilon > 0.0))
+    throw std::runtime_error("automatic epsilon: the samples have no spacing (all coincide?); pass --epsilon E");
   Progress progress("fitting", quiet);
   return cover_point_set(points, params, [&](std::size_t d, std::size_t t) { progress.update(d, t); });
 }

@@ -22,7 +22,8 @@ struct LoadedSamples {
 /// runtime_error when nothing is usable.
 LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling, int k, bool quiet);
 
-/// Covers the samples; epsilon defaults to 1e-3 of the bounding-box diagonal and is written back.
+/// Covers the samples within `epsilon`; none: geom/surface_scale.h's auto_epsilon, from the samples' measured
+/// noise and spacing. The tolerance used is written back into params.epsilon.
 Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet);
 
 }  // namespace ps::app

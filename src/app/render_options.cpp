@@ -65,7 +65,8 @@ RenderOptions parse_render_options(Args& args) {
       throw UsageError(std::string("--mode: ") + e.what() + " or mesh");
     }
   }
-  o.epsilon = args.number("epsilon", 0.0, 1e300);
+  bool auto_word = false;  // `--epsilon auto` is the default
+  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_word);
   const auto samples = args.integer("samples", 1, 1ll << 40);
   o.samples_given = samples.has_value();
   o.sampling.samples = std::uint64_t(samples.value_or(100000));

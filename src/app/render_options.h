@@ -26,7 +26,7 @@ namespace ps::app {
 
 struct RenderOptions {
   bool mesh_mode = false;                ///< --mode mesh: the ground-truth renderer
-  std::optional<double> epsilon;         ///< --epsilon, fitting point/mesh input on the fly
+  std::optional<double> epsilon;         ///< --epsilon, fitting point/mesh input on the fly; none = auto
   MeshSampling sampling;                 ///< --samples, for mesh input
   bool quiet = false;
   int width = 800, height = 600;

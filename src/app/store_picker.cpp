@@ -12,15 +12,32 @@ constexpr std::size_t kCachedLeaves = 16;
 /// Occupied voxels examined past the first one before giving up on meeting a splat.
 constexpr int kVoxelsAfterFirst = 64;
 
-/// Ray parameter where origin + t * dir meets the splat's ellipse (Eq. 1's plane, inside the ellipse and
-/// kept by the clip lines), or NaN.
-double hit_splat(const Splat& s, const glm::dvec3& origin, const glm::dvec3& dir) {
+/// Where the ray meets the leaf splats: a pinhole between neighbouring ellipses (the cover guarantees the
+/// samples, not every point between them) must not let a pick fall through the surface, so a ray that meets
+/// no ellipse takes the plane of the one it passes nearest, up to kNearMiss outside it (in units of its radii).
+constexpr double kNearMiss = 0.25;
+
+struct SplatHit {
+  double t = std::numeric_limits<double>::quiet_NaN();
+  double outside = 0.0;  ///< 0 inside the ellipse and its clip lines; else how far outside, in radii
+};
+
+/// Ray parameter where origin + t * dir meets the splat's plane (Eq. 1), and how far outside the ellipse
+/// and its clip lines that point lies (NaN t: parallel, behind, or more than kNearMiss outside).
+SplatHit hit_splat(const Splat& s, const glm::dvec3& origin, const glm::dvec3& dir) {
+  SplatHit h;
   const glm::dvec3 n = s.plane_normal();
   const double denom = glm::dot(dir, n);
-  if (std::abs(denom) < 1e-12) return std::numeric_limits<double>::quiet_NaN();
+  if (std::abs(denom) < 1e-12 || !(s.radius_u() > 0.0 && s.radius_v() > 0.0)) return h;
   const double t = glm::dot(s.center - origin, n) / denom;
-  if (!(t > 0.0) || !s.covers(origin + t * dir)) return std::numeric_limits<double>::quiet_NaN();
-  return t;
+  if (!(t > 0.0)) return h;
+  const glm::dvec2 uv = s.params(origin + t * dir);
+  double outside = std::max(0.0, glm::length(uv) - 1.0);
+  for (const ClipLine& c : s.clip)
+    if (c.active()) outside = std::max(outside, -(c.a * uv.x + c.b * uv.y + c.c) / std::hypot(c.a, c.b));
+  if (outside > kNearMiss) return h;
+  h.t = t, h.outside = outside;
+  return h;
 }
 
 }  // namespace
@@ -53,7 +70,8 @@ std::optional<PickHit> StorePicker::pick_voxel(const glm::dvec3& origin, const g
 
 std::optional<PickHit> StorePicker::pick(const glm::dvec3& origin, const glm::dvec3& dir) const {
   std::optional<PickHit> first_voxel;
-  std::optional<PickHit> best;
+  std::optional<PickHit> best, nearest_miss;
+  double miss_outside = kNearMiss;
   int after_first = 0;
   const double slack = 2.0 * grid_.voxel_size();  // splats reach past their samples' voxels
   grid_.trace(origin, dir, 0.0, std::numeric_limits<double>::max(),
@@ -65,14 +83,20 @@ std::optional<PickHit> StorePicker::pick(const glm::dvec3& origin, const glm::dv
                 if (best && t_enter > best->t + slack) return true;  // nothing nearer can come
                 if (const std::vector<Splat>* splats = leaf_splats(leaf)) {
                   for (const Splat& s : *splats) {
-                    const double t = hit_splat(s, origin, dir);
-                    if (!(t >= t_enter - slack && t <= t_exit + slack)) continue;
-                    if (!best || t < best->t) best = PickHit{origin + t * dir, t, leaf, true};
+                    const SplatHit h = hit_splat(s, origin, dir);
+                    if (!(h.t >= t_enter - slack && h.t <= t_exit + slack)) continue;
+                    if (h.outside == 0.0) {
+                      if (!best || h.t < best->t) best = PickHit{origin + h.t * dir, h.t, leaf, true};
+                    } else if (!nearest_miss || h.outside < miss_outside) {
+                      nearest_miss = PickHit{origin + h.t * dir, h.t, leaf, true}, miss_outside = h.outside;
+                    }
                   }
                 }
-                return !best && ++after_first > kVoxelsAfterFirst;
+                // A near miss ends the walk too: the surface is here, through a pinhole.
+                return (!best && !nearest_miss && ++after_first > kVoxelsAfterFirst) ||
+                       (nearest_miss && !best && t_enter > nearest_miss->t + slack);
               });
-  return best ? best : first_voxel;
+  return best ? best : nearest_miss ? nearest_miss : first_voxel;
 }
 
 }  // namespace ps::app

@@ -47,8 +47,10 @@ std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::ui
   if (lod.epsilon > 0.0) s << lod.epsilon;
   else s << "auto";  // measured from the chunk files, which the signature guards
   s << ";leaf=" << lod.leaf_max
-    << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance << ";crease=" << lod.cover.crease_angle_deg
-    << ";reduction=" << lod.reduction << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
+    << ";grid=" << lod.rep_grid << ";lod=" << lod.lod_tolerance << ";crease=";
+  if (lod.cover.crease_angle_deg >= 0.0) s << lod.cover.crease_angle_deg;
+  else s << "auto";
+  s << ";reduction=" << lod.reduction << ";chunk=" << chunk_max << ";samples=" << inputs.sampling.samples
     << ";density=" << inputs.sampling.density << ";seed=" << inputs.sampling.seed;
   return s.str();
 }
@@ -113,19 +115,23 @@ SurfaceScale chunk_surface_scale(const std::string& points_dir, const ChunkPlan&
     const std::size_t c = q * plan.chunks.size() / 4;
     if (c < plan.chunks.size() && std::find(pick.begin(), pick.end(), c) == pick.end()) pick.push_back(c);
   }
-  std::vector<double> noise, spacing;
+  std::vector<double> noise, spacing, angle;
   for (const std::size_t c : pick) {
     const SurfaceScale s = measure_surface_scale(read_raw(points_dir + "/" + chunk_name(c) + ".raw", true), 16, 5000);
     if (s.probes == 0) continue;
     noise.push_back(s.noise);
     spacing.push_back(s.spacing);
+    angle.push_back(s.neighbor_angle_deg);
   }
   SurfaceScale out;
   if (noise.empty()) return out;
-  std::sort(noise.begin(), noise.end());
-  std::sort(spacing.begin(), spacing.end());
-  out.noise = noise[noise.size() / 2];
-  out.spacing = spacing[spacing.size() / 2];
+  auto median = [](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  out.noise = median(noise);
+  out.spacing = median(spacing);
+  out.neighbor_angle_deg = median(angle);
   out.probes = noise.size();
   return out;
 }
@@ -196,6 +202,9 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   // Auto: measured after distribution; until then 0, which the plan's signature records as "auto".
   lod.epsilon = options.epsilon.value_or(0.0);
   report.epsilon_source = auto_eps ? "auto" : "given";
+  const bool auto_crease = !options.crease_angle_deg;
+  lod.cover.crease_angle_deg = options.crease_angle_deg.value_or(-1.0);  // -1: measured with epsilon, "auto"
+  report.crease_source = auto_crease ? "auto" : "given";
   if (!(lod.epsilon > 0.0) && !auto_eps) throw std::runtime_error("epsilon must be positive");
   lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_max);
   const bool estimates_normals = !scan.all_normals || scan.stats.normals_invalid > 0;
@@ -216,7 +225,18 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       Phase phase(progress, report, "distribute");
       // Inputs with missing normals need neighbours from across chunk borders: a halo of 1/8 counting cell
       // (the 16 nearest neighbours of a cell's samples lie within it unless the cell holds under ~64).
-      const double halo = estimates_normals ? plan.cube.size / double(1ull << plan.count_level) / 8.0 : 0.0;
+      // Others get 4 sample spacings (estimated per chunk as its side over the root of its count, a surface
+      // crossing it; the median), between 1/32 and 1/8 cell: the leaves' covers then see the surface go on
+      // past the chunk's faces and put no boundary clip lines there (a boundary clip sits a margin, half
+      // an 8th-neighbour distance, beyond the last samples).
+      const double cell = plan.cube.size / double(1ull << plan.count_level);
+      std::vector<double> spacings;
+      for (std::size_t c = 0; c < plan.chunks.size(); ++c)
+        if (plan.counts[c] > 0)
+          spacings.push_back(plan.cube.size / double(1ull << plan.chunks[c].level) / std::sqrt(double(plan.counts[c])));
+      std::sort(spacings.begin(), spacings.end());
+      const double spacing = spacings.empty() ? 0.0 : spacings[spacings.size() / 2];
+      const double halo = estimates_normals ? cell / 8.0 : std::clamp(4.0 * spacing, cell / 32.0, cell / 8.0);
       distribute(inputs, plan, points_dir, std::size_t(options.memory_bytes / 4), halo,
                  [&](std::uint64_t n) { phase.update(n, scan.points); });
       phase.finish(scan.points);
@@ -227,14 +247,16 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   } else {
     plan.exterior = ExteriorGrid::decode(read_file_bytes(points_dir + "/exterior.bin"), points_dir + "/exterior.bin");
   }
-  if (auto_eps) {
+  if (auto_eps || auto_crease) {
     // The same chunk files give the same measurement, so a resumed build measures what the first run did.
     const SurfaceScale s = chunk_surface_scale(points_dir, plan);
-    report.noise = s.noise, report.spacing = s.spacing;
-    lod.epsilon = auto_epsilon(s);
+    report.noise = s.noise, report.spacing = s.spacing, report.neighbor_angle_deg = s.neighbor_angle_deg;
+    if (auto_eps) lod.epsilon = auto_epsilon(s);
+    if (auto_crease) lod.cover.crease_angle_deg = auto_crease_angle(s, CoverParams{}.crease_angle_deg);
     if (!(lod.epsilon > 0.0))
       throw std::runtime_error("automatic epsilon: the samples have no spacing (all coincide?); pass --epsilon E");
   }
+  report.crease_angle_deg = lod.cover.crease_angle_deg;
   report.points = scan.points;
   report.skipped = scan.stats.skipped_nonfinite;
   report.epsilon = lod.epsilon;
@@ -360,7 +382,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       << ", \"noise\": " << report.noise << ", \"spacing\": " << report.spacing << ", \"lod_tolerance\": " << lod.lod_tolerance
       << ", \"leaf_max\": " << lod.leaf_max << ", \"leaf_level\": " << lod.leaf_level
       << ", \"reduction\": " << lod.reduction << ", \"rep_grid\": " << lod.rep_grid
-      << ", \"crease_angle\": " << lod.cover.crease_angle_deg << ", \"memory_bytes\": " << options.memory_bytes
+      << ", \"crease_angle\": " << lod.cover.crease_angle_deg << ", \"crease_source\": " << json_string(report.crease_source)
+      << ", \"neighbor_angle_deg\": " << report.neighbor_angle_deg << ", \"memory_bytes\": " << options.memory_bytes
       << ", \"chunk_max\": " << chunk_max << ", \"count_level\": " << plan.count_level
       << ", \"occupancy_level\": " << voxel_level << "},\n"
       << "  \"levels\": [";

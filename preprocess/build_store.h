@@ -22,6 +22,9 @@ struct BuildOptions {
   /// measured on up to four chunks after distribution (the largest and three spread by index): the
   /// medians of their noise and spacing.
   std::optional<double> epsilon;
+  /// Crease angle of the leaves' cover (degrees). None (the default): geom/surface_scale.h's
+  /// auto_crease_angle from the same chunk measurement (40 unless the normals are noisier than that allows).
+  std::optional<double> crease_angle_deg;
   bool resume = false;                 ///< reuse a previous interrupted build's finished phases and chunks
   bool force = false;                  ///< replace an existing store
   MeshSampling sampling;               ///< for mesh inputs
@@ -45,7 +48,10 @@ struct BuildReport {
   std::uint64_t chunks = 0, nodes = 0, splats = 0;
   double epsilon = 0.0;
   std::string epsilon_source;           ///< "given" or "auto"
-  double noise = 0.0, spacing = 0.0;    ///< measured (auto only; 0 otherwise)
+  double noise = 0.0, spacing = 0.0;    ///< measured (auto epsilon or crease angle only; 0 otherwise)
+  double neighbor_angle_deg = 0.0;      ///< measured likewise: median angle between neighbouring normals
+  double crease_angle_deg = 0.0;        ///< the leaves' crease angle
+  std::string crease_source;            ///< "given" or "auto"
   std::vector<LevelSummary> levels;
   std::vector<std::pair<std::string, double>> phase_seconds;
   bool resumed = false;

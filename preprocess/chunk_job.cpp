@@ -63,12 +63,16 @@ ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& k
   if (exterior.known())
     estimation.side = [&exterior](const glm::dvec3& p, const glm::dvec3& n) { return exterior.side(p, n); };
   estimate_normals(samples, estimation);
+  // Every node's cover sees the chunk's samples and its halo around its own: node faces inside the chunk,
+  // and the chunk's faces as far as the halo reaches, are not edges of the data.
+  const std::vector<glm::dvec3> around = samples.positions;
+  const KdTree around_tree(around);
   if (samples.size() > own) {  // the halo only lent its neighbourhood
     samples.positions.resize(own);
     samples.normals.resize(own);
     if (samples.has_colors()) samples.colors.resize(own);
   }
-  SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params);
+  SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params, nullptr, CoverContext{&around, &around_tree});
   encode_nodes(tree.nodes, cube, file_index, result.nodes, result.payload);
   result.cube = cube;
   result.root = std::move(tree.root);

@@ -46,6 +46,7 @@ struct Builder {
   const StoreCube& cube;
   const LodParams& params;
   const Terminals* terminals;
+  CoverContext context;
   std::vector<NodeOutput> out;
 
   bool has_terminal_below(const NodeKey& k) const {
@@ -66,7 +67,7 @@ struct Builder {
     if (!creases) cp.crease_angle_deg = 180.0;  // |cos| >= -1 always: no crease edges, no clip lines
     cp.epsilon = 0.9 * epsilon;
     cp.max_radius = cp.max_radius > 0.0 ? std::min(cp.max_radius, 1000.0 * epsilon) : 1000.0 * epsilon;
-    node.splats = cover_point_set(samples, cp).splats;
+    node.splats = cover_point_set(samples, cp, {}, context).splats;
     const double extent = cube.size / double(1ull << key.level);
     for (Splat& s : node.splats) reserve_for_quantization(s, extent);
     node.geometric_error = float(epsilon);
@@ -267,8 +268,8 @@ double natural_tolerance(const std::vector<NodeRecord>& records, const NodeKey& 
 }
 
 SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
-                            const Terminals* terminals) {
-  Builder b{cube, params, terminals, {}};
+                            const Terminals* terminals, const CoverContext& context) {
+  Builder b{cube, params, terminals, context, {}};
   SubtreeOutput result;
   result.root = b.build(root, std::move(samples));
   result.nodes = std::move(b.out);

@@ -84,7 +84,9 @@ PointSet representatives(const PointSet& samples, const StoreCube& cube, const N
 using Terminals = std::map<NodeKey, std::function<SubtreeRoot()>>;
 
 /// `terminals` (may be null): see Terminals; they are not output again. Used for the levels above the chunks.
+/// `context`: the samples around (a chunk's own and its halo), so that node borders get no boundary clip
+/// lines where the surface goes on (splat/cover.h).
 SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
-                            const Terminals* terminals = nullptr);
+                            const Terminals* terminals = nullptr, const CoverContext& context = {});
 
 }  // namespace ps

@@ -299,3 +299,86 @@ TEST(BuildCommand, ChunkStepAloneReproducesTheFullBuild) {
 
 }  // namespace
 }  // namespace ps
+
+namespace ps {
+namespace {
+
+TEST(BuildCommand, AutoCreaseAngleReadsNoisyNormalsOnTheChunks) {
+  // The noisy sphere of FitCommand.AutoCreaseAngleTellsNoisyNormalsFromCreases, in several chunks, no
+  // normals: the build measures the angle between neighbouring (estimated) normals on its chunk files,
+  // raises the crease angle, and its leaves need far fewer splats and clip lines than at a fixed 40 degrees.
+  PointSet s = sample_analytic(AnalyticSurface::sphere, 30000, 4);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.012);
+  for (glm::dvec3& p : s.positions) p *= 1.0 + noise(rng);
+  s.normals.clear();
+  const std::string xyz = tmp("noisy_sphere.xyz"), store = tmp("noisy_sphere.store"), fixed = tmp("noisy_sphere40.store");
+  test::write_xyz(xyz, s);
+  ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 16M --quiet --force"), 0);
+  ASSERT_EQ(run("build " + xyz + " -o " + fixed + " --memory 16M --crease-angle 40 --quiet --force"), 0);
+  auto leaves = [](const Store& st, std::size_t& clipped) {
+    std::size_t n = 0;
+    clipped = 0;
+    for (const NodeRecord& node : st.nodes())
+      if (node.is_leaf())
+        for (const Splat& sp : st.read_splats(node)) ++n, clipped += sp.clip_count() > 0;
+    return n;
+  };
+  const Store a(store), f(fixed);
+  EXPECT_GT(a.meta().find("counts")->find("chunks")->as_number(), 1.0);
+  const JsonValue* p = a.meta().find("parameters");
+  EXPECT_EQ(p->find("crease_source")->as_string(), "auto");
+  EXPECT_GT(p->find("neighbor_angle_deg")->as_number(), 8.0);
+  EXPECT_GT(p->find("crease_angle")->as_number(), 60.0);
+  EXPECT_EQ(f.meta().find("parameters")->find("crease_angle")->as_number(), 40.0);
+  std::size_t clipped_a = 0, clipped_f = 0;
+  const std::size_t na = leaves(a, clipped_a), nf = leaves(f, clipped_f);
+  std::cout << "leaf splats auto " << na << " (" << clipped_a << " clip-lined), 40 degrees " << nf << " (" << clipped_f
+            << ")\n";
+  EXPECT_LT(double(na), 0.6 * double(nf));
+  EXPECT_GT(double(clipped_f) / double(nf), 0.3);
+  EXPECT_LT(double(clipped_a) / double(na), 0.1);
+}
+
+}  // namespace
+}  // namespace ps
+
+namespace ps {
+namespace {
+
+TEST(BuildCommand, NodeFacesAreNotEdgesOfTheData) {
+  // A flat 30 x 30 square, jittered grid of step 0.1 with exact normals, built in many chunks and leaves:
+  // a leaf's cover sees the samples around its own (the rest of its chunk, the chunk's halo), so only
+  // splats at the square's outer rim may carry (boundary) clip lines, none at the faces between nodes.
+  PointSet s;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.03, 0.03);
+  for (int j = 0; j < 300; ++j)
+    for (int i = 0; i < 300; ++i) {
+      s.positions.push_back({0.1 * i + jitter(rng), 0.1 * j + jitter(rng), 0.0});
+      s.normals.push_back({0.0f, 0.0f, 1.0f});
+    }
+  const std::string xyz = tmp("flat_square.xyz"), store = tmp("flat_square.store");
+  test::write_xyz(xyz, s);
+  ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 16M --epsilon 0.01 --quiet --force"), 0);
+  const Store st(store);
+  ASSERT_GT(st.meta().find("counts")->find("chunks")->as_number(), 4.0);
+  std::size_t leaves = 0, splats = 0, inner_clipped = 0;
+  for (const NodeRecord& node : st.nodes()) {
+    if (!node.is_leaf()) continue;
+    ++leaves;
+    for (const Splat& sp : st.read_splats(node)) {
+      ++splats;
+      const glm::dvec3 c = sp.center;
+      const double rim = std::max(sp.radius_u(), sp.radius_v()) + 0.3;
+      const bool at_rim = c.x < rim || c.y < rim || c.x > 29.9 - rim || c.y > 29.9 - rim;
+      inner_clipped += !at_rim && sp.clip_count() > 0;
+    }
+  }
+  std::cout << leaves << " leaves, " << splats << " splats, " << inner_clipped << " clip-lined away from the rim\n";
+  EXPECT_GT(leaves, 8u);
+  EXPECT_LE(double(inner_clipped), 0.002 * double(splats));
+}
+
+}  // namespace
+}  // namespace ps

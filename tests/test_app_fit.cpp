@@ -1,9 +1,11 @@
 // `phongsplat fit` end to end on real data from Debian's libcgal-demo: the written splat PLY covers
 // every input sample within epsilon, fandisk's creases are clip-lined, bad input fails cleanly.
+#include "geom/analytic_surfaces.h"
 #include "geom/kdtree.h"
 #include "io/mesh.h"
 #include "io/point_source.h"
 #include "io/splat_ply.h"
+#include "io/store_format.h"
 
 #include "test_tmp.h"
 #include "xyz_fixture.h"
@@ -218,6 +220,71 @@ TEST(SplatPly, RoundTripKeepsDoublePrecisionCentresFarFromTheOrigin) {
   EXPECT_EQ(back[0].clip[0].c, 0.1f);
   EXPECT_FALSE(back[0].clip[1].active());
   EXPECT_LT(glm::length(back[2].center - splats[2].center), 1e-15);
+}
+
+}  // namespace
+}  // namespace ps
+
+namespace ps {
+namespace {
+
+// RMS angle (degrees) between each splat's centre normal and the unit sphere's radial direction there: the
+// analytic truth, independent of the fitter.
+double rms_angle_to_sphere(const std::vector<Splat>& splats) {
+  double sum = 0.0;
+  for (const Splat& s : splats) {
+    const double c = std::abs(glm::dot(glm::normalize(glm::dvec3(s.normal)), glm::normalize(s.center)));
+    const double a = std::acos(std::min(c, 1.0)) * 180.0 / std::numbers::pi;
+    sum += a * a;
+  }
+  return std::sqrt(sum / double(splats.size()));
+}
+
+TEST(FitCommand, AutoCreaseAngleTellsNoisyNormalsFromCreases) {
+  // 30k samples of the unit sphere moved along the normal by Gaussian noise about the sample spacing, no
+  // normals: the estimated normals are so noisy that a fixed 40-degree crease test sees creases everywhere
+  // on a surface that has none. Auto reads the angle between neighbouring normals and raises the crease
+  // angle: few clip lines, fewer splats, and splat normals no farther from the true ones.
+  PointSet s = sample_analytic(AnalyticSurface::sphere, 30000, 4);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.012);
+  for (glm::dvec3& p : s.positions) p *= 1.0 + noise(rng);
+  s.normals.clear();
+  const std::string in = tmp("noisy_sphere.xyz"), out = tmp("noisy_sphere.ply"), fixed = tmp("noisy_sphere40.ply");
+  test::write_xyz(in, s);
+  const CommandResult a = run("fit " + in + " -o " + out + " --quiet");
+  ASSERT_EQ(a.status, 0) << a.err;
+  std::cout << a.out;
+  const CommandResult f = run("fit " + in + " -o " + fixed + " --crease-angle 40 --quiet");
+  ASSERT_EQ(f.status, 0) << f.err;
+  std::cout << f.out;
+  EXPECT_NE(a.out.find("\"crease_source\":\"auto\""), std::string::npos);
+  EXPECT_NE(f.out.find("\"crease_source\":\"given\""), std::string::npos);
+  EXPECT_GT(json_number(a.out, "crease_angle"), 40.0);
+  const double auto_clipped = json_number(a.out, "clip_lined_splats") / json_number(a.out, "splats_written");
+  const double fixed_clipped = json_number(f.out, "clip_lined_splats") / json_number(f.out, "splats_written");
+  EXPECT_GT(fixed_clipped, 0.2);
+  EXPECT_LT(auto_clipped, 0.1);
+  EXPECT_LT(auto_clipped, fixed_clipped / 3.0);
+  EXPECT_LT(json_number(a.out, "splats_written"), json_number(f.out, "splats_written"));
+  const std::vector<Splat> sa = read_splat_ply(out), sf = read_splat_ply(fixed);
+  std::cout << "RMS angle to the sphere's normal: auto " << rms_angle_to_sphere(sa) << ", 40 degrees "
+            << rms_angle_to_sphere(sf) << "\n";
+  EXPECT_LE(rms_angle_to_sphere(sa), rms_angle_to_sphere(sf));
+  auto source = open_point_source(in);
+  EXPECT_EQ(uncovered(read_all(*source), sa, json_number(a.out, "epsilon")), 0u);
+}
+
+TEST(FitCommand, AutoCreaseAngleKeepsTheCreasesOfCleanData) {
+  // fandisk's normals are exact: auto stays at 40 degrees and the fit is the fixed-angle fit, byte for byte.
+  const std::string in = data("data/meshes/fandisk.off"), out = tmp("fandisk_auto.ply"), fixed = tmp("fandisk_40.ply");
+  const CommandResult a = run("fit " + in + " -o " + out + " --samples 30000 --quiet");
+  ASSERT_EQ(a.status, 0) << a.err;
+  ASSERT_EQ(run("fit " + in + " -o " + fixed + " --samples 30000 --crease-angle 40 --quiet").status, 0);
+  EXPECT_EQ(json_number(a.out, "crease_angle"), 40.0);
+  EXPECT_GT(json_number(a.out, "clip_lined_splats"), 0.0);
+  EXPECT_EQ(read_file_bytes(out), read_file_bytes(fixed));
+  EXPECT_EQ(run("fit " + in + " -o " + out + " --crease-angle sharp").status, 2);
 }
 
 }  // namespace

@@ -73,12 +73,54 @@ TEST(SurfaceScale, ReadsTheNormalsOwnNoise) {
   EXPECT_LT(measure_surface_scale(p).normal_noise_deg, 1e-3);
 }
 
-TEST(SurfaceScale, TinySetsGiveZeros) {
+TEST(SurfaceScale, TinySetsUseAllTheirSamples) {
   PointSet p;
+  p.positions = {{0, 0, 0}};
+  EXPECT_EQ(measure_surface_scale(p).probes, 0u);
   p.positions = {{0, 0, 0}, {1, 0, 0}};
-  const SurfaceScale s = measure_surface_scale(p);
-  EXPECT_EQ(s.probes, 0u);
-  EXPECT_EQ(s.noise, 0.0);
+  SurfaceScale s = measure_surface_scale(p);
+  EXPECT_EQ(s.noise, 0.0);  // two points lie on every plane through them
+  EXPECT_DOUBLE_EQ(s.spacing, 1.0);
+  // The 8 corners of a unit cube: each corner's nearest other sample is 1 away.
+  p.positions.clear();
+  for (int i = 0; i < 8; ++i) p.positions.push_back(glm::dvec3(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+  EXPECT_DOUBLE_EQ(measure_surface_scale(p).spacing, 1.0);
+  // Duplicates do not make the spacing 0; a single position does.
+  p.positions.insert(p.positions.end(), p.positions.begin(), p.positions.end());
+  EXPECT_DOUBLE_EQ(measure_surface_scale(p).spacing, 1.0);
+  p.positions.assign(20, glm::dvec3(3.0));
+  EXPECT_EQ(measure_surface_scale(p).spacing, 0.0);
+}
+
+// Normals of the tilted plane turned by Gaussian tangent components of sigma radians per axis: the angle
+// between two independent ones is Rayleigh-distributed with scale sigma * sqrt(2), median
+// sigma * sqrt(2) * sqrt(2 ln 2) = 1.665 sigma.
+TEST(SurfaceScale, NeighborAngleReadsTheNormalsNoise) {
+  const glm::dvec3 n = glm::normalize(glm::dvec3(-0.3, -0.1, 1.0));
+  const glm::dvec3 t1 = glm::normalize(glm::cross(n, glm::dvec3(1, 0, 0))), t2 = glm::cross(n, t1);
+  for (const double sigma : {0.02, 0.1}) {
+    PointSet p = noisy_plane(0.1, 0.0);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> g(0.0, sigma);
+    for (std::size_t i = 0; i < p.size(); ++i) p.normals.push_back(glm::vec3(glm::normalize(n + g(rng) * t1 + g(rng) * t2)));
+    const double expected = 1.6651 * sigma * 180.0 / 3.14159265358979323846;
+    EXPECT_NEAR(measure_surface_scale(p).neighbor_angle_deg, expected, 0.1 * expected) << "sigma " << sigma;
+  }
+  // No normals: each sample's own k-NN plane, which on a clean plane is the plane.
+  EXPECT_LT(measure_surface_scale(noisy_plane(0.1, 0.0)).neighbor_angle_deg, 0.01);
+  // Position noise makes those planes' normals noisy too.
+  EXPECT_GT(measure_surface_scale(noisy_plane(0.1, 0.03)).neighbor_angle_deg, 5.0);
+}
+
+TEST(SurfaceScale, AutoCreaseAngleIsSixNeighborAnglesBetween40And90) {
+  SurfaceScale s;
+  s.neighbor_angle_deg = 2.0;
+  EXPECT_EQ(auto_crease_angle(s), 40.0);
+  s.neighbor_angle_deg = 10.0;
+  EXPECT_EQ(auto_crease_angle(s), 60.0);
+  s.neighbor_angle_deg = 20.0;
+  EXPECT_EQ(auto_crease_angle(s), 90.0);
+  EXPECT_EQ(auto_crease_angle(SurfaceScale{}, 25.0), 25.0);
 }
 
 }  // namespace

@@ -27,7 +27,9 @@ constexpr const char* kHelp =
     "  --epsilon E|auto        tolerance in the input's units (default auto: 3 x the samples' noise about\n"
     "                          their local planes, at least a tenth of the sample spacing; both measured\n"
     "                          and printed as noise and spacing)\n"
-    "  --crease-angle DEG      sharper normal changes between neighbours are creases (default 40)\n"
+    "  --crease-angle DEG|auto sharper normal changes between neighbours are creases (default auto: 40, or\n"
+    "                          3 x the median angle between neighbouring normals where noise makes that\n"
+    "                          larger, at most 90 = no creases; printed as neighbor_angle_deg)\n"
     "  --max-radius R          largest splat radius around its seed, input units (default: none)\n"
     "  --samples N             mesh input: number of samples (default 100000)\n"
     "  --density D             mesh input: samples per unit area (instead of --samples)\n"
@@ -53,7 +55,8 @@ int cmd_fit(Args& args) {
   std::optional<double> epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_word);
   const bool auto_eps = !epsilon;
   CoverParams cover;
-  cover.crease_angle_deg = args.number("crease-angle", 0.0, 180.0).value_or(cover.crease_angle_deg);
+  bool auto_crease_word = false;  // `--crease-angle auto` says what leaving it out does
+  const std::optional<double> crease = args.number_or_word("crease-angle", "auto", 0.0, 180.0, auto_crease_word);
   cover.max_radius = args.number("max-radius", 0.0, 1e300).value_or(0.0);
   MeshSampling sampling;
   sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(0));
@@ -75,20 +78,22 @@ int cmd_fit(Args& args) {
   // --epsilon sees what auto would have picked.
   const SurfaceScale scale = measure_surface_scale(points);
   if (auto_eps) epsilon = auto_epsilon(scale);
+  cover.crease_angle_deg = crease ? *crease : auto_crease_angle(scale);
   if (!(*epsilon > 0.0)) throw std::runtime_error("automatic epsilon: the samples have no spacing (all coincide?); pass --epsilon E");
-  const Cover result = fit_samples(points, cover, epsilon, quiet);
+  const Cover result = fit_samples(points, cover, epsilon, quiet, cover.crease_angle_deg);
   write_splat_ply(*output, result.splats);
 
   std::printf("{\"input\":%s,\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"
               "\"normals_estimated\":%llu,\"splats_written\":%zu,\"clip_lined_splats\":%zu,\"clip_lines\":%zu,"
               "\"boundary_clip_lines\":%zu,\"splats_per_sample\":%.5f,\"epsilon\":%.9g,\"epsilon_source\":\"%s\","
-              "\"noise\":%.9g,\"spacing\":%.9g,\"normal_noise_deg\":%.4g,\"seconds\":%.3f}\n",
+              "\"noise\":%.9g,\"spacing\":%.9g,\"normal_noise_deg\":%.4g,\"neighbor_angle_deg\":%.4g,"
+              "\"crease_angle\":%.4g,\"crease_source\":\"%s\",\"seconds\":%.3f}\n",
               json_string(inputs[0]).c_str(), (unsigned long long)read.accepted, (unsigned long long)read.skipped_nonfinite,
               (unsigned long long)read.normals_invalid, (unsigned long long)nstats.estimated, result.splats.size(),
               result.stats.clipped_splats, result.stats.clip_lines, result.stats.boundary_clip_lines,
               double(result.splats.size()) / double(points.size()), cover.epsilon,
               auto_eps ? "auto" : "given", scale.noise, scale.spacing, scale.normal_noise_deg,
-              seconds_since(t0));
+              scale.neighbor_angle_deg, cover.crease_angle_deg, crease ? "given" : "auto", seconds_since(t0));
   return 0;
 }
 

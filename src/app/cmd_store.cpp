@@ -31,6 +31,8 @@ constexpr const char* kBuildHelp =
     "  --epsilon E|auto        leaf tolerance in input units (default auto: 3 x the samples' noise about\n"
     "                          their local planes, at least 1/10 of their spacing, measured on four chunks;\n"
     "                          printed, and kept in meta.json)\n"
+    "  --crease-angle DEG|auto the leaves' crease angle (default auto: 40, or 3 x the median angle between\n"
+    "                          neighbouring normals where noise makes that larger; at most 90 = none)\n"
     "  --resume                continue an interrupted build, reusing its finished phases and chunks\n"
     "  --force                 replace an existing STORE\n"
     "  --samples N             mesh inputs: samples per mesh (default 100000)\n"
@@ -141,6 +143,8 @@ int cmd_build(Args& args) {
   bool auto_word = false;  // `--epsilon auto` says what leaving it out does
   o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_word);
   if (o.epsilon && !(*o.epsilon > 0.0)) throw UsageError("--epsilon must be positive");
+  bool auto_crease_word = false;
+  o.crease_angle_deg = args.number_or_word("crease-angle", "auto", 0.0, 180.0, auto_crease_word);
   o.resume = args.flag("resume");
   o.force = args.flag("force");
   o.sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));
@@ -177,11 +181,12 @@ int cmd_build(Args& args) {
   const BuildReport r = build_store(o, progress);
   std::printf("{\"store\":%s,\"points\":%llu,\"skipped\":%llu,\"normals_estimated\":%llu,\"chunks\":%llu,"
               "\"nodes\":%llu,\"splats\":%llu,\"levels\":%zu,\"epsilon\":%.9g,\"epsilon_source\":\"%s\","
-              "\"noise\":%.9g,\"spacing\":%.9g,\"resumed\":%s,\"seconds\":%.3f}\n",
+              "\"noise\":%.9g,\"spacing\":%.9g,\"neighbor_angle_deg\":%.4g,\"crease_angle\":%.4g,\"crease_source\":\"%s\","
+              "\"resumed\":%s,\"seconds\":%.3f}\n",
               json_string(o.output).c_str(), (unsigned long long)r.points, (unsigned long long)r.skipped,
               (unsigned long long)r.normals_estimated, (unsigned long long)r.chunks, (unsigned long long)r.nodes,
               (unsigned long long)r.splats, r.levels.size(), r.epsilon, r.epsilon_source.c_str(), r.noise, r.spacing,
-              r.resumed ? "true" : "false",
+              r.neighbor_angle_deg, r.crease_angle_deg, r.crease_source.c_str(), r.resumed ? "true" : "false",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return 0;
 }

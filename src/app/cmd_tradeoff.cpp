@@ -56,7 +56,7 @@ constexpr const char* kHelp =
     "  --views N               views around the model, 360/N degrees apart from --view (default 4)\n"
     "  --inset PX              shading compared this many pixels inside both silhouettes (default 2)\n"
     "  --repeat N              frames timed per picture, the median kept (default 3)\n"
-    "  --crease-angle DEG      the fits' crease angle, as for `fit` (default 40; 180: no clip lines)\n"
+    "  --crease-angle DEG|auto the fits' crease angle, as for `fit` (default auto; 180: no clip lines)\n"
     "  --samples N             mesh input: samples to fit (default 400000)\n"
     "  --size WxH              picture size (default 400x400)\n"
     "  --view, --up, --fov, --background, --sigma, --blend-depth: as for `render`\n"
@@ -150,7 +150,8 @@ int cmd_tradeoff(Args& args) {
   o.views = int(args.integer("views", 1, 64).value_or(o.views));
   o.inset = int(args.integer("inset", 0, 32).value_or(o.inset));
   o.repeat = int(args.integer("repeat", 1, 100).value_or(o.repeat));
-  o.crease_angle_deg = args.number("crease-angle", 0.0, 180.0).value_or(o.crease_angle_deg);
+  bool auto_crease_word = false;
+  o.crease_angle_deg = args.number_or_word("crease-angle", "auto", 0.0, 180.0, auto_crease_word);
   o.quiet = o.render.quiet;
   o.reference_input = args.value_or("reference-input", "");
   const auto sse_list = args.value("sse"), budget_list = args.value("budgets");
@@ -284,7 +285,10 @@ int cmd_tradeoff(Args& args) {
      << " pixels inside both silhouettes; silhouettes separately. ";
   if (!store)
     md << "The samples' noise about their local planes " << number(r.noise) << ", spacing " << number(r.spacing)
-       << ": auto epsilon " << number(r.auto_epsilon) << " = " << number(r.auto_epsilon / r.diagonal) << " x diagonal. ";
+       << ": auto epsilon " << number(r.auto_epsilon) << " = " << number(r.auto_epsilon / r.diagonal)
+       << " x diagonal. Median angle between neighbouring normals " << number(r.neighbor_angle_deg, 3)
+       << " degrees; crease angle of the fits " << number(r.crease_angle_deg, 3) << " degrees"
+       << (o.crease_angle_deg ? " (given). " : " (auto). ");
   md << "GL: " << context->description() << ".\n\n"
      << (store ? "| mode | --sse | splat budget | splats drawn (most of the views) | PSNR dB | SSIM | median angle | "
                  "RMS angle | silhouette | ms / frame |\n|---|---|---|---|---|---|---|---|---|---|\n"

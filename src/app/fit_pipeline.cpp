@@ -35,8 +35,12 @@ LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling
   return out;
 }
 
-Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet) {
-  params.epsilon = epsilon ? *epsilon : auto_epsilon(measure_surface_scale(points));
+Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet,
+                  std::optional<double> crease_angle_deg) {
+  SurfaceScale scale;
+  if (!epsilon || !crease_angle_deg) scale = measure_surface_scale(points);
+  params.epsilon = epsilon ? *epsilon : auto_epsilon(scale);
+  params.crease_angle_deg = crease_angle_deg ? *crease_angle_deg : auto_crease_angle(scale, CoverParams{}.crease_angle_deg);
   if (!(params.epsilon > 0.0))
     throw std::runtime_error("automatic epsilon: the samples have no spacing (all coincide?); pass --epsilon E");
   Progress progress("fitting", quiet);

@@ -22,8 +22,10 @@ struct LoadedSamples {
 /// runtime_error when nothing is usable.
 LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling, int k, bool quiet);
 
-/// Covers the samples within `epsilon`; none: geom/surface_scale.h's auto_epsilon, from the samples' measured
-/// noise and spacing. The tolerance used is written back into params.epsilon.
-Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet);
+/// Covers the samples within `epsilon` with creases at `crease_angle_deg`; none: geom/surface_scale.h's
+/// auto_epsilon and auto_crease_angle, from the samples' measured noise, spacing and neighbouring normals
+/// (measured once, only when one is missing). The values used are written back into params.
+Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet,
+                  std::optional<double> crease_angle_deg = std::nullopt);
 
 }  // namespace ps::app

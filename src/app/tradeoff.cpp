@@ -76,6 +76,7 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
   result.diagonal = glm::length(bounds.extent());
   const SurfaceScale scale = measure_surface_scale(points);
   result.auto_epsilon = auto_epsilon(scale), result.noise = scale.noise, result.spacing = scale.spacing;
+  result.neighbor_angle_deg = scale.neighbor_angle_deg;
   // Every setting as a fraction of the diagonal, smallest first.
   std::vector<double> settings_rel = o.epsilons;
   for (const double f : o.auto_factors) settings_rel.push_back(f * result.auto_epsilon / result.diagonal);
@@ -120,8 +121,8 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
 
   for (const double eps : settings_rel) {
     CoverParams params;
-    params.crease_angle_deg = o.crease_angle_deg;
-    const Cover cover = fit_samples(points, params, eps * result.diagonal, true);
+    const Cover cover = fit_samples(points, params, eps * result.diagonal, true, o.crease_angle_deg);
+    result.crease_angle_deg = params.crease_angle_deg;
     const render::SplatBatch batch(cover.splats);
     const render::SplatBatch* batches[] = {&batch};
     say("epsilon " + number(eps, 3) + " x diagonal: " + std::to_string(cover.splats.size()) + " splats");

@@ -28,7 +28,7 @@ struct TradeoffOptions {
   int views = 4;                   ///< around the model from options.azimuth, 360 / views apart
   int inset = 2;                   ///< shading compared this many pixels inside both silhouettes
   int repeat = 3;                  ///< frames timed per measurement (the median is kept)
-  double crease_angle_deg = CoverParams{}.crease_angle_deg;  ///< of the sweep's fits (the reference keeps the default)
+  std::optional<double> crease_angle_deg;  ///< of the sweep's fits; none: auto, as for `fit` (the reference's too)
   RenderOptions render;            ///< size, base view, up axis, lighting, sampling of meshes
   bool quiet = false;
 };
@@ -49,6 +49,8 @@ struct TradeoffResult {
   std::string reference;  ///< "mesh" or "finest fit (epsilon E)"
   double diagonal = 0.0;
   double auto_epsilon = 0.0, noise = 0.0, spacing = 0.0;  ///< the samples' surface scale (surface_scale.h)
+  double neighbor_angle_deg = 0.0;  ///< likewise: median angle between neighbouring normals
+  double crease_angle_deg = 0.0;    ///< the sweep fits' crease angle (given, or auto from the above)
   std::size_t samples = 0;
   std::vector<TradeoffRow> rows;
   std::size_t settings = 0;  ///< epsilons (fits) or (sse, budget) pairs (stores), each drawn in every mode

@@ -53,8 +53,8 @@ void support_along(std::vector<glm::dvec2>& pts, const std::array<glm::dvec2, K>
 
 class CoverBuilder {
  public:
-  CoverBuilder(const PointSet& points, const CoverParams& params)
-      : pts_(points), params_(params), tree_(points.positions),
+  CoverBuilder(const PointSet& points, const CoverParams& params, const CoverContext& context)
+      : pts_(points), params_(params), context_(context), tree_(points.positions),
         graph_(build_neighbor_graph(points.positions, tree_, params.neighbors)),
         cos_crease_(std::cos(params.crease_angle_deg * std::numbers::pi / 180.0)),
         covered_(points.size(), 0), stamp_(points.size(), 0), rank_(points.size(), kNone) {
@@ -315,6 +315,16 @@ class CoverBuilder {
       uv_around_.push_back(uv);
       if (s.covers(p)) uv_in_.push_back(uv);
     }
+    if (context_.tree) {  // the surface beyond the set's own samples counts as surface that goes on
+      context_.tree->radius(s.center, std::sqrt(reach * reach + slab * slab), near_);
+      for (const Neighbor& nb : near_) {
+        const glm::dvec3& p = (*context_.positions)[nb.index];
+        if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
+        const glm::dvec2 uv = s.params(p);
+        const glm::dvec2 xy = uv * glm::dvec2(s.radius_u(), s.radius_v());
+        if (glm::dot(xy, xy) <= reach * reach) uv_around_.push_back(uv);
+      }
+    }
     support_along(uv_in_, dirs, inside);
     support_along(uv_around_, dirs, around);
     while (s.clip_count() < 2 && !probe_.empty()) {
@@ -409,6 +419,7 @@ class CoverBuilder {
 
   const PointSet& pts_;
   const CoverParams& params_;
+  CoverContext context_;
   KdTree tree_;
   NeighborGraph graph_;
   double cos_crease_;
@@ -427,9 +438,9 @@ class CoverBuilder {
 }  // namespace
 
 Cover cover_point_set(const PointSet& points, const CoverParams& params,
-                      const std::function<void(std::size_t, std::size_t)>& progress) {
+                      const std::function<void(std::size_t, std::size_t)>& progress, const CoverContext& context) {
   if (points.empty()) return {};
-  CoverBuilder builder(points, params);
+  CoverBuilder builder(points, params, context);
   return builder.run(progress);
 }
 

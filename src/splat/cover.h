@@ -1,6 +1,7 @@
 // Splat generation for a whole point set: a cover of every sample by Phong splats within a tolerance.
 #pragma once
 
+#include "geom/kdtree.h"
 #include "geom/point_set.h"
 #include "splat/splat.h"
 #include "splat/splat_fit.h"
@@ -58,7 +59,18 @@ struct Cover {
 /// Splats may overlap (the samples of neighbouring clusters are shared, as in the paper).
 /// `points.normals` may be empty (flat splats, no creases) or hold zero (unknown) normals; colours are
 /// averaged per cluster when present. Deterministic. `progress(done, total)` is called now and then.
+/// Samples around the set being covered that it need not cover (in a store build: the rest of the chunk
+/// and its halo, around one node's samples): where they continue the surface past the set's own samples,
+/// the footprint is not at an edge of the data and gets no boundary clip line there. A node's border is
+/// not an edge of the surface: clipping there left seams of clip lines and pinholes along every node face.
+/// Same frame as the points; the tree indexes `positions` (both must outlive the call).
+struct CoverContext {
+  const std::vector<glm::dvec3>* positions = nullptr;
+  const KdTree* tree = nullptr;
+};
+
 Cover cover_point_set(const PointSet& points, const CoverParams& params,
-                      const std::function<void(std::size_t, std::size_t)>& progress = {});
+                      const std::function<void(std::size_t, std::size_t)>& progress = {},
+                      const CoverContext& context = {});
 
 }  // namespace ps

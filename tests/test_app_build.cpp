@@ -306,7 +306,8 @@ namespace {
 TEST(BuildCommand, AutoCreaseAngleReadsNoisyNormalsOnTheChunks) {
   // The noisy sphere of FitCommand.AutoCreaseAngleTellsNoisyNormalsFromCreases, in several chunks, no
   // normals: the build measures the angle between neighbouring (estimated) normals on its chunk files,
-  // raises the crease angle, and its leaves need far fewer splats and clip lines than at a fixed 40 degrees.
+  // raises the crease angle, and its leaves need fewer splats and far fewer clip lines than at a fixed 40
+  // degrees.
   PointSet s = sample_analytic(AnalyticSurface::sphere, 30000, 4);
   std::mt19937_64 rng(9);
   std::normal_distribution<double> noise(0.0, 0.012);
@@ -335,9 +336,10 @@ TEST(BuildCommand, AutoCreaseAngleReadsNoisyNormalsOnTheChunks) {
   const std::size_t na = leaves(a, clipped_a), nf = leaves(f, clipped_f);
   std::cout << "leaf splats auto " << na << " (" << clipped_a << " clip-lined), 40 degrees " << nf << " (" << clipped_f
             << ")\n";
+  EXPECT_GT(double(clipped_f) / double(nf), 0.1);
   EXPECT_LT(double(na), 0.6 * double(nf));
-  EXPECT_GT(double(clipped_f) / double(nf), 0.3);
   EXPECT_LT(double(clipped_a) / double(na), 0.1);
+  EXPECT_LT(double(clipped_a) / double(na), double(clipped_f) / double(nf) / 3.0);
 }
 
 }  // namespace

@@ -263,7 +263,7 @@ TEST(FitCommand, AutoCreaseAngleTellsNoisyNormalsFromCreases) {
   EXPECT_GT(json_number(a.out, "crease_angle"), 40.0);
   const double auto_clipped = json_number(a.out, "clip_lined_splats") / json_number(a.out, "splats_written");
   const double fixed_clipped = json_number(f.out, "clip_lined_splats") / json_number(f.out, "splats_written");
-  EXPECT_GT(fixed_clipped, 0.2);
+  EXPECT_GT(fixed_clipped, 0.1);
   EXPECT_LT(auto_clipped, 0.1);
   EXPECT_LT(auto_clipped, fixed_clipped / 3.0);
   EXPECT_LT(json_number(a.out, "splats_written"), json_number(f.out, "splats_written"));

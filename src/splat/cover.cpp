@@ -194,7 +194,7 @@ class CoverBuilder {
     return lo;
   }
 
-  // The plane, normal-spread and balance tests of a candidate cluster visit_[0..m).
+  // The plane and balance tests of a candidate cluster visit_[0..m).
   bool prefix_ok(std::size_t m) const {
     if (m <= 2) return true;  // the splat plane contains both points; the normals choose its roll
     const glm::dvec3 s = pts_.positions[visit_[0]];
@@ -213,8 +213,22 @@ class CoverBuilder {
     for (std::size_t r = 0; r < m; ++r) {
       const std::uint32_t i = visit_[r];
       if (std::abs(glm::dot(np, pts_.positions[i] - s - mean)) > eps) return false;
-      if (unit_[i] != glm::dvec3(0.0) && std::abs(glm::dot(np, unit_[i])) < cos_crease_) return false;
     }
+    // The plane must face the way its samples face: their mean normal (signs aligned with the seed's) within
+    // the crease angle of the plane's. A strip of samples fits planes of any roll; this keeps the tangent one.
+    // The samples' own normals may turn farther (the paper bounds only the distance, Sec. 3; sharp features
+    // are the crease edges growth never crosses and the clip lines of witnesses beyond the crease angle). A
+    // bound on each sample's normal made smooth curvature act as a crease: on a smoothed bunny the splat
+    // count stopped falling at 1,292 as epsilon doubled past 0.008 of the diagonal and gouraud/phong at equal
+    // shading was 1.86; with the mean the counts fall to 310 and the ratio is 2.50 (README,
+    // docs/results/tradeoff). fandisk's creases are unchanged (856 -> 857 splats at 0.004).
+    const glm::dvec3 seed_n = unit_[visit_[0]];
+    glm::dvec3 facing(0.0);
+    for (std::size_t r = 0; r < m; ++r) {
+      const glm::dvec3& n = unit_[visit_[r]];
+      facing += glm::dot(n, seed_n) >= 0.0 ? n : -n;
+    }
+    if (glm::length(facing) > 0.0 && std::abs(glm::dot(np, glm::normalize(facing))) < cos_crease_) return false;
     if (m >= 16) {
       const glm::dvec3 off = -mean - glm::dot(-mean, np) * np;  // seed minus centroid, in the plane
       const double radius = glm::length(pts_.positions[visit_[m - 1]] - s);

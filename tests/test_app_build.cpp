@@ -308,13 +308,8 @@ TEST(BuildCommand, AutoCreaseAngleReadsNoisyNormalsOnTheChunks) {
   // normals: the build measures the angle between neighbouring (estimated) normals on its chunk files,
   // raises the crease angle, and its leaves need fewer splats and far fewer clip lines than at a fixed 40
   // degrees.
-  PointSet s = sample_analytic(AnalyticSurface::sphere, 30000, 4);
-  std::mt19937_64 rng(9);
-  std::normal_distribution<double> noise(0.0, 0.012);
-  for (glm::dvec3& p : s.positions) p *= 1.0 + noise(rng);
-  s.normals.clear();
   const std::string xyz = tmp("noisy_sphere.xyz"), store = tmp("noisy_sphere.store"), fixed = tmp("noisy_sphere40.store");
-  test::write_xyz(xyz, s);
+  test::write_noisy_sphere(xyz);
   ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 16M --quiet --force"), 0);
   ASSERT_EQ(run("build " + xyz + " -o " + fixed + " --memory 16M --crease-angle 40 --quiet --force"), 0);
   auto leaves = [](const Store& st, std::size_t& clipped) {

@@ -245,13 +245,8 @@ TEST(FitCommand, AutoCreaseAngleTellsNoisyNormalsFromCreases) {
   // normals: the estimated normals are so noisy that a fixed 40-degree crease test sees creases everywhere
   // on a surface that has none. Auto reads the angle between neighbouring normals and raises the crease
   // angle: few clip lines, fewer splats, and splat normals no farther from the true ones.
-  PointSet s = sample_analytic(AnalyticSurface::sphere, 30000, 4);
-  std::mt19937_64 rng(9);
-  std::normal_distribution<double> noise(0.0, 0.012);
-  for (glm::dvec3& p : s.positions) p *= 1.0 + noise(rng);
-  s.normals.clear();
   const std::string in = tmp("noisy_sphere.xyz"), out = tmp("noisy_sphere.ply"), fixed = tmp("noisy_sphere40.ply");
-  test::write_xyz(in, s);
+  test::write_noisy_sphere(in);
   const CommandResult a = run("fit " + in + " -o " + out + " --quiet");
   ASSERT_EQ(a.status, 0) << a.err;
   std::cout << a.out;

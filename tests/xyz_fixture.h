@@ -2,6 +2,7 @@
 // user's, with every digit a double holds.
 #pragma once
 
+#include "geom/analytic_surfaces.h"
 #include "geom/point_set.h"
 
 #include <cmath>
@@ -35,6 +36,17 @@ inline void write_noisy_height_field(const std::string& path, int side, double s
       const double x = 0.1 * i, y = 0.1 * j;
       f << x << ' ' << y << ' ' << 0.5 * std::sin(x / 3.0) * std::cos(y / 4.0) + noise(rng) << '\n';
     }
+}
+
+/// 30k samples of the unit sphere moved radially by Gaussian noise of 0.012 (about the samples' nearest
+/// neighbour spacing), written without normals: a smooth surface whose estimated normals are very noisy.
+inline void write_noisy_sphere(const std::string& path) {
+  PointSet s = sample_analytic(AnalyticSurface::sphere, 30000, 4);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.012);
+  for (glm::dvec3& p : s.positions) p *= 1.0 + noise(rng);
+  s.normals.clear();
+  write_xyz(path, s);
 }
 
 }  // namespace ps::test

@@ -272,9 +272,22 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     std::atomic<std::uint64_t> done{0}, estimated{0};
     std::mutex error_mutex;
     std::exception_ptr error;
-    // At most kConcurrentChunks chunks in memory at once; the threads also work inside each chunk.
-    for (std::size_t first = 0; first < plan.chunks.size() && !error; first += kConcurrentChunks)
-      tbb::parallel_for(first, std::min(first + kConcurrentChunks, plan.chunks.size()), [&](std::size_t i) {
+    // At most kConcurrentChunks chunks in memory at once: that many workers take the next chunk as they
+    // become free, largest first (no pair waits for its slower half; the big ones do not start last). The
+    // TBB threads also work inside each chunk. Each chunk's files depend on it alone, so the order does not
+    // change a byte.
+    std::vector<std::size_t> order(plan.chunks.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return plan.counts[a] > plan.counts[b]; });
+    std::atomic<std::size_t> next{0};
+    auto worker = [&] {
+      for (std::size_t at = next++; at < order.size(); at = next++) {
+        {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (error) return;
+        }
+        const std::size_t i = order[at];
         try {
           if (!chunk_result_complete(chunks_dir, chunk_name(i))) {
             ChunkResult r = build_chunk(read_raw(points_dir + "/" + chunk_name(i) + ".raw", true),
@@ -291,7 +304,13 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
           std::lock_guard<std::mutex> lock(error_mutex);
           if (!error) error = std::current_exception();
         }
-      });
+      }
+    };
+    std::vector<std::thread> workers;
+    const std::size_t count = std::min<std::size_t>({kConcurrentChunks, std::size_t(threads), order.size()});
+    for (std::size_t w = 1; w < count; ++w) workers.emplace_back(worker);
+    worker();  // this thread is one of them
+    for (std::thread& t : workers) t.join();
     if (error) std::rethrow_exception(error);
     report.normals_estimated = estimated;
     phase.finish(scan.points);

@@ -1,6 +1,7 @@
 // The store's binary formats and reader: node keys and their order, record layout and round trips (bounds
 // rounded outwards, octant counts), CRC-32, corrupt files, validation on open, damaged payloads, PayloadFiles.
 #include "geom/random.h"
+#include "geom/morton.h"
 #include "io/input_error.h"
 #include "io/store_format.h"
 #include "io/store_reader.h"
@@ -8,6 +9,8 @@
 #include "test_tmp.h"
 
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include <algorithm>
 #include <atomic>
@@ -422,6 +425,29 @@ TEST(StoreFormat, RawPointsRoundTrip) {
   EXPECT_EQ(q.positions, p.positions);
   EXPECT_EQ(q.normals, p.normals);
   EXPECT_EQ(q.colors, p.colors);
+}
+
+}  // namespace
+}  // namespace ps
+
+namespace ps {
+namespace {
+
+TEST(NodeKey, OrderIsTheMortonOrderWithinALevel) {
+  // The comparison never interleaves bits; judge it against morton_code on random keys, near and far apart.
+  std::mt19937 rng(11);
+  int disagreements = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const std::uint32_t mask = i % 3 == 0 ? 7u : (1u << 21) - 1;
+    NodeKey a{12, rng() & mask, rng() & mask, rng() & mask}, b{12, rng() & mask, rng() & mask, rng() & mask};
+    if (i % 5 == 0) b.x = a.x;
+    if (i % 7 == 0) b.y = a.y;
+    const bool morton_less = morton_code(a.x, a.y, a.z) < morton_code(b.x, b.y, b.z);
+    disagreements += (a < b) != morton_less;
+  }
+  EXPECT_EQ(disagreements, 0);
+  EXPECT_TRUE((NodeKey{1, 1, 1, 1} < NodeKey{2, 0, 0, 0}));  // level first
+  EXPECT_FALSE((NodeKey{3, 2, 5, 1} < NodeKey{3, 2, 5, 1}));
 }
 
 }  // namespace

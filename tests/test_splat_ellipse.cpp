@@ -116,3 +116,51 @@ TEST(EnclosingCircle, MatchesKnownCircles) {
 
 }  // namespace
 }  // namespace ps
+
+namespace ps {
+namespace {
+
+// The smallest circle by brute force: every circle through two points (as a diameter) or three, the
+// smallest that holds them all.
+double brute_force_circle_radius(const std::vector<glm::dvec2>& p) {
+  double best = 1e300;
+  auto holds = [&](const glm::dvec2& c, double r2) {
+    for (const glm::dvec2& q : p)
+      if (glm::dot(q - c, q - c) > r2 * (1.0 + 1e-9) + 1e-18) return false;
+    return true;
+  };
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i; j < p.size(); ++j) {
+      const glm::dvec2 c = 0.5 * (p[i] + p[j]);
+      if (holds(c, glm::dot(p[i] - c, p[i] - c))) best = std::min(best, glm::dot(p[i] - c, p[i] - c));
+      for (std::size_t k = j + 1; k < p.size(); ++k) {
+        const glm::dvec2 a = p[i], b = p[j], d = p[k];
+        const double den = 2.0 * (a.x * (b.y - d.y) + b.x * (d.y - a.y) + d.x * (a.y - b.y));
+        if (std::abs(den) < 1e-15) continue;
+        const double a2 = glm::dot(a, a), b2 = glm::dot(b, b), d2 = glm::dot(d, d);
+        const glm::dvec2 cc((a2 * (b.y - d.y) + b2 * (d.y - a.y) + d2 * (a.y - b.y)) / den,
+                            (a2 * (d.x - b.x) + b2 * (a.x - d.x) + d2 * (b.x - a.x)) / den);
+        if (holds(cc, glm::dot(a - cc, a - cc))) best = std::min(best, glm::dot(a - cc, a - cc));
+      }
+    }
+  return std::sqrt(best);
+}
+
+TEST(EnclosingCircle, MatchesBruteForceAlsoWithRepeatedPoints) {
+  // Repeated points (duplicated samples) are the degenerate case of Welzl's two-point step: the circle
+  // must still be the smallest.
+  SplitMix64 rng(5);
+  int wrong = 0;
+  for (int t = 0; t < 2000; ++t) {
+    std::vector<glm::dvec2> p;
+    const int n = 3 + int(rng.next() % 14);
+    for (int i = 0; i < n; ++i) p.push_back({rng.uniform(-1, 1), 0.3 * rng.uniform(-1, 1)});
+    if (t % 2) p.insert(p.end(), p.begin(), p.begin() + n / 2);
+    const double r = min_enclosing_circle(p).z, want = brute_force_circle_radius(p);
+    wrong += std::abs(r - want) > 1e-9 * want;
+  }
+  EXPECT_EQ(wrong, 0);
+}
+
+}  // namespace
+}  // namespace ps

@@ -47,12 +47,13 @@ void KdTree::knn(const glm::dvec3& query, std::size_t k, std::vector<Neighbor>& 
   for (std::size_t i = 0; i < found; ++i) out[i] = {idx[i], d2[i]};
 }
 
-void KdTree::radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out) const {
-  std::vector<std::pair<std::uint32_t, double>> matches;
+void KdTree::radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out, bool nearest_first) const {
+  thread_local std::vector<std::pair<std::uint32_t, double>> matches;  // reused, like knn's buffers
+  matches.clear();
   const double q[3] = {query.x, query.y, query.z};
   // nanoflann's L2_Simple radius is squared; nudge it so that points exactly at `radius` are kept.
   const double r2 = radius * radius * (1.0 + 1e-12);
-  impl_->tree.radiusSearch(q, r2, matches, nanoflann::SearchParams(32, 0.0f, true));
+  impl_->tree.radiusSearch(q, r2, matches, nanoflann::SearchParams(32, 0.0f, nearest_first));
   out.resize(matches.size());
   for (std::size_t i = 0; i < matches.size(); ++i) out[i] = {matches[i].first, matches[i].second};
 }

@@ -29,8 +29,10 @@ class KdTree {
   /// when it is one of the positions). `out` is overwritten.
   void knn(const glm::dvec3& query, std::size_t k, std::vector<Neighbor>& out) const;
 
-  /// All positions within distance `radius` of `query` (inclusive), nearest first. `out` is overwritten.
-  void radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out) const;
+  /// All positions within distance `radius` of `query` (inclusive), nearest first unless `nearest_first`
+  /// is false (then in the tree's order: deterministic, and without the sort, which costs more than the
+  /// search for large results). `out` is overwritten.
+  void radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out, bool nearest_first = true) const;
 
   std::size_t size() const;
 

@@ -60,9 +60,9 @@ SurfaceScale measure_surface_scale(const PointSet& points, int k, std::size_t ma
     const double residual = std::max(eig.values[2], 0.0);
     noise[p] = nb.size() > 3 ? std::sqrt(residual / double(nb.size() - 3)) : 0.0;
     if (!angle.empty()) {
-      const glm::dvec3 n(points.normals[p * step]);
-      const double len = glm::length(n);
-      const double c = len > 0.0 ? std::abs(glm::dot(n / len, eig.vectors[2])) : 1.0;
+      const glm::dvec3 given(points.normals[p * step]);
+      const double len = glm::length(given);
+      const double c = len > 0.0 ? std::abs(glm::dot(given / len, eig.vectors[2])) : 1.0;
       angle[p] = std::acos(std::min(c, 1.0)) * kDegrees;
     }
     // The probe's normal against its 8 nearest others': the given normals, or each one's own k-NN plane

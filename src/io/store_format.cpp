@@ -86,7 +86,17 @@ std::vector<NodeRecord> decode_records(const std::uint8_t* bytes, std::size_t si
 
 bool NodeKey::operator<(const NodeKey& o) const {
   if (level != o.level) return level < o.level;
-  return morton_code(x, y, z) < morton_code(o.x, o.y, o.z);
+  // morton_code(x, y, z) < morton_code(o.x, o.y, o.z) without interleaving (Chan's comparison): the
+  // coordinate whose XOR has the highest set bit decides, z before y before x at equal bits (z's bit is the
+  // most significant of each triple). Same 21 bits as morton_code.
+  constexpr std::uint32_t kMask = 0x1fffffu;
+  const std::uint32_t a[3] = {x & kMask, y & kMask, z & kMask}, b[3] = {o.x & kMask, o.y & kMask, o.z & kMask};
+  auto msb_less = [](std::uint32_t p, std::uint32_t q) { return p < q && p < (p ^ q); };
+  int axis = 2;
+  std::uint32_t top = a[2] ^ b[2];
+  for (int k = 1; k >= 0; --k)
+    if (msb_less(top, a[k] ^ b[k])) axis = k, top = a[k] ^ b[k];
+  return a[axis] < b[axis];
 }
 
 std::string NodeKey::name() const {

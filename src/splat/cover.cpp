@@ -5,6 +5,8 @@
 // Sec. 3 fit (splat_fit.h) and, at sharp features, clip lines (clip_lines.h).
 #include "splat/cover.h"
 
+#include "geom/convex_hull.h"
+
 #include "geom/kdtree.h"
 #include "geom/morton.h"
 #include "geom/neighbor_graph.h"
@@ -31,22 +33,7 @@ template <std::size_t K>
 void support_along(std::vector<glm::dvec2>& pts, const std::array<glm::dvec2, K>& dirs, double* out) {
   std::fill(out, out + K, -1e300);
   if (pts.empty()) return;
-  std::sort(pts.begin(), pts.end(), [](const glm::dvec2& a, const glm::dvec2& b) {
-    return a.x < b.x || (a.x == b.x && a.y < b.y);
-  });
-  std::vector<glm::dvec2> hull;
-  hull.reserve(2 * pts.size());
-  auto cross = [](const glm::dvec2& o, const glm::dvec2& a, const glm::dvec2& b) {
-    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
-  };
-  for (int pass = 0; pass < 2; ++pass) {
-    const std::size_t base = hull.size();
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      const glm::dvec2& p = pass == 0 ? pts[i] : pts[pts.size() - 1 - i];
-      while (hull.size() >= base + 2 && cross(hull[hull.size() - 2], hull.back(), p) <= 0.0) hull.pop_back();
-      hull.push_back(p);
-    }
-  }
+  const std::vector<glm::dvec2> hull = convex_hull_2d(pts);
   for (std::size_t k = 0; k < K; ++k)
     for (const glm::dvec2& h : hull) out[k] = std::max(out[k], glm::dot(dirs[k], h));
 }
@@ -151,6 +138,7 @@ class CoverBuilder {
   std::size_t grow(std::uint32_t seed) {
     ++cur_;
     visit_.clear();
+    sums_.clear();
     const glm::dvec3 s = pts_.positions[seed];
     using Item = std::pair<double, std::uint32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
@@ -164,6 +152,7 @@ class CoverBuilder {
       if (params_.max_radius > 0.0 && d2 > params_.max_radius * params_.max_radius) break;
       rank_[i] = std::uint32_t(visit_.size());
       visit_.push_back(i);
+      push_sums(i);
       for (const std::uint32_t j : graph_.row(i)) {
         if (j == i) continue;
         if (!compatible(i, j) || stamp_[j] == cur_) continue;
@@ -194,18 +183,32 @@ class CoverBuilder {
     return lo;
   }
 
+  // Running sums over visit_ (positions relative to the seed, their outer products, the normals with signs
+  // aligned to the seed's): any prefix's mean, scatter and facing normal in O(1) instead of two passes
+  // over it for every checkpoint and bisection step.
+  struct PrefixSums {
+    glm::dvec3 position{0.0}, normal{0.0};
+    glm::dmat3 outer{0.0};
+  };
+  void push_sums(std::uint32_t i) {
+    PrefixSums next = sums_.empty() ? PrefixSums{} : sums_.back();
+    const glm::dvec3 d = pts_.positions[i] - pts_.positions[visit_[0]];
+    next.position += d;
+    next.outer += glm::outerProduct(d, d);
+    const glm::dvec3& n = unit_[i];
+    next.normal += glm::dot(n, unit_[visit_[0]]) >= 0.0 ? n : -n;
+    sums_.push_back(next);
+  }
+
   // The plane and balance tests of a candidate cluster visit_[0..m).
   bool prefix_ok(std::size_t m) const {
     if (m <= 2) return true;  // the splat plane contains both points; the normals choose its roll
     const glm::dvec3 s = pts_.positions[visit_[0]];
-    glm::dvec3 mean(0.0);
-    for (std::size_t r = 0; r < m; ++r) mean += pts_.positions[visit_[r]] - s;
-    mean /= double(m);
-    glm::dmat3 cov(0.0);
-    for (std::size_t r = 0; r < m; ++r) {
-      const glm::dvec3 d = pts_.positions[visit_[r]] - s - mean;
-      cov += glm::outerProduct(d, d);
-    }
+    const PrefixSums& sum = sums_[m - 1];
+    const glm::dvec3 mean = sum.position / double(m);
+    // The scatter about the mean: sum of d d^T minus m mean mean^T (relative to the seed, so the
+    // cancellation is over the cluster's own extent).
+    const glm::dmat3 cov = sum.outer - double(m) * glm::outerProduct(mean, mean);
     const SymEigen3 e = sym_eigen3(cov);
     if (e.values[1] <= 1e-10 * e.values[0]) return true;  // collinear: the splat plane contains them all
     const glm::dvec3 np = e.vectors[2];
@@ -222,12 +225,7 @@ class CoverBuilder {
     // count stopped falling at 1,292 as epsilon doubled past 0.008 of the diagonal and gouraud/phong at equal
     // shading was 1.86; with the mean the counts fall to 310 and the ratio is 2.50 (README,
     // docs/results/tradeoff). fandisk's creases are unchanged (856 -> 857 splats at 0.004).
-    const glm::dvec3 seed_n = unit_[visit_[0]];
-    glm::dvec3 facing(0.0);
-    for (std::size_t r = 0; r < m; ++r) {
-      const glm::dvec3& n = unit_[visit_[r]];
-      facing += glm::dot(n, seed_n) >= 0.0 ? n : -n;
-    }
+    const glm::dvec3 facing = sum.normal;
     if (glm::length(facing) > 0.0 && std::abs(glm::dot(np, glm::normalize(facing))) < cos_crease_) return false;
     if (m >= 16) {
       const glm::dvec3 off = -mean - glm::dot(-mean, np) * np;  // seed minus centroid, in the plane
@@ -317,7 +315,7 @@ class CoverBuilder {
     double inside[kDirections], around[kDirections];
     // (and at least twice the 8th-neighbour distance, 4 margins: a splat of a few samples is no wider)
     const double reach = std::max(kAround * std::max(s.radius_u(), s.radius_v()), 4.0 * margin);
-    tree_.radius(s.center, std::sqrt(reach * reach + slab * slab), near_);
+    tree_.radius(s.center, std::sqrt(reach * reach + slab * slab), near_, false);  // support lines: any order
     uv_in_.clear();
     uv_around_.clear();
     for (const Neighbor& nb : near_) {
@@ -330,7 +328,7 @@ class CoverBuilder {
       if (s.covers(p)) uv_in_.push_back(uv);
     }
     if (context_.tree) {  // the surface beyond the set's own samples counts as surface that goes on
-      context_.tree->radius(s.center, std::sqrt(reach * reach + slab * slab), near_);
+      context_.tree->radius(s.center, std::sqrt(reach * reach + slab * slab), near_, false);
       for (const Neighbor& nb : near_) {
         const glm::dvec3& p = (*context_.positions)[nb.index];
         if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
@@ -443,6 +441,7 @@ class CoverBuilder {
   std::uint32_t cur_ = 0;
   std::vector<std::uint32_t> visit_, other_;
   std::vector<Neighbor> found_, near_;
+  std::vector<PrefixSums> sums_;  // sums_[r]: over visit_[0..r]
   std::vector<glm::dvec3> pos_;
   std::vector<glm::vec3> nrm_;
   std::vector<glm::dvec2> probe_, uv_in_, uv_around_;

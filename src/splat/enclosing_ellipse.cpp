@@ -4,6 +4,7 @@
 // area(k) = pi * R(k)^2 / k with R(k) the minimum enclosing circle of (x, k y) (Welzl 1991).
 #include "splat/enclosing_ellipse.h"
 
+#include "geom/convex_hull.h"
 #include "geom/random.h"
 
 #include <algorithm>
@@ -83,7 +84,8 @@ double AxisEllipse::level(const glm::dvec2& p) const {
 }
 
 glm::dvec3 min_enclosing_circle(std::span<const glm::dvec2> points) {
-  std::vector<glm::dvec2> p(points.begin(), points.end());
+  std::vector<glm::dvec2> all(points.begin(), points.end());
+  std::vector<glm::dvec2> p = convex_hull_2d(all);  // the circle that holds the hull holds them all
   shuffle(p);
   const Circle c = welzl(p);
   return {c.c, std::sqrt(std::max(c.r2, 0.0))};
@@ -107,10 +109,14 @@ AxisEllipse min_enclosing_axis_ellipse(std::span<const glm::dvec2> points, doubl
     return e;
   }
 
-  // Centre the data so that the circle fits run on well-scaled numbers; shuffle once for all fits.
+  // Centre the data so that the circle fits run on well-scaled numbers; shuffle once for all fits. Only
+  // the hull's vertices matter (scaling y maps the hull onto the scaled points' hull, and a disc that holds
+  // the hull holds every point in it): the 20 circle fits of the search below run on a few dozen points
+  // instead of the whole cluster.
   const glm::dvec2 mid = 0.5 * (lo + hi);
-  std::vector<glm::dvec2> base(points.begin(), points.end());
-  for (auto& q : base) q -= mid;
+  std::vector<glm::dvec2> all(points.begin(), points.end());
+  for (auto& q : all) q -= mid;
+  std::vector<glm::dvec2> base = convex_hull_2d(all);
   shuffle(base);
 
   // A degenerate extent (collinear points) is floored so the aspect ratio stays finite; min_radius

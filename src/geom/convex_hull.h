@@ -11,8 +11,8 @@
 namespace ps {
 
 /// The hull's vertices in counter-clockwise order, each once (duplicates and collinear points on its edges
-/// left out; all points at one position: that one). `points` is sorted in place (by x, then y). n log n.
-/// Empty input: empty hull.
+/// left out; all points at one position: that one). `points` is reordered and may lose points that lie
+/// strictly inside the hull (an Akl-Toussaint pass before the n log n chain). Empty input: empty hull.
 std::vector<glm::dvec2> convex_hull_2d(std::vector<glm::dvec2>& points);
 
 }  // namespace ps

@@ -28,7 +28,7 @@ constexpr const char* kHelp =
     "                          their local planes, at least a tenth of the sample spacing; both measured\n"
     "                          and printed as noise and spacing)\n"
     "  --crease-angle DEG|auto sharper normal changes between neighbours are creases (default auto: 40, or\n"
-    "                          3 x the median angle between neighbouring normals where noise makes that\n"
+    "                          6 x the median angle between neighbouring normals where noise makes that\n"
     "                          larger, at most 90 = no creases; printed as neighbor_angle_deg)\n"
     "  --max-radius R          largest splat radius around its seed, input units (default: none)\n"
     "  --samples N             mesh input: number of samples (default 100000)\n"

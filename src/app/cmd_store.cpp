@@ -31,7 +31,7 @@ constexpr const char* kBuildHelp =
     "  --epsilon E|auto        leaf tolerance in input units (default auto: 3 x the samples' noise about\n"
     "                          their local planes, at least 1/10 of their spacing, measured on four chunks;\n"
     "                          printed, and kept in meta.json)\n"
-    "  --crease-angle DEG|auto the leaves' crease angle (default auto: 40, or 3 x the median angle between\n"
+    "  --crease-angle DEG|auto the leaves' crease angle (default auto: 40, or 6 x the median angle between\n"
     "                          neighbouring normals where noise makes that larger; at most 90 = none)\n"
     "  --resume                continue an interrupted build, reusing its finished phases and chunks\n"
     "  --force                 replace an existing STORE\n"

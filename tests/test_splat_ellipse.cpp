@@ -11,37 +11,42 @@
 namespace ps {
 namespace {
 
-// Brute force, sharing no code with the implementation: for each aspect on a fine grid, the smallest
-// circle through 2 or 3 of the (scaled) points that contains all of them.
+// The smallest circle by brute force, sharing no code with the implementation: every circle through two
+// points (as a diameter) or three, the smallest that holds them all. Returns the squared radius.
+double brute_force_circle_r2(const std::vector<glm::dvec2>& q) {
+  double r2best = 1e300;
+  auto try_circle = [&](glm::dvec2 c, double r2) {
+    if (r2 >= r2best) return;
+    for (const auto& p : q)
+      if (glm::dot(p - c, p - c) > r2 * (1 + 1e-12) + 1e-18) return;
+    r2best = r2;
+  };
+  const std::size_t n = q.size();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const glm::dvec2 c = 0.5 * (q[i] + q[j]);
+      try_circle(c, glm::dot(q[i] - c, q[i] - c));
+      for (std::size_t l = j + 1; l < n; ++l) {
+        const glm::dvec2 a = q[i], b = q[j], d = q[l];
+        const double den = 2 * (a.x * (b.y - d.y) + b.x * (d.y - a.y) + d.x * (a.y - b.y));
+        if (std::abs(den) < 1e-14) continue;
+        const double a2 = glm::dot(a, a), b2 = glm::dot(b, b), d2 = glm::dot(d, d);
+        const glm::dvec2 cc((a2 * (b.y - d.y) + b2 * (d.y - a.y) + d2 * (a.y - b.y)) / den,
+                            (a2 * (d.x - b.x) + b2 * (a.x - d.x) + d2 * (b.x - a.x)) / den);
+        try_circle(cc, glm::dot(a - cc, a - cc));
+      }
+    }
+  return r2best;
+}
+
+// For each aspect on a fine grid, the smallest circle of the scaled points: the smallest axis ellipse.
 double brute_force_min_area(const std::vector<glm::dvec2>& pts) {
   double best = 1e300;
   for (int step = -800; step <= 800; ++step) {
     const double k = std::exp(step * 0.005);
     std::vector<glm::dvec2> q;
     for (const auto& p : pts) q.push_back({p.x, p.y * k});
-    double r2best = 1e300;
-    auto try_circle = [&](glm::dvec2 c, double r2) {
-      if (r2 >= r2best) return;
-      for (const auto& p : q)
-        if (glm::dot(p - c, p - c) > r2 * (1 + 1e-12) + 1e-18) return;
-      r2best = r2;
-    };
-    const std::size_t n = q.size();
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const glm::dvec2 c = 0.5 * (q[i] + q[j]);
-        try_circle(c, glm::dot(q[i] - c, q[i] - c));
-        for (std::size_t l = j + 1; l < n; ++l) {
-          const glm::dvec2 a = q[i], b = q[j], d = q[l];
-          const double den = 2 * (a.x * (b.y - d.y) + b.x * (d.y - a.y) + d.x * (a.y - b.y));
-          if (std::abs(den) < 1e-14) continue;
-          const double a2 = glm::dot(a, a), b2 = glm::dot(b, b), d2 = glm::dot(d, d);
-          const glm::dvec2 cc((a2 * (b.y - d.y) + b2 * (d.y - a.y) + d2 * (a.y - b.y)) / den,
-                              (a2 * (d.x - b.x) + b2 * (a.x - d.x) + d2 * (b.x - a.x)) / den);
-          try_circle(cc, glm::dot(a - cc, a - cc));
-        }
-      }
-    best = std::min(best, std::numbers::pi * r2best / k);
+    best = std::min(best, std::numbers::pi * brute_force_circle_r2(q) / k);
   }
   return best;
 }
@@ -120,32 +125,6 @@ TEST(EnclosingCircle, MatchesKnownCircles) {
 namespace ps {
 namespace {
 
-// The smallest circle by brute force: every circle through two points (as a diameter) or three, the
-// smallest that holds them all.
-double brute_force_circle_radius(const std::vector<glm::dvec2>& p) {
-  double best = 1e300;
-  auto holds = [&](const glm::dvec2& c, double r2) {
-    for (const glm::dvec2& q : p)
-      if (glm::dot(q - c, q - c) > r2 * (1.0 + 1e-9) + 1e-18) return false;
-    return true;
-  };
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (std::size_t j = i; j < p.size(); ++j) {
-      const glm::dvec2 c = 0.5 * (p[i] + p[j]);
-      if (holds(c, glm::dot(p[i] - c, p[i] - c))) best = std::min(best, glm::dot(p[i] - c, p[i] - c));
-      for (std::size_t k = j + 1; k < p.size(); ++k) {
-        const glm::dvec2 a = p[i], b = p[j], d = p[k];
-        const double den = 2.0 * (a.x * (b.y - d.y) + b.x * (d.y - a.y) + d.x * (a.y - b.y));
-        if (std::abs(den) < 1e-15) continue;
-        const double a2 = glm::dot(a, a), b2 = glm::dot(b, b), d2 = glm::dot(d, d);
-        const glm::dvec2 cc((a2 * (b.y - d.y) + b2 * (d.y - a.y) + d2 * (a.y - b.y)) / den,
-                            (a2 * (d.x - b.x) + b2 * (a.x - d.x) + d2 * (b.x - a.x)) / den);
-        if (holds(cc, glm::dot(a - cc, a - cc))) best = std::min(best, glm::dot(a - cc, a - cc));
-      }
-    }
-  return std::sqrt(best);
-}
-
 TEST(EnclosingCircle, MatchesBruteForceAlsoWithRepeatedPoints) {
   // Repeated points (duplicated samples) are the degenerate case of Welzl's two-point step: the circle
   // must still be the smallest.
@@ -156,7 +135,7 @@ TEST(EnclosingCircle, MatchesBruteForceAlsoWithRepeatedPoints) {
     const int n = 3 + int(rng.next() % 14);
     for (int i = 0; i < n; ++i) p.push_back({rng.uniform(-1, 1), 0.3 * rng.uniform(-1, 1)});
     if (t % 2) p.insert(p.end(), p.begin(), p.begin() + n / 2);
-    const double r = min_enclosing_circle(p).z, want = brute_force_circle_radius(p);
+    const double r = min_enclosing_circle(p).z, want = std::sqrt(brute_force_circle_r2(p));
     wrong += std::abs(r - want) > 1e-9 * want;
   }
   EXPECT_EQ(wrong, 0);

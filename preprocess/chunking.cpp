@@ -2,6 +2,9 @@
 
 #include "preprocess/vdb_grids.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -140,26 +143,37 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
     append_raw_points(buffers[b], batch, i, i + 1);
     if (buffers[b].size() + kRawPointBytes > per_buffer) flush(b);
   };
+  // Per batch: every sample's chunk and halo chunks looked up in parallel (the lookups are most of the
+  // phase's work), then appended in input order, so the files are the same bytes as a serial pass.
+  constexpr std::size_t kSlots = 8;  // the chunk, then at most 7 others a halo can reach (a cell corner)
+  std::vector<std::uint32_t> targets;
   stream_inputs(inputs, [&](const PointSet& batch) {
+    targets.assign(batch.size() * kSlots, std::uint32_t(n));
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batch.size(), 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const glm::dvec3& p = batch.positions[i];
+        std::uint32_t* t = &targets[i * kSlots];
+        const std::size_t c = find_chunk(p);
+        t[0] = std::uint32_t(c);
+        if (halo <= 0.0 || c == n) continue;
+        // Near a counting cell's face, the point may sit within `halo` of other chunks: copy it there.
+        const glm::dvec3 f = glm::fract(p / cell) * cell;
+        if (glm::all(glm::greaterThan(f, glm::dvec3(halo))) && glm::all(glm::lessThan(f, glm::dvec3(cell - halo)))) continue;
+        std::size_t count = 1;
+        for (int dz = -1; dz <= 1; ++dz)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+              const std::size_t h = find_chunk(p + halo * glm::dvec3(dx, dy, dz));
+              if (h == n || std::find(t, t + count, std::uint32_t(h)) != t + count) continue;
+              if (count < kSlots) t[count++] = std::uint32_t(h);
+            }
+      }
+    });
     for (std::size_t i = 0; i < batch.size(); ++i) {
-      const glm::dvec3& p = batch.positions[i];
-      const std::size_t c = find_chunk(p);
-      if (c == n) throw std::logic_error("a sample outside every chunk");
-      append(c, batch, i);
-      if (halo <= 0.0) continue;
-      // Near a counting cell's face, the point may sit within `halo` of other chunks: copy it there.
-      const glm::dvec3 f = glm::fract(p / cell) * cell;
-      if (glm::all(glm::greaterThan(f, glm::dvec3(halo))) && glm::all(glm::lessThan(f, glm::dvec3(cell - halo)))) continue;
-      std::size_t seen[27];
-      std::size_t count = 0;
-      for (int dz = -1; dz <= 1; ++dz)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const std::size_t h = find_chunk(p + halo * glm::dvec3(dx, dy, dz));
-            if (h == n || h == c || std::find(seen, seen + count, h) != seen + count) continue;
-            seen[count++] = h;
-            append(n + h, batch, i);
-          }
+      const std::uint32_t* t = &targets[i * kSlots];
+      if (t[0] == n) throw std::logic_error("a sample outside every chunk");
+      append(t[0], batch, i);
+      for (std::size_t k = 1; k < kSlots && t[k] != n; ++k) append(n + t[k], batch, i);
     }
   }, progress, plan.cube.origin);
   for (std::size_t i = 0; i < buffers.size(); ++i) flush(i);

@@ -103,7 +103,14 @@ bool read_plan(const std::string& path, const std::string& signature, ChunkPlan&
   return true;
 }
 
-PointSet read_raw(const std::string& path, bool required);
+PointSet read_raw(const std::string& path, bool required) {
+  if (!fs::exists(path)) {
+    if (required) throw std::runtime_error(path + " is missing: the build directory is damaged; run without --resume");
+    return {};
+  }
+  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+  return decode_raw_points(bytes.data(), bytes.size());
+}
 
 // auto_epsilon's measurement: up to four chunks (the largest, then three spread by index), 5,000 probes
 // each, the medians of their noise and spacing. Chunks are spatially compact at full density, so their
@@ -134,15 +141,6 @@ SurfaceScale chunk_surface_scale(const std::string& points_dir, const ChunkPlan&
   out.neighbor_angle_deg = median(angle);
   out.probes = noise.size();
   return out;
-}
-
-PointSet read_raw(const std::string& path, bool required) {
-  if (!fs::exists(path)) {
-    if (required) throw std::runtime_error(path + " is missing: the build directory is damaged; run without --resume");
-    return {};
-  }
-  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
-  return decode_raw_points(bytes.data(), bytes.size());
 }
 
 class Phase {

@@ -63,11 +63,9 @@ std::optional<double> Args::number(const std::string& name, double lo, double hi
   return parse_number(name, *v, lo, hi, "a number");
 }
 
-std::optional<double> Args::number_or_word(const std::string& name, const std::string& word, double lo, double hi,
-                                           bool& word_given) {
+std::optional<double> Args::number_or_word(const std::string& name, const std::string& word, double lo, double hi) {
   const auto v = value(name);
-  word_given = v && *v == word;
-  if (!v || word_given) return std::nullopt;
+  if (!v || *v == word) return std::nullopt;
   return parse_number(name, *v, lo, hi, "a number or " + word);
 }
 

@@ -29,10 +29,9 @@ class Args {
   /// Parsed numbers; UsageError when the value is not a number in [lo, hi].
   std::optional<double> number(const std::string& name, double lo, double hi, const std::string& alias = "");
   std::optional<long long> integer(const std::string& name, long long lo, long long hi);
-  /// A number in [lo, hi] or the word `word` (e.g. `--epsilon 0.01` or `--epsilon auto`): nothing when
-  /// absent or when it was the word, which sets `word_given`; UsageError for anything else.
-  std::optional<double> number_or_word(const std::string& name, const std::string& word, double lo, double hi,
-                                       bool& word_given);
+  /// A number in [lo, hi] or the word `word` (e.g. `--epsilon 0.01` or `--epsilon auto`, the word saying
+  /// what leaving the option out does): nothing when absent or the word; UsageError for anything else.
+  std::optional<double> number_or_word(const std::string& name, const std::string& word, double lo, double hi);
   /// The remaining non-option arguments; throws UsageError for options nobody asked for.
   std::vector<std::string> finish();
 

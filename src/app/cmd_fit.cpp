@@ -2,7 +2,6 @@
 #include "app/commands.h"
 #include "io/json.h"
 #include "app/fit_pipeline.h"
-#include "geom/surface_scale.h"
 #include "io/splat_ply.h"
 
 #include <chrono>
@@ -51,12 +50,9 @@ int cmd_fit(Args& args) {
   }
   const auto t0 = std::chrono::steady_clock::now();
   const auto output = args.value("output", "-o");
-  bool auto_word = false;  // `--epsilon auto` says what leaving it out does
-  std::optional<double> epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_word);
-  const bool auto_eps = !epsilon;
+  const std::optional<double> epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300);
   CoverParams cover;
-  bool auto_crease_word = false;  // `--crease-angle auto` says what leaving it out does
-  const std::optional<double> crease = args.number_or_word("crease-angle", "auto", 0.0, 180.0, auto_crease_word);
+  const std::optional<double> crease = args.number_or_word("crease-angle", "auto", 0.0, 180.0);
   cover.max_radius = args.number("max-radius", 0.0, 1e300).value_or(0.0);
   MeshSampling sampling;
   sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(0));
@@ -77,10 +73,7 @@ int cmd_fit(Args& args) {
   // Measured always (20k probes: a fraction of the fit's time) and printed, so that a user who gives
   // --epsilon sees what auto would have picked.
   const SurfaceScale scale = measure_surface_scale(points);
-  if (auto_eps) epsilon = auto_epsilon(scale);
-  cover.crease_angle_deg = crease ? *crease : auto_crease_angle(scale);
-  if (!(*epsilon > 0.0)) throw std::runtime_error("automatic epsilon: the samples have no spacing (all coincide?); pass --epsilon E");
-  const Cover result = fit_samples(points, cover, epsilon, quiet, cover.crease_angle_deg);
+  const Cover result = fit_samples(points, cover, epsilon, quiet, crease, &scale);
   write_splat_ply(*output, result.splats);
 
   std::printf("{\"input\":%s,\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"
@@ -92,7 +85,7 @@ int cmd_fit(Args& args) {
               (unsigned long long)read.normals_invalid, (unsigned long long)nstats.estimated, result.splats.size(),
               result.stats.clipped_splats, result.stats.clip_lines, result.stats.boundary_clip_lines,
               double(result.splats.size()) / double(points.size()), cover.epsilon,
-              auto_eps ? "auto" : "given", scale.noise, scale.spacing, scale.normal_noise_deg,
+              epsilon ? "given" : "auto", scale.noise, scale.spacing, scale.normal_noise_deg,
               scale.neighbor_angle_deg, cover.crease_angle_deg, crease ? "given" : "auto", seconds_since(t0));
   return 0;
 }

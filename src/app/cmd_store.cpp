@@ -140,11 +140,9 @@ int cmd_build(Args& args) {
   const auto output = args.value("output", "-o");
   if (const auto m = args.value("memory")) o.memory_bytes = parse_size(*m);
   o.threads = int(args.integer("threads", 1, 1024).value_or(0));
-  bool auto_word = false;  // `--epsilon auto` says what leaving it out does
-  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_word);
+  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300);
   if (o.epsilon && !(*o.epsilon > 0.0)) throw UsageError("--epsilon must be positive");
-  bool auto_crease_word = false;
-  o.crease_angle_deg = args.number_or_word("crease-angle", "auto", 0.0, 180.0, auto_crease_word);
+  o.crease_angle_deg = args.number_or_word("crease-angle", "auto", 0.0, 180.0);
   o.resume = args.flag("resume");
   o.force = args.flag("force");
   o.sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));

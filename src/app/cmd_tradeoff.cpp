@@ -150,8 +150,7 @@ int cmd_tradeoff(Args& args) {
   o.views = int(args.integer("views", 1, 64).value_or(o.views));
   o.inset = int(args.integer("inset", 0, 32).value_or(o.inset));
   o.repeat = int(args.integer("repeat", 1, 100).value_or(o.repeat));
-  bool auto_crease_word = false;
-  o.crease_angle_deg = args.number_or_word("crease-angle", "auto", 0.0, 180.0, auto_crease_word);
+  o.crease_angle_deg = args.number_or_word("crease-angle", "auto", 0.0, 180.0);
   o.quiet = o.render.quiet;
   o.reference_input = args.value_or("reference-input", "");
   const auto sse_list = args.value("sse"), budget_list = args.value("budgets");

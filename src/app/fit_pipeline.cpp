@@ -1,7 +1,6 @@
 #include "app/fit_pipeline.h"
 
 #include "app/progress.h"
-#include "geom/surface_scale.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -36,9 +35,10 @@ LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling
 }
 
 Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet,
-                  std::optional<double> crease_angle_deg) {
+                  std::optional<double> crease_angle_deg, const SurfaceScale* measured) {
   SurfaceScale scale;
-  if (!epsilon || !crease_angle_deg) scale = measure_surface_scale(points);
+  if (measured) scale = *measured;
+  else if (!epsilon || !crease_angle_deg) scale = measure_surface_scale(points);
   params.epsilon = epsilon ? *epsilon : auto_epsilon(scale);
   params.crease_angle_deg = crease_angle_deg ? *crease_angle_deg : auto_crease_angle(scale, CoverParams{}.crease_angle_deg);
   if (!(params.epsilon > 0.0))

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "geom/normal_estimation.h"
+#include "geom/surface_scale.h"
 #include "io/point_source.h"
 #include "splat/cover.h"
 
@@ -23,9 +24,10 @@ struct LoadedSamples {
 LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling, int k, bool quiet);
 
 /// Covers the samples within `epsilon` with creases at `crease_angle_deg`; none: geom/surface_scale.h's
-/// auto_epsilon and auto_crease_angle, from the samples' measured noise, spacing and neighbouring normals
-/// (measured once, only when one is missing). The values used are written back into params.
+/// auto_epsilon and auto_crease_angle, from the samples' noise, spacing and neighbouring normals (`measured`
+/// when the caller has it, else measured here once, only when one is missing). The values used are written
+/// back into params. Throws runtime_error when the automatic tolerance comes out 0 (all samples coincide).
 Cover fit_samples(const PointSet& points, CoverParams& params, std::optional<double> epsilon, bool quiet,
-                  std::optional<double> crease_angle_deg = std::nullopt);
+                  std::optional<double> crease_angle_deg = std::nullopt, const SurfaceScale* measured = nullptr);
 
 }  // namespace ps::app

@@ -65,8 +65,7 @@ RenderOptions parse_render_options(Args& args) {
       throw UsageError(std::string("--mode: ") + e.what() + " or mesh");
     }
   }
-  bool auto_word = false;  // `--epsilon auto` is the default
-  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300, auto_word);
+  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300);
   const auto samples = args.integer("samples", 1, 1ll << 40);
   o.samples_given = samples.has_value();
   o.sampling.samples = std::uint64_t(samples.value_or(100000));

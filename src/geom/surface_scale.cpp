@@ -14,11 +14,9 @@ namespace {
 
 constexpr double kDegrees = 180.0 / 3.14159265358979323846;
 
-/// Unit normal of the least-squares plane through the k nearest samples of q (zero when degenerate).
-glm::dvec3 plane_normal(const KdTree& tree, const std::vector<glm::dvec3>& positions, const glm::dvec3& q,
-                        std::size_t k) {
-  thread_local std::vector<Neighbor> nb;
-  tree.knn(q, k, nb);
+/// Eigen decomposition of the scatter of the neighbours about their mean: the least-squares plane's normal
+/// is vectors[2], the sum of squared distances from it values[2].
+SymEigen3 scatter(const std::vector<glm::dvec3>& positions, const std::vector<Neighbor>& nb) {
   glm::dvec3 mean(0.0);
   for (const Neighbor& r : nb) mean += positions[r.index];
   mean /= double(nb.size());
@@ -27,7 +25,15 @@ glm::dvec3 plane_normal(const KdTree& tree, const std::vector<glm::dvec3>& posit
     const glm::dvec3 d = positions[r.index] - mean;
     cov += glm::outerProduct(d, d);
   }
-  const SymEigen3 e = sym_eigen3(cov);
+  return sym_eigen3(cov);
+}
+
+/// Unit normal of the least-squares plane through the k nearest samples of q (zero when degenerate).
+glm::dvec3 plane_normal(const KdTree& tree, const std::vector<glm::dvec3>& positions, const glm::dvec3& q,
+                        std::size_t k) {
+  thread_local std::vector<Neighbor> nb;
+  tree.knn(q, k, nb);
+  const SymEigen3 e = scatter(positions, nb);
   return e.values[1] > 1e-12 * e.values[0] ? e.vectors[2] : glm::dvec3(0.0);
 }
 
@@ -47,16 +53,8 @@ SurfaceScale measure_surface_scale(const PointSet& points, int k, std::size_t ma
   tbb::parallel_for(std::size_t(0), probes, [&](std::size_t p) {
     std::vector<Neighbor> nb;
     tree.knn(points.positions[p * step], std::size_t(k), nb);
-    glm::dvec3 mean(0.0);
-    for (const Neighbor& q : nb) mean += points.positions[q.index];
-    mean /= double(nb.size());
-    glm::dmat3 cov(0.0);
-    for (const Neighbor& q : nb) {
-      const glm::dvec3 d = points.positions[q.index] - mean;
-      cov += glm::outerProduct(d, d);
-    }
     // The smallest eigenvalue of the scatter is the sum of squared distances from the best plane.
-    const SymEigen3 eig = sym_eigen3(cov);
+    const SymEigen3 eig = scatter(points.positions, nb);
     const double residual = std::max(eig.values[2], 0.0);
     noise[p] = nb.size() > 3 ? std::sqrt(residual / double(nb.size() - 3)) : 0.0;
     if (!angle.empty()) {

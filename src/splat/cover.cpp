@@ -315,28 +315,24 @@ class CoverBuilder {
     double inside[kDirections], around[kDirections];
     // (and at least twice the 8th-neighbour distance, 4 margins: a splat of a few samples is no wider)
     const double reach = std::max(kAround * std::max(s.radius_u(), s.radius_v()), 4.0 * margin);
-    tree_.radius(s.center, std::sqrt(reach * reach + slab * slab), near_, false);  // support lines: any order
     uv_in_.clear();
     uv_around_.clear();
-    for (const Neighbor& nb : near_) {
-      const glm::dvec3& p = pts_.positions[nb.index];
-      if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
-      const glm::dvec2 uv = s.params(p);
-      const glm::dvec2 xy = uv * glm::dvec2(s.radius_u(), s.radius_v());  // in the plane, object units
-      if (glm::dot(xy, xy) > reach * reach) continue;
-      uv_around_.push_back(uv);
-      if (s.covers(p)) uv_in_.push_back(uv);
-    }
-    if (context_.tree) {  // the surface beyond the set's own samples counts as surface that goes on
-      context_.tree->radius(s.center, std::sqrt(reach * reach + slab * slab), near_, false);
+    // The samples in the slab around the plane out to `reach`: all count for `around`, the set's own ones
+    // under the footprint for `inside`; the context's (surface beyond the set) only for `around`.
+    auto gather = [&](const KdTree& tree, const std::vector<glm::dvec3>& positions, bool own) {
+      tree.radius(s.center, std::sqrt(reach * reach + slab * slab), near_, false);  // support lines: any order
       for (const Neighbor& nb : near_) {
-        const glm::dvec3& p = (*context_.positions)[nb.index];
+        const glm::dvec3& p = positions[nb.index];
         if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
         const glm::dvec2 uv = s.params(p);
-        const glm::dvec2 xy = uv * glm::dvec2(s.radius_u(), s.radius_v());
-        if (glm::dot(xy, xy) <= reach * reach) uv_around_.push_back(uv);
+        const glm::dvec2 xy = uv * glm::dvec2(s.radius_u(), s.radius_v());  // in the plane, object units
+        if (glm::dot(xy, xy) > reach * reach) continue;
+        uv_around_.push_back(uv);
+        if (own && s.covers(p)) uv_in_.push_back(uv);
       }
-    }
+    };
+    gather(tree_, pts_.positions, true);
+    if (context_.tree) gather(*context_.tree, *context_.positions, false);
     support_along(uv_in_, dirs, inside);
     support_along(uv_around_, dirs, around);
     while (s.clip_count() < 2 && !probe_.empty()) {

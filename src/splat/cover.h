@@ -49,16 +49,6 @@ struct Cover {
   CoverStats stats;
 };
 
-/// Greedy region-growing cover. Seeds are taken in Morton order among the samples not yet covered; each
-/// grows a disk over the k-nearest-neighbour graph (nearest to the seed first, never across a crease edge)
-/// while the least-squares plane of the disk's samples stays within epsilon of all of them, their normals
-/// stay within the crease angle of it, and the disk is not truncated by a boundary. The disk's samples
-/// get one splat (fit_splat), clipped where samples across a crease edge show the other side's plane, and
-/// with the clip lines left free, where the ellipse reaches over a boundary of the data (no sample within
-/// epsilon of its plane beyond the line, which sits a margin outside the last ones).
-/// Splats may overlap (the samples of neighbouring clusters are shared, as in the paper).
-/// `points.normals` may be empty (flat splats, no creases) or hold zero (unknown) normals; colours are
-/// averaged per cluster when present. Deterministic. `progress(done, total)` is called now and then.
 /// Samples around the set being covered that it need not cover (in a store build: the rest of the chunk
 /// and its halo, around one node's samples): where they continue the surface past the set's own samples,
 /// the footprint is not at an edge of the data and gets no boundary clip line there. A node's border is
@@ -69,6 +59,18 @@ struct CoverContext {
   const KdTree* tree = nullptr;
 };
 
+/// Greedy region-growing cover. Seeds are taken in Morton order among the samples not yet covered; each
+/// grows a disk over the k-nearest-neighbour graph (nearest to the seed first, never across a crease edge)
+/// while the least-squares plane of the disk's samples stays within epsilon of all of them and faces the way
+/// they do (their sign-aligned mean normal within the crease angle of its own), and the disk is not
+/// truncated by a boundary. The disk's samples
+/// get one splat (fit_splat), clipped where samples across a crease edge show the other side's plane, and
+/// with the clip lines left free, where the ellipse reaches over a boundary of the data (no sample within
+/// epsilon of its plane beyond the line, which sits a margin outside the last ones; `context` samples
+/// count as data there too).
+/// Splats may overlap (the samples of neighbouring clusters are shared, as in the paper).
+/// `points.normals` may be empty (flat splats, no creases) or hold zero (unknown) normals; colours are
+/// averaged per cluster when present. Deterministic. `progress(done, total)` is called now and then.
 Cover cover_point_set(const PointSet& points, const CoverParams& params,
                       const std::function<void(std::size_t, std::size_t)>& progress = {},
                       const CoverContext& context = {});

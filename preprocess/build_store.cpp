@@ -221,20 +221,21 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     }
     {
       Phase phase(progress, report, "distribute");
-      // Inputs with missing normals need neighbours from across chunk borders: a halo of 1/8 counting cell
-      // (the 16 nearest neighbours of a cell's samples lie within it unless the cell holds under ~64).
-      // Others get 4 sample spacings (estimated per chunk as its side over the root of its count, a surface
-      // crossing it; the median), between 1/32 and 1/8 cell: the leaves' covers then see the surface go on
-      // past the chunk's faces and put no boundary clip lines there (a boundary clip sits a margin, half
-      // an 8th-neighbour distance, beyond the last samples).
+      // Each chunk's halo: kHaloSpacings of its own sample spacing (its side over the root of its count, a
+      // surface crossing it), at most 1/8 counting cell. Wide enough for the 16 nearest neighbours of its
+      // border samples (2.3 spacings on a uniformly sampled surface, so 3.5x sparser samples still find
+      // theirs) and for the leaves' covers to see the surface go on past the chunk's faces, so that no
+      // boundary clip lines go there (they look 1.5 splat radii out; a leaf splat at the default
+      // tolerance spans 2-3 spacings). The halo was 1/8 counting cell for inputs without normals: 61% of
+      // the samples again on the 2M terrain, each estimated and searched, for neighbours 40 spacings out.
+      constexpr double kHaloSpacings = 4.0;
       const double cell = plan.cube.size / double(1ull << plan.count_level);
-      std::vector<double> spacings;
+      std::vector<double> halo(plan.chunks.size(), 0.0);
       for (std::size_t c = 0; c < plan.chunks.size(); ++c)
-        if (plan.counts[c] > 0)
-          spacings.push_back(plan.cube.size / double(1ull << plan.chunks[c].level) / std::sqrt(double(plan.counts[c])));
-      std::sort(spacings.begin(), spacings.end());
-      const double spacing = spacings.empty() ? 0.0 : spacings[spacings.size() / 2];
-      const double halo = estimates_normals ? cell / 8.0 : std::clamp(4.0 * spacing, cell / 32.0, cell / 8.0);
+        if (plan.counts[c] > 0) {
+          const double side = plan.cube.size / double(1ull << plan.chunks[c].level);
+          halo[c] = std::min(kHaloSpacings * side / std::sqrt(double(plan.counts[c])), cell / 8.0);
+        }
       distribute(inputs, plan, points_dir, std::size_t(options.memory_bytes / 4), halo,
                  [&](std::uint64_t n) { phase.update(n, scan.points); });
       phase.finish(scan.points);

@@ -110,11 +110,13 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
 }
 
 void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string& dir, std::size_t buffer_bytes,
-                double halo, const std::function<void(std::uint64_t)>& progress) {
+                const std::vector<double>& halo, const std::function<void(std::uint64_t)>& progress) {
   const int level = plan.count_level;
   const StoreCube frame = local_frame(plan.cube);  // the samples arrive in it (stream_inputs' frame_origin)
   const std::size_t n = plan.chunks.size();
-  std::vector<std::vector<std::uint8_t>> buffers(halo > 0.0 ? 2 * n : n);  // [n, 2n): halos
+  if (!halo.empty() && halo.size() != n) throw std::invalid_argument("distribute: one halo width per chunk");
+  const double widest = halo.empty() ? 0.0 : *std::max_element(halo.begin(), halo.end());
+  std::vector<std::vector<std::uint8_t>> buffers(widest > 0.0 ? 2 * n : n);  // [n, 2n): halos
   // The budget split evenly; at least one record each (so a huge chunk count costs flushes, not memory).
   const std::size_t per_buffer = std::max<std::size_t>(kRawPointBytes, buffer_bytes / buffers.size());
   auto flush = [&](std::size_t i) {
@@ -155,16 +157,22 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
         std::uint32_t* t = &targets[i * kSlots];
         const std::size_t c = find_chunk(p);
         t[0] = std::uint32_t(c);
-        if (halo <= 0.0 || c == n) continue;
-        // Near a counting cell's face, the point may sit within `halo` of other chunks: copy it there.
+        if (widest <= 0.0 || c == n) continue;
+        // Near a counting cell's face, the point may sit within the widest halo of other chunks. The 27
+        // probes (a grid of step `widest` over the cube of that half-width) meet every chunk box the cube
+        // meets, as boxes are at least a cell wide; each found chunk takes the point if it lies within
+        // that chunk's own width.
         const glm::dvec3 f = glm::fract(p / cell) * cell;
-        if (glm::all(glm::greaterThan(f, glm::dvec3(halo))) && glm::all(glm::lessThan(f, glm::dvec3(cell - halo)))) continue;
+        if (glm::all(glm::greaterThan(f, glm::dvec3(widest))) && glm::all(glm::lessThan(f, glm::dvec3(cell - widest)))) continue;
         std::size_t count = 1;
         for (int dz = -1; dz <= 1; ++dz)
           for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
-              const std::size_t h = find_chunk(p + halo * glm::dvec3(dx, dy, dz));
+              const std::size_t h = find_chunk(p + widest * glm::dvec3(dx, dy, dz));
               if (h == n || std::find(t, t + count, std::uint32_t(h)) != t + count) continue;
+              const Bounds box = frame.box(plan.chunks[h]);
+              const glm::dvec3 gap = glm::max(glm::max(box.min - p, p - box.max), glm::dvec3(0.0));
+              if (std::max({gap.x, gap.y, gap.z}) > halo[h]) continue;
               if (count < kSlots) t[count++] = std::uint32_t(h);
             }
       }

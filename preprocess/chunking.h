@@ -44,11 +44,13 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
                       const std::function<void(std::uint64_t)>& progress = {});
 
 /// Distribution pass: streams the inputs once more and appends every sample, as a raw 40-byte record
-/// in the cube's own frame (`local_frame`), to `dir`/<chunk index>.raw. With `halo` > 0 every sample within `halo` of another chunk also goes to
-/// that chunk's `dir`/<chunk index>.halo (neighbours across chunk borders, for normal estimation).
+/// in the cube's own frame (`local_frame`), to `dir`/<chunk index>.raw. `halo` is empty or one width per
+/// chunk (each at most 1/8 counting cell): every sample of another chunk within `halo[c]` of chunk c's box
+/// (per axis) also goes to `dir`/<c>.halo (neighbours across chunk borders, for normal estimation and the
+/// covers' context).
 /// Buffers hold at most `buffer_bytes` in all. Files are complete when it returns (the caller marks the
 /// phase done).
 void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string& dir, std::size_t buffer_bytes,
-                double halo, const std::function<void(std::uint64_t)>& progress = {});
+                const std::vector<double>& halo, const std::function<void(std::uint64_t)>& progress = {});
 
 }  // namespace ps

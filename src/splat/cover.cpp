@@ -38,6 +38,24 @@ void support_along(std::vector<glm::dvec2>& pts, const std::array<glm::dvec2, K>
     for (const glm::dvec2& h : hull) out[k] = std::max(out[k], glm::dot(dirs[k], h));
 }
 
+// Splat::params and Splat::covers for many points against one splat: the same arithmetic (so the same
+// bits), with the axes converted and their squared lengths computed once instead of per point.
+struct SplatParams {
+  explicit SplatParams(const Splat& s)
+      : splat(s), center(s.center), au(s.axis_u), av(s.axis_v), uu(glm::dot(au, au)), vv(glm::dot(av, av)) {}
+  glm::dvec2 operator()(const glm::dvec3& q) const {
+    const glm::dvec3 d = q - center;
+    return {uu > 0.0 ? glm::dot(au, d) / uu : 0.0, vv > 0.0 ? glm::dot(av, d) / vv : 0.0};
+  }
+  /// Splat::covers(q) given q's parameters `uv`.
+  bool covers(const glm::dvec2& uv) const {
+    return uu > 0.0 && vv > 0.0 && glm::dot(uv, uv) <= 1.0 && splat.kept_by_clips(uv.x, uv.y);
+  }
+  const Splat& splat;
+  glm::dvec3 center, au, av;
+  double uu, vv;
+};
+
 class CoverBuilder {
  public:
   CoverBuilder(const PointSet& points, const CoverParams& params, const CoverContext& context)
@@ -296,12 +314,15 @@ class CoverBuilder {
     // those counted below) and stop when even that leaves every line so near the rim that its cap of the
     // whole disc, acos c - c sqrt(1 - c^2) over pi, is under half of kMinCut of what the ellipse keeps
     // (the other half covers the probe pattern's rounding). Saves the wider search for most splats, same result.
+    const SplatParams frame(s);
     {
       double low[kDirections];
       uv_in_.clear();
       for (const Neighbor& nb : found_) {
         const glm::dvec3& p = pts_.positions[nb.index];
-        if (std::abs(glm::dot(np, p - s.center)) <= slab && s.covers(p)) uv_in_.push_back(s.params(p));
+        if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
+        const glm::dvec2 uv = frame(p);
+        if (frame.covers(uv)) uv_in_.push_back(uv);
       }
       support_along(uv_in_, dirs, low);
       const double kept = double(probe_.size()) / double(pattern.size());
@@ -318,21 +339,24 @@ class CoverBuilder {
     uv_in_.clear();
     uv_around_.clear();
     // The samples in the slab around the plane out to `reach`: all count for `around`, the set's own ones
-    // under the footprint for `inside`; the context's (surface beyond the set) only for `around`.
-    auto gather = [&](const KdTree& tree, const std::vector<glm::dvec3>& positions, bool own) {
+    // under the footprint for `inside`; the context's (surface beyond the set) only for `around`. The
+    // context holds every sample of the set (a node's samples and representatives are samples of its
+    // chunk), so with a context the set's own gather feeds `inside` alone: the support values are the same.
+    const glm::dvec2 radii(s.radius_u(), s.radius_v());
+    auto gather = [&](const KdTree& tree, const std::vector<glm::dvec3>& positions, bool inside_set, bool around_set) {
       tree.radius(s.center, std::sqrt(reach * reach + slab * slab), near_, false);  // support lines: any order
       for (const Neighbor& nb : near_) {
         const glm::dvec3& p = positions[nb.index];
         if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
-        const glm::dvec2 uv = s.params(p);
-        const glm::dvec2 xy = uv * glm::dvec2(s.radius_u(), s.radius_v());  // in the plane, object units
+        const glm::dvec2 uv = frame(p);
+        const glm::dvec2 xy = uv * radii;  // in the plane, object units
         if (glm::dot(xy, xy) > reach * reach) continue;
-        uv_around_.push_back(uv);
-        if (own && s.covers(p)) uv_in_.push_back(uv);
+        if (around_set) uv_around_.push_back(uv);
+        if (inside_set && frame.covers(uv)) uv_in_.push_back(uv);
       }
     };
-    gather(tree_, pts_.positions, true);
-    if (context_.tree) gather(*context_.tree, *context_.positions, false);
+    gather(tree_, pts_.positions, true, !context_.tree);
+    if (context_.tree) gather(*context_.tree, *context_.positions, false, true);
     support_along(uv_in_, dirs, inside);
     support_along(uv_around_, dirs, around);
     while (s.clip_count() < 2 && !probe_.empty()) {
@@ -365,15 +389,23 @@ class CoverBuilder {
   bool add_crease_clips(Splat& s, std::size_t m) {
     other_.clear();
     const glm::dvec3 np = s.plane_normal();
-    tree_.radius(s.center, std::max(s.radius_u(), s.radius_v()), found_);  // reused by mark_covered
+    // Unsorted (mark_covered and the boundary clips' bound do not care); only the few witnesses below
+    // are put in nearest-first order, which the grouping depends on.
+    tree_.radius(s.center, std::max(s.radius_u(), s.radius_v()), found_, false);  // reused by mark_covered
     if (!pts_.has_normals()) return true;
+    const SplatParams frame(s);
+    witnesses_.clear();
     for (const Neighbor& nb : found_) {
       const std::uint32_t j = nb.index;
       if (stamp_[j] == cur_ && rank_[j] != kNone && rank_[j] < m) continue;  // in the cluster
       if (!witness_[j] || std::abs(glm::dot(unit_[j], np)) >= cos_crease_) continue;
-      const glm::dvec2 uv = s.params(pts_.positions[j]);
-      if (glm::dot(uv, uv) <= 1.0) other_.push_back(j);
+      const glm::dvec2 uv = frame(pts_.positions[j]);
+      if (glm::dot(uv, uv) <= 1.0) witnesses_.push_back(nb);
     }
+    std::sort(witnesses_.begin(), witnesses_.end(), [](const Neighbor& a, const Neighbor& b) {
+      return a.distance_sq < b.distance_sq || (a.distance_sq == b.distance_sq && a.index < b.index);
+    });
+    for (const Neighbor& nb : witnesses_) other_.push_back(nb.index);
     bool all_held = true;
     while (!other_.empty()) {
       // One side = similar normal (up to sign) and near the same plane: opposite faces of a thin part
@@ -404,10 +436,11 @@ class CoverBuilder {
   std::size_t mark_covered(const Splat& s) {
     std::size_t added = 0;
     const glm::dvec3 np = s.plane_normal();
+    const SplatParams frame(s);
     auto take = [&](std::uint32_t i) {
       if (covered_[i]) return;
       const glm::dvec3& p = pts_.positions[i];
-      if (std::abs(glm::dot(np, p - s.center)) <= params_.epsilon && s.covers(p)) {
+      if (std::abs(glm::dot(np, p - s.center)) <= params_.epsilon && frame.covers(frame(p))) {
         covered_[i] = 1;
         ++added;
       }
@@ -436,7 +469,7 @@ class CoverBuilder {
   std::vector<std::uint32_t> stamp_, rank_;
   std::uint32_t cur_ = 0;
   std::vector<std::uint32_t> visit_, other_;
-  std::vector<Neighbor> found_, near_;
+  std::vector<Neighbor> found_, near_, witnesses_;
   std::vector<PrefixSums> sums_;  // sums_[r]: over visit_[0..r]
   std::vector<glm::dvec3> pos_;
   std::vector<glm::vec3> nrm_;

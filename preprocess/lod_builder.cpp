@@ -60,14 +60,15 @@ struct Builder {
   // centre <= extent / 131070, plane normal <= 6.5e-5 rad, which the radius cap of 1000 tolerances keeps
   // below 7% of it), and grows the radii past the encoding's rounding, so decoded splats still cover
   // their samples within `epsilon`.
-  NodeOutput fit(const NodeKey& key, const PointSet& samples, double epsilon, double spacing, bool creases = true) {
+  NodeOutput fit(const NodeKey& key, const PointSet& samples, double epsilon, double spacing, bool creases = true,
+                 const CoverIndex* index = nullptr) {
     NodeOutput node;
     node.key = key;
     CoverParams cp = params.cover;
     if (!creases) cp.crease_angle_deg = 180.0;  // |cos| >= -1 always: no crease edges, no clip lines
     cp.epsilon = 0.9 * epsilon;
     cp.max_radius = cp.max_radius > 0.0 ? std::min(cp.max_radius, 1000.0 * epsilon) : 1000.0 * epsilon;
-    node.splats = cover_point_set(samples, cp, {}, context).splats;
+    node.splats = cover_point_set(samples, cp, {}, context, index).splats;
     const double extent = cube.size / double(1ull << key.level);
     for (Splat& s : node.splats) reserve_for_quantization(s, extent);
     node.geometric_error = float(epsilon);
@@ -172,12 +173,13 @@ struct Builder {
   // The refitting schedule of LodParams::reduction. Deterministic: it depends only on the counts.
   NodeOutput fit_inner(const NodeKey& key, const PointSet& reps, double tolerance, double spacing, double size,
                        std::size_t child_splats) {
-    NodeOutput best = fit(key, reps, tolerance, spacing);
+    const CoverIndex index(reps.positions, params.cover.neighbors);  // the same for every refit below
+    NodeOutput best = fit(key, reps, tolerance, spacing, true, &index);
     if (params.reduction <= 0.0) return best;
     const double budget = double(child_splats) / params.reduction;
     auto within = [&](const NodeOutput& n) { return double(n.splats.size()) <= budget; };
     if (within(best) || 2.0 * tolerance > size) return best;
-    NodeOutput wider = fit(key, reps, 2.0 * tolerance, spacing);
+    NodeOutput wider = fit(key, reps, 2.0 * tolerance, spacing, true, &index);
     if (wider.splats.size() < best.splats.size()) best = std::move(wider);
     if (within(best)) return best;
     // Without sharp features the count falls as the tolerance grows: bisect for the smallest scale
@@ -188,7 +190,7 @@ struct Builder {
     std::optional<NodeOutput> smallest;
     while (lo <= hi) {
       const int mid = (lo + hi) / 2;
-      NodeOutput loose = fit(key, reps, kScales[mid] * tolerance, spacing, false);
+      NodeOutput loose = fit(key, reps, kScales[mid] * tolerance, spacing, false, &index);
       if (within(loose)) {
         smallest = std::move(loose);
         hi = mid - 1;

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace ps {
 
@@ -27,16 +28,21 @@ std::optional<ClipLine> crease_clip_line(const Splat& splat, const glm::dvec3& o
 
   // Keep the side where the splat's own samples lie (their mean decides; the line is then moved so that
   // none of them is clipped).
+  // One pass: w = a u + b v per sample (Splat::params' arithmetic, the frame converted once). Negating a
+  // and b negates w exactly, so the second loop needs no second projection.
+  thread_local std::vector<double> w;
+  w.resize(own_samples.size());
+  const glm::dvec3 au(splat.axis_u), av(splat.axis_v);
+  const double uu = glm::dot(au, au), vv = glm::dot(av, av);
   double mean = 0.0;
-  for (const auto& q : own_samples) {
-    const glm::dvec2 uv = splat.params(q);
-    mean += a * uv.x + b * uv.y + c;
+  for (std::size_t i = 0; i < own_samples.size(); ++i) {
+    const glm::dvec3 d = own_samples[i] - splat.center;
+    w[i] = a * (glm::dot(au, d) / uu) + b * (glm::dot(av, d) / vv);
+    mean += w[i] + c;
   }
+  const double sign = mean < 0.0 ? -1.0 : 1.0;
   if (mean < 0.0) a = -a, b = -b, c = -c;
-  for (const auto& q : own_samples) {
-    const glm::dvec2 uv = splat.params(q);
-    c = std::max(c, -(a * uv.x + b * uv.y));
-  }
+  for (const double wi : w) c = std::max(c, -(sign * wi));
   c += 1e-5;  // so that no own sample is clipped after the line is rounded to float
   if (c >= 1.0 || c <= -1.0) return std::nullopt;  // misses the ellipse, or would clip all of it
   return ClipLine{float(a), float(b), float(c)};

@@ -20,6 +20,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
+#include <stdexcept>
 #include <queue>
 
 namespace ps {
@@ -58,9 +60,8 @@ struct SplatParams {
 
 class CoverBuilder {
  public:
-  CoverBuilder(const PointSet& points, const CoverParams& params, const CoverContext& context)
-      : pts_(points), params_(params), context_(context), tree_(points.positions),
-        graph_(build_neighbor_graph(points.positions, tree_, params.neighbors)),
+  CoverBuilder(const PointSet& points, const CoverParams& params, const CoverContext& context, const CoverIndex& index)
+      : pts_(points), params_(params), context_(context), tree_(index.tree()), graph_(index.graph()),
         cos_crease_(std::cos(params.crease_angle_deg * std::numbers::pi / 180.0)),
         covered_(points.size(), 0), stamp_(points.size(), 0), rank_(points.size(), kNone) {
     if (points.has_normals()) unit_ = feature_normals();
@@ -461,8 +462,8 @@ class CoverBuilder {
   const PointSet& pts_;
   const CoverParams& params_;
   CoverContext context_;
-  KdTree tree_;
-  NeighborGraph graph_;
+  const KdTree& tree_;
+  const NeighborGraph& graph_;
   double cos_crease_;
   std::vector<glm::dvec3> unit_;
   std::vector<std::uint8_t> covered_, witness_;
@@ -479,10 +480,18 @@ class CoverBuilder {
 
 }  // namespace
 
+CoverIndex::CoverIndex(const std::vector<glm::dvec3>& positions, int neighbors)
+    : positions_(&positions), tree_(positions), graph_(build_neighbor_graph(positions, tree_, neighbors)) {}
+
 Cover cover_point_set(const PointSet& points, const CoverParams& params,
-                      const std::function<void(std::size_t, std::size_t)>& progress, const CoverContext& context) {
+                      const std::function<void(std::size_t, std::size_t)>& progress, const CoverContext& context,
+                      const CoverIndex* index) {
   if (points.empty()) return {};
-  CoverBuilder builder(points, params, context);
+  std::optional<CoverIndex> own;
+  if (!index) index = &own.emplace(points.positions, params.neighbors);
+  if (index->positions() != &points.positions || index->graph().k != params.neighbors)
+    throw std::invalid_argument("cover_point_set: the index was built for other points or another neighbour count");
+  CoverBuilder builder(points, params, context, *index);
   return builder.run(progress);
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "geom/kdtree.h"
+#include "geom/neighbor_graph.h"
 #include "geom/point_set.h"
 #include "splat/splat.h"
 #include "splat/splat_fit.h"
@@ -59,6 +60,22 @@ struct CoverContext {
   const KdTree* tree = nullptr;
 };
 
+/// The neighbour structures of a point set that a cover grows over (its k-d tree and k-nearest-neighbour
+/// graph), built once and shared by covers of the same points at several tolerances (a store node's
+/// refits: up to five covers of one set of representatives). `positions` must outlive it, unchanged.
+class CoverIndex {
+ public:
+  CoverIndex(const std::vector<glm::dvec3>& positions, int neighbors);
+  const std::vector<glm::dvec3>* positions() const { return positions_; }
+  const KdTree& tree() const { return tree_; }
+  const NeighborGraph& graph() const { return graph_; }
+
+ private:
+  const std::vector<glm::dvec3>* positions_;
+  KdTree tree_;
+  NeighborGraph graph_;
+};
+
 /// Greedy region-growing cover. Seeds are taken in Morton order among the samples not yet covered; each
 /// grows a disk over the k-nearest-neighbour graph (nearest to the seed first, never across a crease edge)
 /// while the least-squares plane of the disk's samples stays within epsilon of all of them and faces the way
@@ -71,8 +88,10 @@ struct CoverContext {
 /// Splats may overlap (the samples of neighbouring clusters are shared, as in the paper).
 /// `points.normals` may be empty (flat splats, no creases) or hold zero (unknown) normals; colours are
 /// averaged per cluster when present. Deterministic. `progress(done, total)` is called now and then.
+/// `index`, when given, must have been built on `points.positions` with `params.neighbors` (else
+/// std::invalid_argument); the result is the same with or without it.
 Cover cover_point_set(const PointSet& points, const CoverParams& params,
                       const std::function<void(std::size_t, std::size_t)>& progress = {},
-                      const CoverContext& context = {});
+                      const CoverContext& context = {}, const CoverIndex* index = nullptr);
 
 }  // namespace ps

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <stdexcept>
 
 namespace ps {
 namespace {
@@ -145,6 +146,35 @@ TEST(Cover, DeterministicAndWorksWithoutNormals) {
   pts.normals.clear();
   const Cover n = cover_point_set(pts, params);
   EXPECT_EQ(uncovered(pts, n.splats, 2e-3), 0u);
+}
+
+TEST(Cover, SharedIndexGivesTheSameCoverAtEveryTolerance) {
+  // One CoverIndex serves covers of the same points at several tolerances and crease angles (a node's
+  // refits): each must be the splats a cover that built its own index makes, and an index built for
+  // other points or another neighbour count is refused.
+  const PointSet pts = sample_analytic(AnalyticSurface::cube, 6000, 9);
+  const CoverIndex index(pts.positions, CoverParams{}.neighbors);
+  for (const double eps : {1e-3, 4e-3, 1.6e-2})
+    for (const double crease : {40.0, 180.0}) {
+      CoverParams params;
+      params.epsilon = eps;
+      params.crease_angle_deg = crease;
+      const Cover own = cover_point_set(pts, params), shared = cover_point_set(pts, params, {}, {}, &index);
+      ASSERT_EQ(own.splats.size(), shared.splats.size()) << eps << " " << crease;
+      for (std::size_t i = 0; i < own.splats.size(); ++i) {
+        EXPECT_EQ(own.splats[i].center, shared.splats[i].center);
+        EXPECT_EQ(own.splats[i].axis_u, shared.splats[i].axis_u);
+        EXPECT_EQ(own.splats[i].axis_v, shared.splats[i].axis_v);
+        EXPECT_EQ(own.splats[i].clip_count(), shared.splats[i].clip_count());
+      }
+      EXPECT_EQ(uncovered(pts, shared.splats, eps), 0u);
+    }
+  CoverParams params;
+  params.epsilon = 1e-3;
+  const PointSet other = sample_analytic(AnalyticSurface::cube, 6000, 10);
+  EXPECT_THROW(cover_point_set(other, params, {}, {}, &index), std::invalid_argument);
+  params.neighbors = 12;
+  EXPECT_THROW(cover_point_set(pts, params, {}, {}, &index), std::invalid_argument);
 }
 
 TEST(Cover, EpsilonZeroStillCoversEverything) {

@@ -23,7 +23,8 @@ bool is_known(const glm::vec3& n) {
 }
 
 /// Binary min-heap of sample indices keyed by `key[index]`, ties broken by the smaller index, with
-/// decrease-key.
+/// decrease-key. Each entry carries a copy of its key, so sifting reads the heap array alone instead of
+/// one random access into `key` per comparison (the heap spans millions of samples).
 class IndexedHeap {
  public:
   IndexedHeap(const std::vector<double>& key, std::size_t n) : key_(key), pos_(n, kNone) {}
@@ -34,55 +35,59 @@ class IndexedHeap {
   void push_or_decrease(std::uint32_t v) {
     if (pos_[v] == kNone) {
       pos_[v] = std::uint32_t(heap_.size());
-      heap_.push_back(v);
+      heap_.push_back({key_[v], v});
+    } else {
+      heap_[pos_[v]].key = key_[v];
     }
     up(pos_[v]);
   }
 
   std::uint32_t pop() {
-    const std::uint32_t top = heap_.front();
+    const std::uint32_t top = heap_.front().v;
     pos_[top] = kNone;
-    const std::uint32_t last = heap_.back();
+    const Entry last = heap_.back();
     heap_.pop_back();
     if (!heap_.empty()) {
       heap_[0] = last;
-      pos_[last] = 0;
+      pos_[last.v] = 0;
       down(0);
     }
     return top;
   }
 
  private:
-  bool less(std::uint32_t a, std::uint32_t b) const {
-    return key_[a] < key_[b] || (key_[a] == key_[b] && a < b);
-  }
-  void place(std::size_t i, std::uint32_t v) {
-    heap_[i] = v;
-    pos_[v] = std::uint32_t(i);
+  struct Entry {
+    double key;
+    std::uint32_t v;
+  };
+  static bool less(const Entry& a, const Entry& b) { return a.key < b.key || (a.key == b.key && a.v < b.v); }
+  void place(std::size_t i, const Entry& e) {
+    heap_[i] = e;
+    pos_[e.v] = std::uint32_t(i);
   }
   void up(std::size_t i) {
-    const std::uint32_t v = heap_[i];
-    while (i > 0 && less(v, heap_[(i - 1) / 2])) {
+    const Entry e = heap_[i];
+    while (i > 0 && less(e, heap_[(i - 1) / 2])) {
       place(i, heap_[(i - 1) / 2]);
       i = (i - 1) / 2;
     }
-    place(i, v);
+    place(i, e);
   }
   void down(std::size_t i) {
-    const std::uint32_t v = heap_[i];
+    const Entry e = heap_[i];
     for (;;) {
       std::size_t c = 2 * i + 1;
       if (c >= heap_.size()) break;
       if (c + 1 < heap_.size() && less(heap_[c + 1], heap_[c])) ++c;
-      if (!less(heap_[c], v)) break;
+      if (!less(heap_[c], e)) break;
       place(i, heap_[c]);
       i = c;
     }
-    place(i, v);
+    place(i, e);
   }
 
   const std::vector<double>& key_;
-  std::vector<std::uint32_t> heap_;
+  std::vector<Entry> heap_;
   std::vector<std::uint32_t> pos_;
 };
 

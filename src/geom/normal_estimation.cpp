@@ -108,7 +108,7 @@ void fit_planes(const std::vector<glm::dvec3>& positions, const std::vector<std:
         cov += glm::outerProduct(d, d);
       }
       cov *= inv;
-      const SymEigen3 e = sym_eigen3(cov);
+      const SymEigen3 e = sym_eigen3_closed_form(cov);
       const double scale = 1e-13 * std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
       f.centroid[a] = p + mean;
       f.rms[a] = std::sqrt(std::max(e.values[2], 0.0));

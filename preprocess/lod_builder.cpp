@@ -6,6 +6,8 @@
 // not fall with the tolerance: such a node is refitted coarser until it earns its place (LodParams).
 #include "preprocess/lod_builder.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -144,14 +146,30 @@ struct Builder {
       if (samples.has_colors()) c.colors.push_back(samples.colors[i]);
     }
     samples = PointSet{};  // release before recursing
+    // The children's subtrees are independent: built in parallel, each into its own output, appended in
+    // octant order, so nothing depends on the threads.
+    std::vector<int> present;
+    for (int o = 0; o < 8; ++o) {
+      const NodeKey child = key.child(o);
+      if (!child_samples[o].empty() || has_terminal_below(child) || (terminals && terminals->count(child)))
+        present.push_back(o);
+    }
+    SubtreeRoot subs[8];
+    std::vector<NodeOutput> outs[8];
+    tbb::parallel_for(std::size_t(0), present.size(), [&](std::size_t i) {
+      const int o = present[i];
+      Builder sub{cube, params, terminals, context, {}};
+      subs[o] = sub.build(key.child(o), std::move(child_samples[o]));
+      outs[o] = std::move(sub.out);
+    });
     PointSet gathered;
     double child_tolerance = params.epsilon, child_natural = params.epsilon;
     std::size_t child_splats = 0;
     std::uint8_t mask = 0;
-    for (int o = 0; o < 8; ++o) {
-      const NodeKey child = key.child(o);
-      if (child_samples[o].empty() && !has_terminal_below(child) && !(terminals && terminals->count(child))) continue;
-      SubtreeRoot sub = build(child, std::move(child_samples[o]));
+    for (const int o : present) {
+      for (NodeOutput& n : outs[o]) out.push_back(std::move(n));
+      outs[o].clear();
+      SubtreeRoot& sub = subs[o];
       if (sub.representatives.empty()) continue;
       mask = std::uint8_t(mask | (1u << o));
       gathered.append(sub.representatives);

@@ -1,5 +1,6 @@
 #include "preprocess/chunk_job.h"
 
+#include "geom/morton.h"
 #include "geom/normal_estimation.h"
 #include "splat/compact_splat.h"
 
@@ -21,6 +22,24 @@ void extend_by_ellipse(Bounds& box, const Splat& s) {
     box.min[k] = std::min(box.min[k], std::nextafter(s.center[k] - half[k], -std::numeric_limits<double>::infinity()));
     box.max[k] = std::max(box.max[k], std::nextafter(s.center[k] + half[k], std::numeric_limits<double>::infinity()));
   }
+}
+
+// The samples permuted into Morton order (morton_order: neighbours in space become neighbours in memory).
+PointSet in_morton_order(PointSet s) {
+  if (s.empty()) return s;
+  const std::vector<std::uint32_t> order = morton_order(s.positions);
+  PointSet out;
+  out.positions.resize(s.size());
+  for (std::size_t i = 0; i < order.size(); ++i) out.positions[i] = s.positions[order[i]];
+  if (s.has_normals()) {
+    out.normals.resize(s.size());
+    for (std::size_t i = 0; i < order.size(); ++i) out.normals[i] = s.normals[order[i]];
+  }
+  if (s.has_colors()) {
+    out.colors.resize(s.size());
+    for (std::size_t i = 0; i < order.size(); ++i) out.colors[i] = s.colors[order[i]];
+  }
+  return out;
 }
 
 }  // namespace
@@ -58,15 +77,19 @@ ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& k
   result.normals_estimated = samples.has_normals() ? std::size_t(std::count(samples.normals.begin(), samples.normals.end(),
                                                                             glm::vec3(0.0f)))
                                                    : own;
-  samples.append(halo);
+  // Own samples, then the halo's, each in Morton order: one k-d tree over both serves normal estimation
+  // (which needs the neighbours across the chunk's faces) and the covers' context, and every search
+  // below walks memory in order.
+  samples = in_morton_order(std::move(samples));
+  samples.append(in_morton_order(halo));
+  const std::vector<glm::dvec3> around = samples.positions;
+  const KdTree around_tree(around);
   NormalEstimation estimation;
   if (exterior.known())
     estimation.side = [&exterior](const glm::dvec3& p, const glm::dvec3& n) { return exterior.side(p, n); };
-  estimate_normals(samples, estimation);
+  estimate_normals(samples, estimation, &around_tree);
   // Every node's cover sees the chunk's samples and its halo around its own: node faces inside the chunk,
   // and the chunk's faces as far as the halo reaches, are not edges of the data.
-  const std::vector<glm::dvec3> around = samples.positions;
-  const KdTree around_tree(around);
   if (samples.size() > own) {  // the halo only lent its neighbourhood
     samples.positions.resize(own);
     samples.normals.resize(own);

@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -77,9 +78,8 @@ struct Fits {
   std::vector<Fit> fit;
 };
 
-void fit_planes(const std::vector<glm::dvec3>& positions, const std::vector<std::uint32_t>& samples,
+void fit_planes(const std::vector<glm::dvec3>& positions, const KdTree& tree, const std::vector<std::uint32_t>& samples,
                 std::size_t m, Fits& f) {
-  const KdTree tree(positions);
   const std::size_t count = samples.size();
   f.neighbors.resize(count * m);
   f.centroid.resize(count);
@@ -177,7 +177,7 @@ std::vector<std::uint32_t> sharpen(const detail::NormalGraph& g, const Fits& f, 
 
 }  // namespace
 
-NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation& params) {
+NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation& params, const KdTree* tree) {
   if (params.k < 3) throw std::invalid_argument("estimate_normals: k must be at least 3");
   const std::size_t n = points.size();
   if (points.has_normals() && points.normals.size() != n)
@@ -188,14 +188,21 @@ NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation&
   if (n == 0) return stats;
   if (!points.has_normals()) points.normals.assign(n, glm::vec3(0.0f));
 
-  // Everything below works on the samples permuted into Morton order ("ranks").
-  const std::vector<std::uint32_t> order = morton_order(points.positions);
-  std::vector<glm::dvec3> positions(n);
-  std::vector<glm::vec3> given(n);
-  for (std::size_t r = 0; r < n; ++r) {
-    positions[r] = points.positions[order[r]];
-    given[r] = points.normals[order[r]];
+  if (tree && tree->size() != n) throw std::invalid_argument("estimate_normals: the tree is not over these positions");
+  // Everything below works on the samples permuted into Morton order ("ranks"), or in their own order
+  // with the caller's tree.
+  std::vector<std::uint32_t> order(n);
+  std::vector<glm::dvec3> permuted;
+  if (tree) {
+    for (std::size_t r = 0; r < n; ++r) order[r] = std::uint32_t(r);
+  } else {
+    order = morton_order(points.positions);
+    permuted.resize(n);
+    for (std::size_t r = 0; r < n; ++r) permuted[r] = points.positions[order[r]];
   }
+  const std::vector<glm::dvec3>& positions = tree ? points.positions : permuted;
+  std::vector<glm::vec3> given(n);
+  for (std::size_t r = 0; r < n; ++r) given[r] = points.normals[order[r]];
   std::vector<std::uint32_t> samples;  // ranks of the samples to estimate
   std::vector<std::uint32_t> local(n, kNone);
   for (std::size_t r = 0; r < n; ++r) {
@@ -207,7 +214,10 @@ NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation&
 
   const std::size_t m = std::min(std::size_t(params.k), n);
   Fits f;
-  fit_planes(positions, samples, m, f);
+  {
+    std::optional<KdTree> own;
+    fit_planes(positions, tree ? *tree : own.emplace(positions), samples, m, f);
+  }
   const detail::NormalGraph graph{positions, given, samples, local, f.neighbors, f.reach, m};
   resolve_degenerate(graph, f);
   const std::vector<std::uint32_t> donor = sharpen(graph, f, params.refine_creases);

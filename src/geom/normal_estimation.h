@@ -3,6 +3,7 @@
 // spanning tree of the k-NN graph (Hoppe et al. 1992).
 #pragma once
 
+#include "geom/kdtree.h"
 #include "geom/point_set.h"
 
 #include <glm/glm.hpp>
@@ -91,7 +92,11 @@ struct NormalEstimationStats {
 ///
 /// Preconditions (std::invalid_argument otherwise): params.k >= 3; `normals` empty or of size(); fewer
 /// than 2^32 - 1 samples. Positions must be finite.
-NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation& params);
+///
+/// `tree`, when given, is a k-d tree built on `points.positions` (a caller that needs one anyway shares
+/// it): no tree is built and the samples are visited in their given order instead of Morton order, so
+/// give them in a spatially coherent order (the k-NN queries are ~3x slower on shuffled input).
+NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation& params, const KdTree* tree = nullptr);
 
 }  // namespace ps
 

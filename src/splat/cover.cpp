@@ -340,11 +340,9 @@ class CoverBuilder {
     uv_in_.clear();
     uv_around_.clear();
     // The samples in the slab around the plane out to `reach`: all count for `around`, the set's own ones
-    // under the footprint for `inside`; the context's (surface beyond the set) only for `around`. The
-    // context holds every sample of the set (a node's samples and representatives are samples of its
-    // chunk), so with a context the set's own gather feeds `inside` alone: the support values are the same.
+    // under the footprint for `inside`; the context's (surface beyond the set) only for `around`.
     const glm::dvec2 radii(s.radius_u(), s.radius_v());
-    auto gather = [&](const KdTree& tree, const std::vector<glm::dvec3>& positions, bool inside_set, bool around_set) {
+    auto gather = [&](const KdTree& tree, const std::vector<glm::dvec3>& positions, bool own) {
       tree.radius(s.center, std::sqrt(reach * reach + slab * slab), near_, false);  // support lines: any order
       for (const Neighbor& nb : near_) {
         const glm::dvec3& p = positions[nb.index];
@@ -352,18 +350,14 @@ class CoverBuilder {
         const glm::dvec2 uv = frame(p);
         const glm::dvec2 xy = uv * radii;  // in the plane, object units
         if (glm::dot(xy, xy) > reach * reach) continue;
-        if (around_set) uv_around_.push_back(uv);
-        if (inside_set && frame.covers(uv)) uv_in_.push_back(uv);
+        uv_around_.push_back(uv);
+        if (own && frame.covers(uv)) uv_in_.push_back(uv);
       }
     };
-    gather(tree_, pts_.positions, true, !context_.tree);
-    if (context_.tree) gather(*context_.tree, *context_.positions, false, true);
-    support_along(uv_in_, dirs, inside);
-    support_along(uv_around_, dirs, around);
-    while (s.clip_count() < 2 && !probe_.empty()) {
+    // The deepest cut among the directions whose line has nothing beyond it out to `reach` (-1: none).
+    auto best_cut_line = [&](std::size_t& best_cut, ClipLine& best_line) {
       int best = -1;
-      std::size_t best_cut = 0;
-      ClipLine best_line;
+      best_cut = 0;
       for (int k = 0; k < kDirections; ++k) {
         if (inside[k] < -1.0) continue;  // nothing under the footprint (cannot happen for a fitted cluster)
         const glm::dvec2 d = dirs[std::size_t(k)];
@@ -374,6 +368,23 @@ class CoverBuilder {
         for (const glm::dvec2& uv : probe_) cut += !line.keeps(uv.x, uv.y);
         if (cut > best_cut) best = k, best_cut = cut, best_line = line;
       }
+      return best;
+    };
+    gather(tree_, pts_.positions, true);
+    support_along(uv_in_, dirs, inside);
+    support_along(uv_around_, dirs, around);
+    std::size_t best_cut = 0;
+    ClipLine best_line;
+    // The context's samples only remove candidate lines (more samples: `around` can only grow), so where
+    // the set's own leave no line that cuts enough, none is added and the (wide) context search is skipped:
+    // 80% of these splats on the generated city and terrain, the same clip lines.
+    if (best_cut_line(best_cut, best_line) < 0 || double(best_cut) < kMinCut * double(probe_.size())) return added;
+    if (context_.tree) {
+      gather(*context_.tree, *context_.positions, false);
+      support_along(uv_around_, dirs, around);
+    }
+    while (s.clip_count() < 2 && !probe_.empty()) {
+      const int best = best_cut_line(best_cut, best_line);
       if (best < 0 || double(best_cut) < kMinCut * double(probe_.size())) return added;
       add_clip_line(s, best_line);
       ++added;

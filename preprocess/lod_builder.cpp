@@ -62,11 +62,14 @@ struct Builder {
   // centre <= extent / 131070, plane normal <= 6.5e-5 rad, which the radius cap of 1000 tolerances keeps
   // below 7% of it), and grows the radii past the encoding's rounding, so decoded splats still cover
   // their samples within `epsilon`.
+  // `max_splats` (0: none): a cover that reaches it stops there (its NodeOutput then holds max_splats
+  // splats and is only good for comparing counts).
   NodeOutput fit(const NodeKey& key, const PointSet& samples, double epsilon, double spacing, bool creases = true,
-                 const CoverIndex* index = nullptr) {
+                 const CoverIndex* index = nullptr, std::size_t max_splats = 0) {
     NodeOutput node;
     node.key = key;
     CoverParams cp = params.cover;
+    cp.max_splats = max_splats;
     if (!creases) cp.crease_angle_deg = 180.0;  // |cos| >= -1 always: no crease edges, no clip lines
     cp.epsilon = 0.9 * epsilon;
     cp.max_radius = cp.max_radius > 0.0 ? std::min(cp.max_radius, 1000.0 * epsilon) : 1000.0 * epsilon;
@@ -197,7 +200,9 @@ struct Builder {
     const double budget = double(child_splats) / params.reduction;
     auto within = [&](const NodeOutput& n) { return double(n.splats.size()) <= budget; };
     if (within(best) || 2.0 * tolerance > size) return best;
-    NodeOutput wider = fit(key, reps, 2.0 * tolerance, spacing, true, &index);
+    // From here `best` is over budget, and a fit replaces it only with fewer splats: one that reaches
+    // best's count is discarded whatever its end, so it stops there (the same choices, less work).
+    NodeOutput wider = fit(key, reps, 2.0 * tolerance, spacing, true, &index, best.splats.size());
     if (wider.splats.size() < best.splats.size()) best = std::move(wider);
     if (within(best)) return best;
     // Without sharp features the count falls as the tolerance grows: bisect for the smallest scale
@@ -208,7 +213,7 @@ struct Builder {
     std::optional<NodeOutput> smallest;
     while (lo <= hi) {
       const int mid = (lo + hi) / 2;
-      NodeOutput loose = fit(key, reps, kScales[mid] * tolerance, spacing, false, &index);
+      NodeOutput loose = fit(key, reps, kScales[mid] * tolerance, spacing, false, &index, best.splats.size());
       if (within(loose)) {
         smallest = std::move(loose);
         hi = mid - 1;

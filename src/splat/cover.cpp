@@ -103,6 +103,10 @@ class CoverBuilder {
       }
       if (m == 1) ++out.stats.single_sample_splats;
       out.splats.push_back(s);
+      if (params_.max_splats && out.splats.size() >= params_.max_splats && done < n) {
+        out.stats.stopped = true;  // the caller discards covers this large: the rest would be wasted
+        break;
+      }
       if (progress && done - reported >= 65536) {
         progress(done, n);
         reported = done;

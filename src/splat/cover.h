@@ -33,6 +33,10 @@ struct CoverParams {
   /// enclosing ellipse would overhang it.
   double balance = 0.25;
   FitOptions fit;  ///< min_normal_cos and curvature_anisotropy; margin and min_radius are set per splat
+  /// When not 0, the cover stops once it holds this many splats with samples still uncovered
+  /// (CoverStats::stopped): for callers that discard covers of that size (a store node's refits keep
+  /// the smallest). The splats made until then are the same as without the limit.
+  std::size_t max_splats = 0;
 };
 
 struct CoverStats {
@@ -43,6 +47,7 @@ struct CoverStats {
   std::size_t boundary_clip_lines = 0;  ///< of clip_lines, those at boundaries of the data (not creases)
   std::size_t single_sample_splats = 0;
   double mean_cluster_size = 0.0;   ///< samples per cluster the splats were fitted to
+  bool stopped = false;  ///< CoverParams::max_splats reached before every sample was covered
 };
 
 struct Cover {

@@ -36,14 +36,14 @@ bool usable(const glm::vec3& n) {
 // symmetric part of J, the least-squares shape operator: its eigenvectors are the principal directions,
 // the frame in which Eq. 2's two tilts alpha and beta can represent the field (no u-v cross term).
 // Returns the angle from U towards V0, or nothing when the two curvatures are too close to tell apart.
-std::optional<double> principal_frame_angle(std::span<const glm::dvec3> positions, std::span<const glm::vec3> normals,
+std::optional<double> principal_frame_angle(std::span<const glm::dvec3> positions, std::span<const glm::dvec3> unit,
                                             const glm::dvec3& centroid, const glm::dvec3& np, const glm::dvec3& U,
                                             const glm::dvec3& V0, double scale, const FitOptions& options) {
   glm::dmat3 m(0.0);
   glm::dvec3 rx(0.0), ry(0.0);
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    if (!usable(normals[i])) continue;
-    const glm::dvec3 nn = glm::normalize(glm::dvec3(normals[i]));
+    if (unit[i] == glm::dvec3(0.0)) continue;  // unusable
+    const glm::dvec3& nn = unit[i];
     const double w = glm::dot(nn, np);
     if (std::abs(w) < options.min_normal_cos) continue;
     const glm::dvec3 d = (positions[i] - centroid) / scale;
@@ -83,14 +83,20 @@ SplatFit fit_splat(std::span<const glm::dvec3> positions, std::span<const glm::v
   for (const auto& p : positions) cov += outer(p - centroid);
   const SymEigen3 pe = sym_eigen3(cov);
 
+  // The unit normals, once (zero where unusable): every step below reads them.
+  thread_local std::vector<glm::dvec3> unit;
+  unit.assign(has_normals ? n : 0, glm::dvec3(0.0));
+  for (std::size_t i = 0; i < unit.size(); ++i)
+    if (usable(normals[i])) unit[i] = glm::normalize(glm::dvec3(normals[i]));
+
   // Normal covariance sum n n^T: orientation-free, used for the degenerate plane and the tangent frame.
   glm::dmat3 ncov(0.0);
   glm::dvec3 some_normal(0.0);
   std::size_t normal_count = 0;
   if (has_normals)
-    for (const auto& m : normals)
-      if (usable(m)) {
-        const glm::dvec3 u = glm::normalize(glm::dvec3(m));
+    for (std::size_t i = 0; i < n; ++i)
+      if (usable(normals[i])) {
+        const glm::dvec3& u = unit[i];
         ncov += outer(u);
         some_normal = u;
         ++normal_count;
@@ -127,7 +133,7 @@ SplatFit fit_splat(std::span<const glm::dvec3> positions, std::span<const glm::v
   }
   if (normal_count >= 3 && l0 > 0.0) {
     const glm::dvec3 V0 = glm::cross(np, U);
-    if (const auto angle = principal_frame_angle(positions, normals, centroid, np, U, V0, std::sqrt(l0 / double(n)),
+    if (const auto angle = principal_frame_angle(positions, unit, centroid, np, U, V0, std::sqrt(l0 / double(n)),
                                                  options)) {
       U = std::cos(*angle) * U + std::sin(*angle) * V0;
       out.curvature_frame = true;
@@ -160,7 +166,7 @@ SplatFit fit_splat(std::span<const glm::dvec3> positions, std::span<const glm::v
     local.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
       if (!usable(normals[i])) continue;
-      const glm::dvec3 m = glm::normalize(glm::dvec3(normals[i]));
+      const glm::dvec3& m = unit[i];
       uv.push_back({(xy[i].x - e.center.x) / ru, (xy[i].y - e.center.y) / rv});
       local.push_back({glm::dot(m, U), glm::dot(m, V), glm::dot(m, np)});
     }

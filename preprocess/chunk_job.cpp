@@ -70,7 +70,7 @@ void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, s
   }
 }
 
-ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& key, const StoreCube& cube,
+ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, const StoreCube& cube,
                         const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior) {
   ChunkResult result;
   const std::size_t own = samples.size();
@@ -79,22 +79,27 @@ ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& k
                                                    : own;
   // Own samples, then the halo's, each in Morton order: one k-d tree over both serves normal estimation
   // (which needs the neighbours across the chunk's faces) and the covers' context, and every search
-  // below walks memory in order.
+  // below walks memory in order. The halo only lends its positions and normals; the subtree gets the
+  // chunk's own samples.
   samples = in_morton_order(std::move(samples));
-  samples.append(in_morton_order(halo));
-  const std::vector<glm::dvec3> around = samples.positions;
+  const PointSet lent = in_morton_order(std::move(halo));
+  std::vector<glm::dvec3> around;
+  around.reserve(own + lent.size());
+  around.insert(around.end(), samples.positions.begin(), samples.positions.end());
+  around.insert(around.end(), lent.positions.begin(), lent.positions.end());
   const KdTree around_tree(around);
-  NormalEstimation estimation;
-  if (exterior.known())
-    estimation.side = [&exterior](const glm::dvec3& p, const glm::dvec3& n) { return exterior.side(p, n); };
-  estimate_normals(samples, estimation, &around_tree);
+  {
+    std::vector<glm::vec3> normals(around.size(), glm::vec3(0.0f));
+    if (samples.has_normals()) std::copy(samples.normals.begin(), samples.normals.end(), normals.begin());
+    if (lent.has_normals()) std::copy(lent.normals.begin(), lent.normals.end(), normals.begin() + std::ptrdiff_t(own));
+    NormalEstimation estimation;
+    if (exterior.known())
+      estimation.side = [&exterior](const glm::dvec3& p, const glm::dvec3& n) { return exterior.side(p, n); };
+    estimate_normals(around, normals, estimation, &around_tree);
+    samples.normals.assign(normals.begin(), normals.begin() + std::ptrdiff_t(own));
+  }
   // Every node's cover sees the chunk's samples and its halo around its own: node faces inside the chunk,
   // and the chunk's faces as far as the halo reaches, are not edges of the data.
-  if (samples.size() > own) {  // the halo only lent its neighbourhood
-    samples.positions.resize(own);
-    samples.normals.resize(own);
-    if (samples.has_colors()) samples.colors.resize(own);
-  }
   SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params, nullptr, CoverContext{&around, &around_tree});
   encode_nodes(tree.nodes, cube, file_index, result.nodes, result.payload);
   result.cube = cube;

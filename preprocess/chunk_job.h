@@ -23,7 +23,7 @@ struct ChunkResult {
 /// chunks near its border; oriented to the outside that `exterior` knows, if it knows one), builds the
 /// chunk's subtree from its own samples (lod_builder.h) and encodes every node's splats relative to its
 /// box. `file_index` goes into the records.
-ChunkResult build_chunk(PointSet samples, const PointSet& halo, const NodeKey& key, const StoreCube& cube,
+ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, const StoreCube& cube,
                         const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior = {});
 
 /// Encodes finished nodes into records + payload (shared by chunks and the levels above them). Each

@@ -178,15 +178,20 @@ std::vector<std::uint32_t> sharpen(const detail::NormalGraph& g, const Fits& f, 
 }  // namespace
 
 NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation& params, const KdTree* tree) {
+  return estimate_normals(points.positions, points.normals, params, tree);
+}
+
+NormalEstimationStats estimate_normals(const std::vector<glm::dvec3>& point_positions, std::vector<glm::vec3>& normals,
+                                       const NormalEstimation& params, const KdTree* tree) {
   if (params.k < 3) throw std::invalid_argument("estimate_normals: k must be at least 3");
-  const std::size_t n = points.size();
-  if (points.has_normals() && points.normals.size() != n)
+  const std::size_t n = point_positions.size();
+  if (!normals.empty() && normals.size() != n)
     throw std::invalid_argument("estimate_normals: normals must be empty or one per position");
   if (n >= std::size_t(kNone)) throw std::invalid_argument("estimate_normals: too many samples");
 
   NormalEstimationStats stats;
   if (n == 0) return stats;
-  if (!points.has_normals()) points.normals.assign(n, glm::vec3(0.0f));
+  if (normals.empty()) normals.assign(n, glm::vec3(0.0f));
 
   if (tree && tree->size() != n) throw std::invalid_argument("estimate_normals: the tree is not over these positions");
   // Everything below works on the samples permuted into Morton order ("ranks"), or in their own order
@@ -196,13 +201,13 @@ NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation&
   if (tree) {
     for (std::size_t r = 0; r < n; ++r) order[r] = std::uint32_t(r);
   } else {
-    order = morton_order(points.positions);
+    order = morton_order(point_positions);
     permuted.resize(n);
-    for (std::size_t r = 0; r < n; ++r) permuted[r] = points.positions[order[r]];
+    for (std::size_t r = 0; r < n; ++r) permuted[r] = point_positions[order[r]];
   }
-  const std::vector<glm::dvec3>& positions = tree ? points.positions : permuted;
+  const std::vector<glm::dvec3>& positions = tree ? point_positions : permuted;
   std::vector<glm::vec3> given(n);
-  for (std::size_t r = 0; r < n; ++r) given[r] = points.normals[order[r]];
+  for (std::size_t r = 0; r < n; ++r) given[r] = normals[order[r]];
   std::vector<std::uint32_t> samples;  // ranks of the samples to estimate
   std::vector<std::uint32_t> local(n, kNone);
   for (std::size_t r = 0; r < n; ++r) {
@@ -242,7 +247,7 @@ NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation&
   for (std::size_t a = 0; a < samples.size(); ++a) {
     glm::dvec3 normal = f.normal[donor[a]];
     if (glm::dot(normal, f.normal[a]) < 0.0) normal = -normal;
-    points.normals[order[samples[a]]] = glm::vec3(glm::normalize(normal));
+    normals[order[samples[a]]] = glm::vec3(glm::normalize(normal));
     if (f.fit[a] != Fit::plane) ++stats.unreliable;
   }
   stats.estimated = samples.size();

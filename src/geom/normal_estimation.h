@@ -98,6 +98,10 @@ struct NormalEstimationStats {
 /// give them in a spatially coherent order (the k-NN queries are ~3x slower on shuffled input).
 NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation& params, const KdTree* tree = nullptr);
 
+/// The same on bare arrays: `normals` (empty or one per position) is filled as PointSet::normals above.
+NormalEstimationStats estimate_normals(const std::vector<glm::dvec3>& positions, std::vector<glm::vec3>& normals,
+                                       const NormalEstimation& params, const KdTree* tree = nullptr);
+
 }  // namespace ps
 
 namespace ps::detail {

@@ -364,17 +364,28 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     Phase phase(progress, report, "occupancy");
     SparseIntGrid occupancy(-1);
     std::uint64_t done = 0;
+    std::vector<std::int32_t> leaf_of;
+    std::vector<NodeKey> voxel_of;
     for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
       const PointSet pts = read_raw(points_dir + "/" + chunk_name(i) + ".raw", true);
-      for (const glm::dvec3& p : pts.positions) {
-        std::int32_t leaf = -1;
-        for (int l = plan.chunks[i].level; l <= deepest && leaf < 0; ++l) {
-          const auto it = leaf_index.find(frame.key_at(p, l));
-          if (it != leaf_index.end()) leaf = it->second;
+      // The lookups in parallel, the grid written in sample order (a voxel shared by two leaves keeps the
+      // later sample's, as a serial pass does).
+      leaf_of.assign(pts.size(), -1);
+      voxel_of.resize(pts.size());
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pts.size(), 16384), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+          const glm::dvec3& p = pts.positions[k];
+          for (int l = plan.chunks[i].level; l <= deepest && leaf_of[k] < 0; ++l) {
+            const auto it = leaf_index.find(frame.key_at(p, l));
+            if (it != leaf_index.end()) leaf_of[k] = it->second;
+          }
+          voxel_of[k] = frame.key_at(p, voxel_level);
         }
-        if (leaf < 0) throw std::logic_error("a sample in no leaf of its chunk");
-        const NodeKey v = frame.key_at(p, voxel_level);
-        occupancy.set({int(v.x), int(v.y), int(v.z)}, leaf);
+      });
+      for (std::size_t k = 0; k < pts.size(); ++k) {
+        if (leaf_of[k] < 0) throw std::logic_error("a sample in no leaf of its chunk");
+        const NodeKey& v = voxel_of[k];
+        occupancy.set({int(v.x), int(v.y), int(v.z)}, leaf_of[k]);
       }
       phase.update(done += pts.size(), scan.points);
     }

@@ -24,6 +24,24 @@ void extend_by_ellipse(Bounds& box, const Splat& s) {
   }
 }
 
+// The samples permuted into Morton order (morton_order: neighbours in space become neighbours in memory).
+PointSet in_morton_order(PointSet s) {
+  if (s.empty()) return s;
+  const std::vector<std::uint32_t> order = morton_order(s.positions);
+  PointSet out;
+  out.positions.resize(s.size());
+  for (std::size_t i = 0; i < order.size(); ++i) out.positions[i] = s.positions[order[i]];
+  if (s.has_normals()) {
+    out.normals.resize(s.size());
+    for (std::size_t i = 0; i < order.size(); ++i) out.normals[i] = s.normals[order[i]];
+  }
+  if (s.has_colors()) {
+    out.colors.resize(s.size());
+    for (std::size_t i = 0; i < order.size(); ++i) out.colors[i] = s.colors[order[i]];
+  }
+  return out;
+}
+
 }  // namespace
 
 void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, std::uint32_t file_index,
@@ -59,29 +77,26 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
   result.normals_estimated = samples.has_normals() ? std::size_t(std::count(samples.normals.begin(), samples.normals.end(),
                                                                             glm::vec3(0.0f)))
                                                    : own;
-  // The context: own samples, then the halo's, each in Morton order, so that the searches walk memory in
-  // order. One k-d tree over it serves normal estimation (which needs the neighbours across the chunk's
-  // faces) and the covers' context. The subtree gets the chunk's own samples in their own order (the
-  // store's bytes do not depend on this permutation); the halo only lends positions and normals.
-  const std::vector<std::uint32_t> own_order = morton_order(samples.positions), lent_order = morton_order(halo.positions);
+  // Own samples, then the halo's, each in Morton order: one k-d tree over both serves normal estimation
+  // (which needs the neighbours across the chunk's faces) and the covers' context, and every search
+  // below walks memory in order. The halo only lends its positions and normals; the subtree gets the
+  // chunk's own samples.
+  samples = in_morton_order(std::move(samples));
+  const PointSet lent = in_morton_order(std::move(halo));
   std::vector<glm::dvec3> around;
-  around.reserve(own + halo.size());
-  for (const std::uint32_t i : own_order) around.push_back(samples.positions[i]);
-  for (const std::uint32_t i : lent_order) around.push_back(halo.positions[i]);
+  around.reserve(own + lent.size());
+  around.insert(around.end(), samples.positions.begin(), samples.positions.end());
+  around.insert(around.end(), lent.positions.begin(), lent.positions.end());
   const KdTree around_tree(around);
   {
     std::vector<glm::vec3> normals(around.size(), glm::vec3(0.0f));
-    if (samples.has_normals())
-      for (std::size_t r = 0; r < own; ++r) normals[r] = samples.normals[own_order[r]];
-    if (halo.has_normals())
-      for (std::size_t r = 0; r < lent_order.size(); ++r) normals[own + r] = halo.normals[lent_order[r]];
-    halo = PointSet{};
+    if (samples.has_normals()) std::copy(samples.normals.begin(), samples.normals.end(), normals.begin());
+    if (lent.has_normals()) std::copy(lent.normals.begin(), lent.normals.end(), normals.begin() + std::ptrdiff_t(own));
     NormalEstimation estimation;
     if (exterior.known())
       estimation.side = [&exterior](const glm::dvec3& p, const glm::dvec3& n) { return exterior.side(p, n); };
     estimate_normals(around, normals, estimation, &around_tree);
-    samples.normals.resize(own);
-    for (std::size_t r = 0; r < own; ++r) samples.normals[own_order[r]] = normals[r];
+    samples.normals.assign(normals.begin(), normals.begin() + std::ptrdiff_t(own));
   }
   // Every node's cover sees the chunk's samples and its halo around its own: node faces inside the chunk,
   // and the chunk's faces as far as the halo reaches, are not edges of the data.

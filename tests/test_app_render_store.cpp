@@ -36,20 +36,27 @@ bool covered(const render::Image& img, std::size_t p) {
   return !(img.rgba[4 * p] == 255 && img.rgba[4 * p + 1] == 0 && img.rgba[4 * p + 2] == 255);
 }
 
-/// RMS colour difference (0-255) over the pixels `reference` covers; a pixel the other image leaves
-/// uncovered counts with its background colour.
-double rms_over_reference(const render::Image& reference, const render::Image& img) {
+/// Shading and silhouettes apart: RMS colour difference over the pixels both images cover, and the
+/// pixels exactly one of them covers as a fraction of those `reference` covers.
+struct ImageError {
+  double shading = 0.0;
+  double silhouette = 0.0;
+};
+ImageError shading_and_silhouette(const render::Image& reference, const render::Image& img) {
   double sum = 0.0;
-  std::size_t n = 0;
+  std::size_t both = 0, one = 0, ref = 0;
   for (std::size_t p = 0; p < std::size_t(reference.width) * std::size_t(reference.height); ++p) {
-    if (!covered(reference, p)) continue;
+    const bool a = covered(reference, p), b = covered(img, p);
+    ref += a;
+    one += a != b;
+    if (!(a && b)) continue;
     for (int c = 0; c < 3; ++c) {
       const double d = double(reference.rgba[4 * p + std::size_t(c)]) - double(img.rgba[4 * p + std::size_t(c)]);
       sum += d * d;
     }
-    ++n;
+    ++both;
   }
-  return n ? std::sqrt(sum / double(3 * n)) : 0.0;
+  return {both ? std::sqrt(sum / double(3 * both)) : 0.0, ref ? double(one) / double(ref) : 0.0};
 }
 
 TEST(RenderStore, CameraPathStaysWithinEveryBudgetInEveryRow) {
@@ -112,6 +119,11 @@ TEST(RenderStore, DeterministicFramesAndStatsAreIdenticalAcrossRunsAndThreads) {
 }
 
 TEST(RenderStore, ErrorFallsAsTheSplatBudgetAndSseLoosen) {
+  // Shading (on the pixels both renders cover) must not get worse as either budget loosens; silhouettes
+  // are judged apart, as whole-image error is dominated by them: at coarse cuts a far hill's outline is
+  // drawn by a few large splats that overhang it or fall short, so its mismatch is not monotone in the
+  // cut (sse 16 -> 8 on this terrain: 350 -> 980 splats, outline mismatch up), and only has to vanish
+  // as the cut approaches the unlimited one.
   const std::string store = test::terrain_store();
   const std::string cam = camera_file("view.json", test::terrain_camera(100, 150, 140, 550, 600));
   const std::string common = " --camera " + cam + " --size 256x192" + kBackground;
@@ -125,34 +137,39 @@ TEST(RenderStore, ErrorFallsAsTheSplatBudgetAndSseLoosen) {
     const std::string json = test::slurp(stats);
     const std::size_t at = json.find("\"splats_drawn\":");
     *splats = std::stoull(json.substr(at + 15));
-    return rms_over_reference(reference, render::read_png(png));
+    return shading_and_silhouette(reference, render::read_png(png));
   };
-  std::cout << "budget-splats: splats drawn, RMS error against the unlimited render\n";
-  double previous_error = 1e9;
+  std::cout << "budget-splats: splats drawn, shading RMS and silhouette mismatch against the unlimited render\n";
+  ImageError previous{1e9, 1e9}, coarsest;
   std::uint64_t previous_splats = 0;
   for (const char* budget : {"500", "1500", "4000", "10000", "1M"}) {
     std::uint64_t splats = 0;
-    const double e = measure(std::string(" --sse 0.05 --budget-splats ") + budget, &splats);
-    std::cout << "  " << budget << ": " << splats << " splats, RMS " << e << "\n";
-    EXPECT_LE(e, previous_error + 0.05) << "budget " << budget;
+    const ImageError e = measure(std::string(" --sse 0.05 --budget-splats ") + budget, &splats);
+    std::cout << "  " << budget << ": " << splats << " splats, shading " << e.shading << ", silhouette "
+              << e.silhouette << "\n";
+    if (previous_splats == 0) coarsest = e;
+    EXPECT_LE(e.shading, previous.shading + 0.05) << "budget " << budget;
     EXPECT_GE(splats, previous_splats) << "budget " << budget;
-    previous_error = e, previous_splats = splats;
+    previous = e, previous_splats = splats;
   }
-  EXPECT_LT(previous_error, 0.5);  // the loosest budget is the unlimited render
-  std::cout << "sse: splats drawn, RMS error\n";
-  previous_error = 1e9;
+  EXPECT_LT(previous.shading, 0.5);  // the loosest budget is the unlimited render
+  EXPECT_LT(previous.silhouette, 1e-3);
+  EXPECT_GT(coarsest.shading, 4.0 * previous.shading + 1.0);  // the budget did cost something
+  std::cout << "sse: splats drawn, shading RMS, silhouette mismatch\n";
+  previous = {1e9, 1e9};
   previous_splats = 0;
-  double loosest = 0.0;
   for (const char* sse : {"16", "8", "4", "2", "1", "0.5"}) {
     std::uint64_t splats = 0;
-    const double e = measure(std::string(" --sse ") + sse, &splats);
-    std::cout << "  " << sse << ": " << splats << " splats, RMS " << e << "\n";
-    if (loosest == 0.0) loosest = e;
-    EXPECT_LE(e, previous_error + 0.05) << "sse " << sse;
+    const ImageError e = measure(std::string(" --sse ") + sse, &splats);
+    std::cout << "  " << sse << ": " << splats << " splats, shading " << e.shading << ", silhouette " << e.silhouette
+              << "\n";
+    if (previous_splats == 0) coarsest = e;
+    EXPECT_LE(e.shading, previous.shading + 0.05) << "sse " << sse;
     EXPECT_GE(splats, previous_splats) << "sse " << sse;
-    previous_error = e, previous_splats = splats;
+    previous = e, previous_splats = splats;
   }
-  EXPECT_LT(previous_error, loosest * 0.5);
+  EXPECT_LT(previous.shading, coarsest.shading * 0.5);
+  EXPECT_LT(previous.silhouette, coarsest.silhouette * 0.5);
 }
 
 TEST(RenderStore, MixedLevelCutHasNoHolesAgainstTheFinestLevel) {

@@ -12,6 +12,8 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <malloc.h>
+
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -294,6 +296,11 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
                                         frame, lod, std::uint32_t(i + 1), plan.exterior);
             estimated += r.normals_estimated;
             write_chunk_result(chunks_dir, chunk_name(i), r);
+            r = ChunkResult{};
+            // The chunk's buffers were freed across the threads' malloc arenas, which keep them: hand
+            // them back, so that resident memory stays what the chunks in flight hold (the 10M city's
+            // peak was 27% above the serial builder's without this).
+            malloc_trim(0);
           } else if (estimates_normals) {  // finished by an earlier run: count what it estimated
             const PointSet own = read_raw(points_dir + "/" + chunk_name(i) + ".raw", true);
             estimated += std::uint64_t(std::count(own.normals.begin(), own.normals.end(), glm::vec3(0.0f)));

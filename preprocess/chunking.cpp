@@ -158,16 +158,23 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
         const std::size_t c = find_chunk(p);
         t[0] = std::uint32_t(c);
         if (widest <= 0.0 || c == n) continue;
-        // Near a counting cell's face, the point may sit within the widest halo of other chunks. The 27
+        // Near a counting cell's face, the point may sit within the widest halo of other chunks. The
         // probes (a grid of step `widest` over the cube of that half-width) meet every chunk box the cube
         // meets, as boxes are at least a cell wide; each found chunk takes the point if it lies within
-        // that chunk's own width.
+        // that chunk's own width. Along an axis whose faces are farther than `widest`, the -1 and +1
+        // probes land in the point's own cell row, so only the offsets towards a near face are probed
+        // (at most 8 probes instead of 27, the same chunks found).
         const glm::dvec3 f = glm::fract(p / cell) * cell;
         if (glm::all(glm::greaterThan(f, glm::dvec3(widest))) && glm::all(glm::lessThan(f, glm::dvec3(cell - widest)))) continue;
+        int lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+          lo[a] = f[a] <= widest ? -1 : 0;
+          hi[a] = f[a] >= cell - widest ? 1 : 0;
+        }
         std::size_t count = 1;
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
+        for (int dz = lo[2]; dz <= hi[2]; ++dz)
+          for (int dy = lo[1]; dy <= hi[1]; ++dy)
+            for (int dx = lo[0]; dx <= hi[0]; ++dx) {
               const std::size_t h = find_chunk(p + widest * glm::dvec3(dx, dy, dz));
               if (h == n || std::find(t, t + count, std::uint32_t(h)) != t + count) continue;
               const Bounds box = frame.box(plan.chunks[h]);

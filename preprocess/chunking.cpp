@@ -116,6 +116,9 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
   const std::size_t n = plan.chunks.size();
   if (!halo.empty() && halo.size() != n) throw std::invalid_argument("distribute: one halo width per chunk");
   const double widest = halo.empty() ? 0.0 : *std::max_element(halo.begin(), halo.end());
+  std::vector<Bounds> boxes;  // the chunks' boxes, for the per-chunk halo test
+  if (widest > 0.0)
+    for (const NodeKey& k : plan.chunks) boxes.push_back(frame.box(k));
   std::vector<std::vector<std::uint8_t>> buffers(widest > 0.0 ? 2 * n : n);  // [n, 2n): halos
   // The budget split evenly; at least one record each (so a huge chunk count costs flushes, not memory).
   const std::size_t per_buffer = std::max<std::size_t>(kRawPointBytes, buffer_bytes / buffers.size());
@@ -177,7 +180,7 @@ void distribute(const InputSet& inputs, const ChunkPlan& plan, const std::string
             for (int dx = lo[0]; dx <= hi[0]; ++dx) {
               const std::size_t h = find_chunk(p + widest * glm::dvec3(dx, dy, dz));
               if (h == n || std::find(t, t + count, std::uint32_t(h)) != t + count) continue;
-              const Bounds box = frame.box(plan.chunks[h]);
+              const Bounds& box = boxes[h];
               const glm::dvec3 gap = glm::max(glm::max(box.min - p, p - box.max), glm::dvec3(0.0));
               if (std::max({gap.x, gap.y, gap.z}) > halo[h]) continue;
               if (count < kSlots) t[count++] = std::uint32_t(h);

@@ -11,27 +11,30 @@ namespace ps {
 
 namespace {
 
-// A power of two near the largest |entry|: dividing by it is exact (the same bits, scaled), and keeps the
-// squares below from overflowing (a matrix of 1e250 gave garbage) or underflowing.
-double power_of_two_scale(const double a[3][3]) {
+// The symmetric part of `m` into `a`, divided by a power of two near its largest |entry|, which it
+// returns: the division is exact (the same bits, scaled), and keeps the squares the solvers form from
+// overflowing (a matrix of 1e250 gave garbage) or underflowing.
+double symmetric_scaled(const glm::dmat3& m, double a[3][3]) {
   double big = 0.0;
   for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) big = std::max(big, std::abs(a[r][c]));
+    for (int c = 0; c < 3; ++c) {
+      a[r][c] = 0.5 * (m[c][r] + m[r][c]);
+      big = std::max(big, std::abs(a[r][c]));
+    }
   if (!(big > 0.0) || !std::isfinite(big)) return 1.0;
   int exponent = 0;
   std::frexp(big, &exponent);
-  return std::ldexp(1.0, exponent);
+  const double scale = std::ldexp(1.0, exponent);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) a[r][c] /= scale;
+  return scale;
 }
 
 }  // namespace
 
 SymEigen3 sym_eigen3(const glm::dmat3& m) {
   double a[3][3];
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) a[r][c] = 0.5 * (m[c][r] + m[r][c]);
-  const double scale = power_of_two_scale(a);
-  for (auto& row : a)
-    for (double& v : row) v /= scale;
+  const double scale = symmetric_scaled(m, a);
   double v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
 
   for (int sweep = 0; sweep < 50; ++sweep) {
@@ -99,14 +102,10 @@ glm::dvec3 times(const double a[3][3], const glm::dvec3& v) {
 
 SymEigen3 sym_eigen3_closed_form(const glm::dmat3& m) {
   double a[3][3];
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) a[r][c] = 0.5 * (m[c][r] + m[r][c]);
+  const double scale = symmetric_scaled(m, a);  // entries in [-1, 1]: no overflow or underflow below
   SymEigen3 out;
   out.vectors = glm::dmat3(1.0);
   out.values = glm::dvec3(0.0);
-  const double scale = power_of_two_scale(a);
-  for (auto& row : a)
-    for (double& v : row) v /= scale;  // entries in [-1, 1]: no overflow or underflow below
 
   const double q = (a[0][0] + a[1][1] + a[2][2]) / 3.0;
   const double b00 = a[0][0] - q, b11 = a[1][1] - q, b22 = a[2][2] - q;

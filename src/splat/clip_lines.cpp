@@ -28,16 +28,15 @@ std::optional<ClipLine> crease_clip_line(const Splat& splat, const glm::dvec3& o
 
   // Keep the side where the splat's own samples lie (their mean decides; the line is then moved so that
   // none of them is clipped).
-  // One pass: w = a u + b v per sample (Splat::params' arithmetic, the frame converted once). Negating a
-  // and b negates w exactly, so the second loop needs no second projection.
+  // One pass: w = a u + b v per sample. Negating a and b negates w exactly, so the second loop needs no
+  // second projection.
   thread_local std::vector<double> w;
   w.resize(own_samples.size());
-  const glm::dvec3 au(splat.axis_u), av(splat.axis_v);
-  const double uu = glm::dot(au, au), vv = glm::dot(av, av);
+  const SplatParams frame(splat);
   double mean = 0.0;
   for (std::size_t i = 0; i < own_samples.size(); ++i) {
-    const glm::dvec3 d = own_samples[i] - splat.center;
-    w[i] = a * (glm::dot(au, d) / uu) + b * (glm::dot(av, d) / vv);
+    const glm::dvec2 uv = frame(own_samples[i]);
+    w[i] = a * uv.x + b * uv.y;
     mean += w[i] + c;
   }
   const double sign = mean < 0.0 ? -1.0 : 1.0;

@@ -40,24 +40,6 @@ void support_along(std::vector<glm::dvec2>& pts, const std::array<glm::dvec2, K>
     for (const glm::dvec2& h : hull) out[k] = std::max(out[k], glm::dot(dirs[k], h));
 }
 
-// Splat::params and Splat::covers for many points against one splat: the same arithmetic (so the same
-// bits), with the axes converted and their squared lengths computed once instead of per point.
-struct SplatParams {
-  explicit SplatParams(const Splat& s)
-      : splat(s), center(s.center), au(s.axis_u), av(s.axis_v), uu(glm::dot(au, au)), vv(glm::dot(av, av)) {}
-  glm::dvec2 operator()(const glm::dvec3& q) const {
-    const glm::dvec3 d = q - center;
-    return {uu > 0.0 ? glm::dot(au, d) / uu : 0.0, vv > 0.0 ? glm::dot(av, d) / vv : 0.0};
-  }
-  /// Splat::covers(q) given q's parameters `uv`.
-  bool covers(const glm::dvec2& uv) const {
-    return uu > 0.0 && vv > 0.0 && glm::dot(uv, uv) <= 1.0 && splat.kept_by_clips(uv.x, uv.y);
-  }
-  const Splat& splat;
-  glm::dvec3 center, au, av;
-  double uu, vv;
-};
-
 class CoverBuilder {
  public:
   CoverBuilder(const PointSet& points, const CoverParams& params, const CoverContext& context, const CoverIndex& index)

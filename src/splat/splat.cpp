@@ -12,12 +12,7 @@ glm::dvec3 Splat::plane_normal() const {
   return len > 0.0 ? n / len : glm::dvec3(normal);
 }
 
-glm::dvec2 Splat::params(const glm::dvec3& q) const {
-  const glm::dvec3 d = q - center;
-  const glm::dvec3 au(axis_u), av(axis_v);
-  const double uu = glm::dot(au, au), vv = glm::dot(av, av);
-  return {uu > 0.0 ? glm::dot(au, d) / uu : 0.0, vv > 0.0 ? glm::dot(av, d) / vv : 0.0};
-}
+glm::dvec2 Splat::params(const glm::dvec3& q) const { return SplatParams(*this)(q); }
 
 double Splat::plane_distance(const glm::dvec3& q) const { return glm::dot(plane_normal(), q - center); }
 
@@ -31,10 +26,8 @@ glm::dvec3 Splat::normal_at(double u, double v) const {
 }
 
 bool Splat::covers(const glm::dvec3& q, double tol) const {
-  if (radius_u() <= 0.0 || radius_v() <= 0.0) return false;
-  const glm::dvec2 uv = params(q);
-  if (glm::dot(uv, uv) > 1.0 + tol) return false;
-  return kept_by_clips(uv.x, uv.y);
+  const SplatParams frame(*this);
+  return frame.covers(frame(q), tol);
 }
 
 std::vector<glm::dvec2> unit_disc_points(int rings, int spokes) {

@@ -52,6 +52,26 @@ struct Splat {
   int clip_count() const { return int(clip[0].active()) + int(clip[1].active()); }
 };
 
+/// Splat::params and Splat::covers for many points against one splat: the same arithmetic (the same bits;
+/// Splat's own functions call it), with the axes converted and their squared lengths computed once
+/// instead of per point. `splat` must outlive it, unchanged.
+struct SplatParams {
+  explicit SplatParams(const Splat& s)
+      : splat(s), center(s.center), au(s.axis_u), av(s.axis_v), uu(glm::dot(au, au)), vv(glm::dot(av, av)) {}
+  /// Eq. 1 parameters (u, v) of q, as Splat::params.
+  glm::dvec2 operator()(const glm::dvec3& q) const {
+    const glm::dvec3 d = q - center;
+    return {uu > 0.0 ? glm::dot(au, d) / uu : 0.0, vv > 0.0 ? glm::dot(av, d) / vv : 0.0};
+  }
+  /// Splat::covers(q, tol) given q's parameters `uv`.
+  bool covers(const glm::dvec2& uv, double tol = 0.0) const {
+    return uu > 0.0 && vv > 0.0 && !(glm::dot(uv, uv) > 1.0 + tol) && splat.kept_by_clips(uv.x, uv.y);
+  }
+  const Splat& splat;
+  glm::dvec3 center, au, av;
+  double uu, vv;
+};
+
 /// `rings` x `spokes` points spread evenly by area over the unit disc of (u, v): ring i at radius
 /// sqrt((i + 1/2) / rings), odd rings turned by half a spoke. Each stands for 1 / (rings * spokes) of it.
 std::vector<glm::dvec2> unit_disc_points(int rings, int spokes);

@@ -593,6 +593,56 @@ TEST(LasReader, MalformedRejected) {
   }
 }
 
+// A LAS 1.4 header may declare up to 2^64 - 1 points. The colour-depth probe computed record offsets
+// from that count unchecked: with this count and record length the second probe's offset wrapped to
+// 2 bytes before the stream's buffer (read there, the bytes "LA" of the signature, 0x414c > 255, made
+// the probe call the colours 16-bit and scale 10, 20, 30 down to 0). The file holds one record.
+TEST(LasReader, HugeDeclaredCountReadsOnlyWhatTheFileHolds) {
+  LasSpec s;
+  s.minor = 4;
+  s.format = 2;
+  s.record_length = 5209;
+  s.count = 14505253162970689536ull;  // 4096 * step + 0, step * 5209 = 2^64 - 397
+  const std::string path = write_scratch_file("huge_count.las", las_bytes(s, {{1, 2, 3, 10, 20, 30}}));
+  auto src = ps::open_point_source(path);
+  EXPECT_EQ(src->info().declared_count, 14505253162970689536ull);
+  EXPECT_EQ(src->info().plausible_count, 1u);
+  PointSet batch;
+  ASSERT_EQ(src->read(batch, 1), 1u);
+  EXPECT_EQ(batch.colors[0], glm::u8vec3(10, 20, 30));  // 8-bit colours, as the one record shows
+  expect_input_error([&] { src->read(batch, 10); }, path, "file ends after 1 of 14505253162970689536 points");
+}
+
+// An integer colour property whose ASCII value is "nan" or "inf": std::clamp passes NaN through and its
+// cast to uint8 is undefined. Such a value is not an integer: a clear error at its column.
+TEST(PlyReader, NonFiniteIntegerValueRejected) {
+  for (const char* bad : {"nan", "inf", "-inf"}) {
+    const std::string text = std::string("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n") +
+                             "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n" +
+                             "end_header\n0 0 0 1 2 3\n1 1 1 " + bad + " 2 3\n";
+    const std::string path = write_scratch_file("nan_color.ply", text);
+    const InputError e = expect_input_error([&] { read_path(path); }, path,
+                                            "expected an integer for property 'red' of vertex 1, found a non-finite number");
+    EXPECT_EQ(e.line(), 12u);
+    EXPECT_EQ(e.offset(), text.rfind(bad));
+  }
+}
+
+// A header promising 2^40 vertices with two in the file: the count a caller may reserve for is two
+// (it was min(count, 2^24): 650 MB reserved for a 200-byte file), and reading reports the truncation.
+TEST(PlyReader, LyingCountIsNotTrustedForMemory) {
+  for (Fmt f : {Fmt::LE, Fmt::Ascii}) {
+    Elem v{"vertex", {{"float", "x"}, {"float", "y"}, {"float", "z"}}, {{1, 2, 3}, {4, 5, 6}}, 1ull << 40};
+    const std::string path = write_scratch_file(ext_name(f), ply_bytes(f, {v}));
+    auto src = ps::open_point_source(path);
+    EXPECT_EQ(src->info().declared_count, 1ull << 40);
+    // Binary: 12 bytes per record, 24 bytes of data. ASCII: at least 2 bytes per value (a digit and a
+    // separator), and the data is "1 2 3 \n4 5 6 \n": 14 bytes, room for 14 / 6 = 2 records.
+    EXPECT_EQ(src->info().plausible_count, 2u);
+    expect_input_error([&] { ps::read_all(*src); }, path, "file ends after 2 of 1099511627776 vertices");
+  }
+}
+
 // ---- dispatch -----------------------------------------------------------------------------------
 
 TEST(OpenPointSource, UnknownExtensionAndMissingFile) {

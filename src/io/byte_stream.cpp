@@ -105,10 +105,12 @@ void ByteStream::seek(std::uint64_t offset, std::uint64_t line) {
 }
 
 bool ByteStream::read_at(std::uint64_t offset, char* out, std::size_t n) {
-  if (offset >= base_ && offset + n <= base_ + end_) {
+  // Written so that nothing wraps: `offset` may come from a header field (up to 2^64 - 1).
+  if (offset >= base_ && offset - base_ <= end_ && n <= end_ - (offset - base_)) {
     std::memcpy(out, buf_.data() + (offset - base_), n);
     return true;
   }
+  if (offset > file_size_ || n > file_size_ - offset) return false;  // past the end (and beyond long's range)
   const long back = static_cast<long>(base_ + end_);  // where the file position is now
   bool ok = std::fseek(file_, static_cast<long>(offset), SEEK_SET) == 0 && std::fread(out, 1, n, file_) == n;
   std::clearerr(file_);

@@ -48,12 +48,14 @@ class ByteStream {
   }
   /// Bytes buffered after the read position (all of the rest of the file once peek() failed).
   std::size_t available() const { return end_ - pos_; }
+  /// Bytes of the file after the read position (by the size seen when it was opened).
+  std::uint64_t bytes_left() const { return file_size_ > offset() ? file_size_ - offset() : 0; }
   /// Skips `n` bytes; returns false (positioned at the end of the file) when fewer are left.
   bool skip(std::uint64_t n);
   /// Moves the read position to `offset`, where line number `line` starts (for text readers).
   void seek(std::uint64_t offset, std::uint64_t line = 1);
   /// Reads `n` bytes at `offset` into `out` without disturbing the read position; false if the file
-  /// ends first.
+  /// ends first (any offset and size, however large, is safe).
   bool read_at(std::uint64_t offset, char* out, std::size_t n);
 
   /// Text: returns the next line without its terminator ("\n" or "\r\n"); false at the end of the file.

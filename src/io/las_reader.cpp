@@ -86,6 +86,8 @@ class LasReader final : public PointSource {
     info_.path = path;
     info_.format = "las";
     info_.declared_count = count_;
+    info_.plausible_count = std::min<std::uint64_t>(
+        count_, in_.file_size() > data_offset ? (in_.file_size() - data_offset) / record_length_ : 0);
     info_.has_colors = rgb_offset_ >= 0;
     if (info_.has_colors) color_shift_ = probe_color_depth() ? 0 : 8;
     if (!in_.skip(data_offset))
@@ -121,9 +123,13 @@ class LasReader final : public PointSource {
  private:
   // True when every probed colour channel fits in 8 bits (see las_reader.h).
   bool probe_color_depth() {
-    const std::uint64_t probes = std::min(count_, kColorProbes);
+    // Only the records the file holds: the count is the header's word (up to 2^64 - 1 in LAS 1.4), and
+    // offsets computed from it unchecked wrapped around (reading before the buffer).
+    const std::uint64_t held = in_.file_size() > data_offset_ ? (in_.file_size() - data_offset_) / record_length_ : 0;
+    const std::uint64_t records = std::min(count_, held);
+    const std::uint64_t probes = std::min(records, kColorProbes);
     if (probes == 0) return false;
-    const std::uint64_t step = count_ / probes;
+    const std::uint64_t step = records / probes;
     for (std::uint64_t i = 0; i < probes; ++i) {
       std::array<char, 6> rgb;
       if (!in_.read_at(data_offset_ + i * step * record_length_ + std::uint64_t(rgb_offset_), rgb.data(), 6)) break;

@@ -23,7 +23,6 @@ namespace {
 using detail::ByteStream;
 using detail::LineCursor;
 
-constexpr std::uint64_t kMaxReserve = std::uint64_t(1) << 24;
 constexpr std::uint64_t kMaxVertices = std::numeric_limits<std::uint32_t>::max();
 
 void add_polygon(Mesh& mesh, const std::vector<std::uint32_t>& poly) {
@@ -57,7 +56,8 @@ class OffParser {
     if (std::uint64_t(nv) > kMaxVertices) fail(c, "expected at most 2^32-1 vertices");
 
     Mesh mesh;
-    mesh.vertices.reserve(std::size_t(std::min<std::uint64_t>(std::uint64_t(nv), kMaxReserve)));
+    // A vertex line holds at least "0 0 0\n": reserve no more than the rest of the file can hold.
+    mesh.vertices.reserve(std::size_t(std::min<std::uint64_t>(std::uint64_t(nv), in_.bytes_left() / 6)));
     if (colors_) mesh.colors.reserve(mesh.vertices.capacity());
     for (std::int64_t i = 0; i < nv; ++i) {
       if (!content_line(line))
@@ -254,7 +254,7 @@ Mesh read_ply_mesh(const std::string& path) {
   for (std::size_t e = 0; e < header.elements.size(); ++e) {
     if (int(e) == v) {
       detail::PlyElementReader r(in, header, e, vslots);
-      mesh.vertices.reserve(std::size_t(std::min(vertex.count, kMaxReserve)));
+      mesh.vertices.reserve(std::size_t(r.plausible_remaining()));
       double val[6] = {0, 0, 0, 0, 0, 0};
       while (r.remaining()) {
         r.read(val);

@@ -62,6 +62,7 @@ class MeshSampler final : public PointSource {
     const std::string ext = detail::lower_extension(info_.path);
     info_.format = "mesh-" + (ext.empty() ? std::string("unknown") : ext.substr(1));
     info_.declared_count = total_;
+    info_.plausible_count = total_;  // samples drawn, not read
     info_.has_normals = true;
     info_.has_colors = !mesh_.colors.empty();
   }

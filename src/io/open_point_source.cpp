@@ -32,9 +32,8 @@ std::unique_ptr<PointSource> open_point_source(const std::string& path, const Me
 
 PointSet read_all(PointSource& source) {
   constexpr std::size_t kBatch = std::size_t(1) << 16;
-  constexpr std::uint64_t kMaxReserve = std::uint64_t(1) << 24;  // a lying header must not allocate
   PointSet all, batch;
-  const auto expect = std::size_t(std::min(source.info().declared_count, kMaxReserve));
+  const auto expect = std::size_t(source.info().plausible_count);  // never the header's word alone
   all.positions.reserve(expect);
   if (source.info().has_normals) all.normals.reserve(expect);
   if (source.info().has_colors) all.colors.reserve(expect);

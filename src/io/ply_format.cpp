@@ -97,7 +97,8 @@ std::uint8_t ply_color_channel(double v, PlyType t) {
     case PlyType::Float64: return unit_to_8bit(v);
     case PlyType::Int16:
     case PlyType::UInt16: return unit_to_8bit(v / 65535.0);
-    default: return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0));
+    default:  // written so that NaN gives 0 (std::clamp passes NaN through, and its cast is undefined)
+      return !(v > 0.0) ? 0 : v >= 255.0 ? 255 : static_cast<std::uint8_t>(v);
   }
 }
 
@@ -218,6 +219,13 @@ PlyElementReader::PlyElementReader(ByteStream& in, const PlyHeader& header, std:
   }
 }
 
+std::uint64_t PlyElementReader::plausible_remaining() const {
+  if (element_.properties.empty()) return 0;  // such records occupy nothing and hold nothing
+  std::uint64_t least = 0;
+  for (const PlyProperty& p : element_.properties) least += ascii_ ? 2 : ply_type_size(p.is_list ? p.count_type : p.type);
+  return std::min(remaining(), in_.bytes_left() / least);
+}
+
 void PlyElementReader::fail_truncated() const {
   in_.fail_at(in_.offset() + in_.available(), ascii_ ? in_.line() + 1 : 0,
               "file ends after " + std::to_string(done_) + " of " + std::to_string(element_.count) + " " +
@@ -294,7 +302,14 @@ void PlyElementReader::read_ascii(double* out, std::vector<double>* list) {
   for (std::size_t i = 0; i < element_.properties.size(); ++i) {
     const PlyProperty& p = element_.properties[i];
     if (!p.is_list) {
+      c.skip_blanks();
+      const std::size_t column = c.column();
       if (!c.number(v)) bad_value(p, "a number");
+      if (ply_type_is_integer(p.type) && !std::isfinite(v)) {  // "nan" or "inf" for an integer property
+        in_.fail_at(record_offset_ + column, in_.line(),
+                    "expected an integer for property '" + p.name + "' of " + element_.name + " " +
+                        std::to_string(done_) + ", found a non-finite number");
+      }
       if (slots_[i] >= 0) out[slots_[i]] = p.type == PlyType::Float32 ? to_float_precision(v) : v;
       continue;
     }

@@ -76,6 +76,9 @@ class PlyElementReader {
                    int list_property = -1);
 
   std::uint64_t remaining() const { return element_.count - done_; }
+  /// remaining(), capped at the records the rest of the file can hold (each at least one byte and a
+  /// separator per ASCII value, or its binary size with empty lists): what may be reserved.
+  std::uint64_t plausible_remaining() const;
   /// Reads the next record (remaining() must be > 0). Throws InputError when the file ends early or a
   /// value is malformed. `list` receives the wanted list's items (cleared first).
   void read(double* out, std::vector<double>* list = nullptr);

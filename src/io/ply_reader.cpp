@@ -71,6 +71,7 @@ class PlyPointReader final : public PointSource {
 
     for (int e = 0; e < v; ++e) PlyElementReader(in_, header_, std::size_t(e), {}).skip_all();
     reader_.emplace(in_, header_, std::size_t(v), std::move(slots));
+    info_.plausible_count = reader_->plausible_remaining();
   }
 
   const SourceInfo& info() const override { return info_; }

@@ -15,6 +15,9 @@ struct SourceInfo {
   std::string path;
   std::string format;               ///< "ply-ascii", "ply-binary-le", "ply-binary-be", "xyz", "las", "mesh-off", ...
   std::uint64_t declared_count = 0;  ///< points the header promises (0 = unknown, e.g. text files)
+  /// declared_count capped at what the file's size can hold (the smallest record of its format): what
+  /// callers may reserve memory for, since a header can promise anything.
+  std::uint64_t plausible_count = 0;
   bool has_normals = false;
   bool has_colors = false;
 };

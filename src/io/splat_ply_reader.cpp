@@ -43,7 +43,7 @@ std::vector<Splat> read_splat_ply(const std::string& path) {
   }
   detail::PlyElementReader reader(in, header, std::size_t(element), slots);
   std::vector<Splat> out;
-  out.reserve(std::size_t(std::min<std::uint64_t>(e.count, 1u << 24)));
+  out.reserve(std::size_t(reader.plausible_remaining()));  // never the header's count alone
   std::array<double, kNames.size()> v{};
   while (reader.remaining()) {
     v.fill(0.0);

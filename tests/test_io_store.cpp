@@ -343,6 +343,24 @@ TEST(StoreReader, MissingAndTruncatedPayloadFilesAreReportedNotFatal) {
   }
 }
 
+// A record's splat count is its own word: 2^32 - 16 splats (137 GB) claimed for a 5-splat payload.
+// read_splats allocated that much before reading (std::bad_alloc here, an OOM kill elsewhere); the
+// payload file's size is checked first now.
+TEST(StoreReader, AHugeSplatCountIsAShortReadNotAnAllocation) {
+  MiniStore m("huge_count");
+  m.nodes[2].splat_count = 0xFFFFFFF0u;
+  m.nodes[2].octant_count = {0xFFFFFFF0u - 4u, 0, 0, 0, 0, 4, 0, 0};  // still summing to the count
+  m.write();
+  const Store store(m.dir);
+  EXPECT_NE(store.damage(2).find("past the end of the file"), std::string::npos) << store.damage(2);
+  try {
+    store.read_splats(store.nodes()[2]);
+    ADD_FAILURE() << "read_splats returned";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the file ends before the payload does"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PayloadFiles, ReadsVerifyChecksumsAndReportMissingFiles) {
   const MiniStore m("payloads");
   {

@@ -6,6 +6,7 @@
 #include "splat/compact_splat.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -183,18 +184,28 @@ std::string Store::payload_path(std::uint32_t file) const {
 
 std::vector<Splat> Store::read_splats(const NodeRecord& node, std::vector<std::uint8_t>* octants) const {
   const std::string path = payload_path(node.file);
-  std::vector<std::uint8_t> bytes(std::size_t(payload_bytes(node)));
+  const std::uint64_t size = payload_bytes(node);
+  std::vector<std::uint8_t> bytes;
   PayloadStatus status = PayloadStatus::ok;
-  if (!bytes.empty()) {
+  if (size > 0) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    status = fd < 0 ? PayloadStatus::missing_file : read_payload(fd, node, bytes.data());
+    struct stat st {};
+    if (fd < 0) {
+      status = PayloadStatus::missing_file;
+    } else if (::fstat(fd, &st) != 0 || node.offset > std::uint64_t(st.st_size) ||
+               size > std::uint64_t(st.st_size) - node.offset) {
+      status = PayloadStatus::short_read;  // checked before allocating: the count is the record's word
+    } else {
+      bytes.resize(std::size_t(size));
+      status = read_payload(fd, node, bytes.data());
+    }
     if (fd >= 0) ::close(fd);
   } else if (node.checksum != crc32(nullptr, 0)) {
     status = PayloadStatus::checksum_mismatch;
   }
   if (status != PayloadStatus::ok)
     throw InputError(path, node.offset, 0,
-                     "the " + std::to_string(bytes.size()) + " payload bytes of node " + node.key.name() +
+                     "the " + std::to_string(size) + " payload bytes of node " + node.key.name() +
                          " with the CRC-32 recorded for them; " + problem(status));
   const Bounds box = cube_.box(node.key);
   const NodeFrame frame{box.min, box.max};

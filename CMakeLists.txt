@@ -31,6 +31,14 @@ find_package(CLI11 2.1 REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 
+# A sanitizer build of everything (tools/test.sh runs the suite in one: address,undefined,float-cast-overflow).
+# Any finding stops the process (no recovery), so a test that triggers one fails.
+set(PHONGSPLAT_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for the whole build (empty: none)")
+if(PHONGSPLAT_SANITIZE)
+  add_compile_options(-fsanitize=${PHONGSPLAT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PHONGSPLAT_SANITIZE})
+endif()
+
 set(PHONGSPLAT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 # One static library per module; arrows only point down: geom <- splat <- io <- stream <- render <- app.
@@ -77,7 +85,7 @@ target_include_directories(ps_preprocess PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ps_preprocess PUBLIC ps_io PRIVATE OpenVDB::openvdb)
 
 phongsplat_module(ps_app src/app)
-target_link_libraries(ps_app PUBLIC ps_render ps_preprocess)
+target_link_libraries(ps_app PUBLIC ps_render ps_preprocess nlohmann_json::nlohmann_json)
 # `tradeoff` draws its plots with tools/plot_tradeoff.py (matplotlib); PHONGSPLAT_PLOT overrides the path.
 target_compile_definitions(ps_app PRIVATE PHONGSPLAT_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/tools/plot_tradeoff.py")
 add_executable(phongsplat ${CMAKE_SOURCE_DIR}/src/app/main.cpp)

@@ -4,6 +4,7 @@
 
 #include "geom/procedural.h"
 #include "preprocess/build_store.h"
+#include "preprocess/store_verify.h"
 #include "render/camera.h"
 #include "render/stream_renderer.h"
 #include "stream/stream_view.h"
@@ -35,6 +36,8 @@ inline std::string procedural_store(ProceduralSurface surface, std::uint64_t see
   o.threads = 2;
   o.force = true;
   build_store(o);
+  const VerifyReport verified = verify_store(o.output);  // every store the tests build passes `verify`
+  if (!verified.ok()) ADD_FAILURE() << o.output << ": " << verified.problems.front().what;
   return o.output;
 }
 

@@ -13,6 +13,7 @@
 #include "xyz_fixture.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -114,8 +115,10 @@ TEST(BuildCommand, KilledBuildsNeverOpenAndResumeFinishesThemIdentically) {
     if (!killed_when(cmd, reached)) continue;  // finished before that moment: nothing to check
     ++interrupted;
     EXPECT_THROW(Store s(store), InputError) << "an interrupted build opened as a store (killed " << name << ")";
+    EXPECT_EQ(run("verify " + store + " --quiet"), 1) << "verify passed an interrupted build (killed " << name << ")";
     ASSERT_EQ(run("build " + input() + " -o " + store + kArgs + " --resume"), 0) << "resume after kill " << name;
     EXPECT_TRUE(files_of(store) == expected) << "resumed store differs from the uninterrupted one (killed " << name << ")";
+    EXPECT_EQ(run("verify " + store + " --quiet"), 0) << "the resumed store does not verify (killed " << name << ")";
   }
   std::cout << interrupted << " of " << moments.size() << " builds were killed mid-way\n";
   EXPECT_GE(interrupted, 3);
@@ -140,6 +143,7 @@ TEST(BuildCommand, FolderOfMixedTilesBuildsIntoOneStoreAndExportsLevels) {
   EXPECT_EQ(st.meta().find("counts")->find("points")->as_number(), 30000.0);
   EXPECT_EQ(st.meta().find("inputs")->as_array().size(), 3u);
   ASSERT_EQ(run("info " + store), 0);
+  EXPECT_EQ(run("verify " + store), 0);
   const std::string finest = tmp("tiles_finest.ply"), coarse = tmp("tiles_level0.ply");
   ASSERT_EQ(run("export " + store + " --level finest -o " + finest), 0);
   ASSERT_GT(st.depth(), 0);
@@ -153,6 +157,27 @@ TEST(BuildCommand, FolderOfMixedTilesBuildsIntoOneStoreAndExportsLevels) {
   EXPECT_FALSE(fs::exists(store + "/.building"));
   EXPECT_EQ(run("build " + dir + " -o " + store + kArgs + " --epsilon 0 --force"), 2);
   EXPECT_EQ(run("info " + dir), 1);
+  EXPECT_EQ(run("verify " + dir), 1) << "a folder of tiles is not a store";
+  EXPECT_EQ(run("verify"), 2);
+  EXPECT_EQ(run("verify " + store + " " + store), 2);
+
+  // One flipped byte in a payload: `verify --json` names that node, and only it.
+  {
+    std::fstream f(store + "/chunks/0.bin", std::ios::in | std::ios::out | std::ios::binary);
+    char byte = 0;
+    f.read(&byte, 1);
+    f.seekp(0);
+    f.put(char(byte ^ 0x10));
+  }
+  const test::CommandResult r = test::run_command(std::string(PHONGSPLAT_BINARY) + " verify --json --quiet " + store, "verify");
+  EXPECT_EQ(r.status, 1);
+  const nlohmann::json report = nlohmann::json::parse(r.out);
+  EXPECT_EQ(report.at("ok"), false);
+  std::string first;  // the node whose payload starts chunks/0.bin: offset 0 with splats
+  const Store flipped(store);
+  for (const NodeRecord& n : flipped.nodes())
+    if (n.file == 1 && n.offset == 0 && n.splat_count > 0) first = n.key.name();
+  EXPECT_EQ(report.at("damaged_nodes"), nlohmann::json::array({first}));
 }
 
 TEST(BuildCommand, FolderOfLasTilesBuildsIntoOneStoreWithColoursAndEstimatedNormals) {

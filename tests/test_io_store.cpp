@@ -457,7 +457,8 @@ TEST(NodeKey, OrderIsTheMortonOrderWithinALevel) {
   int disagreements = 0;
   for (int i = 0; i < 200000; ++i) {
     const std::uint32_t mask = i % 3 == 0 ? 7u : (1u << 21) - 1;
-    NodeKey a{12, rng() & mask, rng() & mask, rng() & mask}, b{12, rng() & mask, rng() & mask, rng() & mask};
+    auto r = [&] { return std::uint32_t(rng()) & mask; };  // mt19937 yields 32 bits
+    NodeKey a{12, r(), r(), r()}, b{12, r(), r(), r()};
     if (i % 5 == 0) b.x = a.x;
     if (i % 7 == 0) b.y = a.y;
     const bool morton_less = morton_code(a.x, a.y, a.z) < morton_code(b.x, b.y, b.z);

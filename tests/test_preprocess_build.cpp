@@ -3,6 +3,7 @@
 // grid agrees with the leaves, and builds are byte-identical for any thread count.
 #include "preprocess/build_store.h"
 #include "preprocess/lod_builder.h"
+#include "preprocess/store_verify.h"
 #include "preprocess/vdb_grids.h"
 
 #include "geom/analytic_surfaces.h"
@@ -35,6 +36,13 @@ std::string tmp(const std::string& name) { return test::scratch("preprocess_" + 
 
 using test::write_xyz;
 
+// Every store this suite builds passes `verify` (checksums, structure, decoded splats, occupancy).
+void expect_verifies(const std::string& store) {
+  const VerifyReport r = verify_store(store);
+  EXPECT_TRUE(r.ok()) << store << ": " << r.problems.size() << " problems, the first: "
+                      << (r.problems.empty() ? "" : r.problems.front().what);
+}
+
 struct Fixture {
   PointSet samples;
   std::string input, store;
@@ -58,6 +66,7 @@ const Fixture& torus_store() {
     o.epsilon = 1e-3;
     x.epsilon = 1e-3;
     const BuildReport r = build_store(o);
+    expect_verifies(o.output);
     std::cout << "torus store: " << r.chunks << " chunks, " << r.nodes << " nodes, " << r.splats << " splats\n";
     return x;
   }();
@@ -110,6 +119,7 @@ void expect_levels_shrink(const std::string& name, const PointSet& samples) {
   o.memory_bytes = 16ull << 20;
   o.force = true;
   const BuildReport r = build_store(o);
+  expect_verifies(o.output);
   EXPECT_GT(r.chunks, 4u);
   const Store store(o.output);
   const OverhangMeter overhang(samples);
@@ -307,6 +317,7 @@ TEST(Build, OneAndTwoThreadsGiveByteIdenticalStores) {
   o.force = true;
   o.epsilon = f.epsilon;
   build_store(o);
+  expect_verifies(o.output);
   const auto one = files_of(o.output);
   EXPECT_EQ(one, files_of(f.store));
   EXPECT_GT(one.size(), 5u);
@@ -335,6 +346,7 @@ double fraction_within_10_degrees(AnalyticSurface surface, const std::string& na
   o.force = true;
   o.epsilon = 1e-3;
   const BuildReport r = build_store(o);
+  expect_verifies(o.output);
   EXPECT_EQ(r.normals_estimated, pts.size());
   EXPECT_GT(r.chunks, 4u);
   const Store store(o.output);
@@ -387,6 +399,7 @@ TEST(Build, NormalsEstimatedOutOfCoreOnFandisk) {
   o.memory_bytes = 16ull << 20;
   o.force = true;
   const BuildReport r = build_store(o);
+  expect_verifies(o.output);
   EXPECT_GT(r.chunks, 4u);
   const KdTree tree(truth.positions);
   std::vector<Neighbor> nb;

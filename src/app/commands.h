@@ -13,5 +13,6 @@ int cmd_info(Args& args);
 int cmd_export(Args& args);
 int cmd_view(Args& args);
 int cmd_tradeoff(Args& args);
+int cmd_verify(Args& args);
 
 }  // namespace ps::app

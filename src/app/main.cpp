@@ -21,6 +21,7 @@ constexpr const char* kUsage =
     "  build     build an out-of-core LOD store of Phong splats from point sets of any size\n"
     "  info      print a store's levels, nodes, splats and parameters\n"
     "  export    write one level of a store as a splat PLY\n"
+    "  verify    check every checksum and invariant of a store, list the damaged nodes\n"
     "  tradeoff  measure image error against splats and frame time for flat, gouraud and phong splats\n"
     "  help      show this text, or `phongsplat help COMMAND` for a command's options\n"
     "\n"
@@ -34,7 +35,8 @@ const std::map<std::string, Command>& commands() {
                                                                {"build", ps::app::cmd_build},
                                                                {"info", ps::app::cmd_info},
                                                                {"export", ps::app::cmd_export}, {"view", ps::app::cmd_view},
-                                                               {"tradeoff", ps::app::cmd_tradeoff}};
+                                                               {"tradeoff", ps::app::cmd_tradeoff},
+                                                               {"verify", ps::app::cmd_verify}};
   return table;
 }
 

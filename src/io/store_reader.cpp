@@ -65,7 +65,7 @@ bool finite_non_negative(float v) {
 
 }  // namespace
 
-Store::Store(std::string dir) : dir_(std::move(dir)) {
+Store::Store(std::string dir, StoreOpen mode) : dir_(std::move(dir)) {
   const std::string meta_path = dir_ + "/meta.json";
   if (!std::filesystem::exists(meta_path))
     throw InputError(dir_, 0, 0, "a phongsplat store directory with meta.json (built by `phongsplat build`)");
@@ -99,14 +99,17 @@ Store::Store(std::string dir) : dir_(std::move(dir)) {
   payload_files_ = std::uint32_t(chunks->as_number()) + 1;
   const std::string hierarchy_path = dir_ + "/hierarchy.bin";
   nodes_ = read_hierarchy(hierarchy_path, cube_);
-  validate(hierarchy_path);
+  validate(hierarchy_path, mode);
   locate_payloads();
 }
 
-void Store::validate(const std::string& path) const {
+void Store::validate(const std::string& path, StoreOpen mode) {
   auto fail = [&](std::size_t i, const std::string& expected) {
-    throw InputError(path, kHierarchyHeaderBytes + i * kNodeRecordBytes, 0,
-                     "node " + nodes_[i].key.name() + ": " + expected + " (the hierarchy is damaged)");
+    const InputError e(path, kHierarchyHeaderBytes + i * kNodeRecordBytes, 0,
+                       "node " + nodes_[i].key.name() + ": " + expected + " (the hierarchy is damaged)");
+    if (mode == StoreOpen::strict) throw e;
+    structural_.emplace_back(i, e.what());
+    damage_.emplace(i, e.what());  // keeps the node's first problem
   };
   for (std::size_t i = 1; i < nodes_.size(); ++i)
     if (!(nodes_[i - 1].key < nodes_[i].key))
@@ -156,7 +159,7 @@ void Store::locate_payloads() {
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     const NodeRecord& n = nodes_[i];
     const std::uint64_t bytes = payload_bytes(n);
-    if (bytes == 0) continue;  // nothing to read
+    if (bytes == 0 || damage_.count(i)) continue;  // nothing to read, or already damaged (StoreOpen::collect)
     const std::uint64_t size = sizes[n.file];
     if (size == kMissing)
       damage_[i] = payload_message(n, payload_path(n.file), "the payload file is missing");

@@ -16,6 +16,12 @@
 
 namespace ps {
 
+/// How Store's constructor treats a structurally damaged hierarchy.
+enum class StoreOpen {
+  strict,   ///< throw InputError for the first problem (every reader but `verify`)
+  collect,  ///< open anyway and list every problem (structural_problems(), damage()): for `phongsplat verify`
+};
+
 class Store {
  public:
   /// Opens the store directory: reads meta.json and hierarchy.bin and validates the hierarchy
@@ -25,7 +31,10 @@ class Store {
   /// key. A node whose payload cannot be where its record says (payload file missing, or offset + size
   /// beyond the file's end) does not fail the open: it is recorded (damage()) and must not be read.
   /// Every payload file is stat'ed once, here.
-  explicit Store(std::string dir);
+  /// With StoreOpen::collect, structural problems of the records do not throw (meta.json and the
+  /// hierarchy file's own frame still do): they are listed, and lookups (find, cut) over an unsorted
+  /// hierarchy may then miss nodes.
+  explicit Store(std::string dir, StoreOpen mode = StoreOpen::strict);
 
   const std::string& dir() const { return dir_; }
   const JsonValue& meta() const { return meta_; }
@@ -46,6 +55,9 @@ class Store {
   const std::string& damage(std::size_t node_index) const;
   /// Number of nodes with a non-empty damage().
   std::size_t damaged_nodes() const { return damage_.size(); }
+  /// StoreOpen::collect only: every structural problem found, (node index, message naming the node), in
+  /// record order; the first of each node is also its damage().
+  const std::vector<std::pair<std::size_t, std::string>>& structural_problems() const { return structural_; }
 
   /// Decodes a node's splats (checksum verified; InputError on a missing file, a short read or a
   /// mismatch). `octants` receives each splat's child octant when given.
@@ -60,7 +72,7 @@ class Store {
   int depth() const;  ///< deepest level
 
  private:
-  void validate(const std::string& hierarchy_path) const;
+  void validate(const std::string& hierarchy_path, StoreOpen mode);
   void locate_payloads();
 
   std::string dir_;
@@ -69,6 +81,7 @@ class Store {
   std::vector<NodeRecord> nodes_;
   std::uint32_t payload_files_ = 1;
   std::map<std::size_t, std::string> damage_;  ///< node index -> why its payload cannot be read
+  std::vector<std::pair<std::size_t, std::string>> structural_;
 };
 
 /// What reading one node's payload found.

@@ -1,0 +1,162 @@
+#include "preprocess/store_verify.h"
+
+#include "io/input_error.h"
+#include "io/store_reader.h"
+#include "preprocess/vdb_grids.h"
+#include "splat/compact_splat.h"
+
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+
+namespace ps {
+namespace {
+
+bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// The decoded splats of one node against its record (the payload's CRC-32 already matched).
+std::string check_splats(const NodeRecord& n, const std::vector<Splat>& splats, const std::vector<std::uint8_t>& octants) {
+  std::array<std::uint32_t, 8> counts{};
+  for (std::size_t i = 0; i < splats.size(); ++i) {
+    const Splat& s = splats[i];
+    const std::string which = "splat " + std::to_string(i) + ": ";
+    if (!std::isfinite(s.center.x) || !std::isfinite(s.center.y) || !std::isfinite(s.center.z) || !finite(s.axis_u) ||
+        !finite(s.axis_v) || !finite(s.normal) || !std::isfinite(s.alpha) || !std::isfinite(s.beta))
+      return which + "finite values";
+    if (i > 0 && octants[i] < octants[i - 1]) return which + "splats sorted by octant (octant " +
+                                                     std::to_string(octants[i]) + " after " + std::to_string(octants[i - 1]) + ")";
+    ++counts[octants[i]];
+    // The record's bounds hold every decoded ellipse: per axis c +- sqrt(u_i^2 + v_i^2) (store_format.h).
+    const glm::dvec3 u(s.axis_u), v(s.axis_v);
+    const glm::dvec3 half = glm::sqrt(u * u + v * v);
+    for (int k = 0; k < 3; ++k)
+      if (s.center[k] - half[k] < n.bounds.min[k] || s.center[k] + half[k] > n.bounds.max[k])
+        return which + "an ellipse inside the node's recorded bounds (axis " + std::to_string(k) + ": " +
+               std::to_string(s.center[k] - half[k]) + " .. " + std::to_string(s.center[k] + half[k]) + " outside " +
+               std::to_string(n.bounds.min[k]) + " .. " + std::to_string(n.bounds.max[k]) + ")";
+  }
+  for (int o = 0; o < 8; ++o)
+    if (counts[std::size_t(o)] != n.octant_count[std::size_t(o)])
+      return "octant " + std::to_string(o) + " holding the record's " + std::to_string(n.octant_count[std::size_t(o)]) +
+             " splats (the payload's tags give " + std::to_string(counts[std::size_t(o)]) + ")";
+  return {};
+}
+
+// The occupancy grid: every active voxel names a leaf whose cell holds it; every leaf with splats has one.
+void check_occupancy(const Store& store, VerifyReport& report) {
+  const std::string path = store.dir() + "/occupancy.vdb";
+  auto fail = [&](const std::string& what) { report.problems.push_back({"", path + ": " + what}); };
+  SparseIntGrid grid;
+  try {
+    grid = SparseIntGrid::read(path, "occupancy");
+  } catch (const std::exception& e) {
+    fail(std::string("an OpenVDB file with the Int32 grid \"occupancy\" (") + e.what() + ")");
+    return;
+  }
+  const double levels = std::log2(store.cube().size / grid.voxel_size());
+  const int level = int(std::lround(levels));
+  if (!(std::abs(levels - level) < 1e-9) || level < 0 || level > 21) {
+    fail("a voxel size of the cube's size over a power of two (found " + std::to_string(grid.voxel_size()) + ")");
+    return;
+  }
+  const auto& nodes = store.nodes();
+  std::vector<bool> has_voxel(nodes.size(), false);
+  std::uint64_t bad = 0;
+  std::string first;
+  const std::int64_t side = std::int64_t(1) << level;
+  grid.for_each_active([&](const glm::ivec3& c, std::int32_t value) {
+    std::string why;
+    if (c.x < 0 || c.y < 0 || c.z < 0 || c.x >= side || c.y >= side || c.z >= side) {
+      why = "inside the cube";
+    } else if (value < 0 || std::size_t(value) >= nodes.size() || !nodes[std::size_t(value)].is_leaf()) {
+      why = "the index of a leaf (found " + std::to_string(value) + ")";
+    } else {
+      const NodeRecord& leaf = nodes[std::size_t(value)];
+      const NodeKey voxel{std::uint8_t(level), std::uint32_t(c.x), std::uint32_t(c.y), std::uint32_t(c.z)};
+      if (leaf.key.level > level || !(voxel.ancestor(leaf.key.level) == leaf.key))
+        why = "inside the cell of the leaf it names, " + leaf.key.name();
+      else
+        has_voxel[std::size_t(value)] = true;
+    }
+    if (!why.empty() && bad++ == 0)
+      first = "voxel (" + std::to_string(c.x) + ", " + std::to_string(c.y) + ", " + std::to_string(c.z) + "): " + why;
+  });
+  if (bad) fail(std::to_string(bad) + " active voxels wrong, the first: expected " + first);
+  std::uint64_t bare = 0;
+  std::string first_bare;
+  for (std::size_t i = 0; i < nodes.size(); ++i)
+    if (nodes[i].is_leaf() && nodes[i].splat_count > 0 && !has_voxel[i] && bare++ == 0) first_bare = nodes[i].key.name();
+  if (bare) fail(std::to_string(bare) + " leaves with splats but no voxel naming them, the first: " + first_bare);
+}
+
+}  // namespace
+
+VerifyReport verify_store(const std::string& dir, const std::function<void(std::size_t, std::size_t)>& progress) {
+  VerifyReport report;
+  report.store = dir;
+  std::optional<Store> opened;
+  try {
+    opened.emplace(dir, StoreOpen::collect);
+  } catch (const std::exception& e) {
+    report.problems.push_back({"", e.what()});
+    return report;
+  }
+  const Store& store = *opened;
+  report.opened = true;
+  const auto& nodes = store.nodes();
+  report.nodes = nodes.size();
+
+  std::vector<std::string> found(nodes.size());
+  std::vector<std::uint64_t> splats(nodes.size(), 0);
+  std::atomic<std::size_t> done{0};
+  const PayloadFiles files(store);
+  tbb::parallel_for(std::size_t(0), nodes.size(), [&](std::size_t i) {
+    const NodeRecord& n = nodes[i];
+    if (!store.damage(i).empty()) {
+      found[i] = store.damage(i);
+    } else {
+      std::vector<std::uint8_t> bytes(std::size_t(n.splat_count) * kCompactSplatBytes);
+      const PayloadStatus status = files.read(n, bytes.data());
+      if (status != PayloadStatus::ok) {
+        found[i] = describe(status, n, store.payload_path(n.file));
+      } else {
+        const Bounds box = store.cube().box(n.key);
+        const NodeFrame frame{box.min, box.max};
+        std::vector<Splat> decoded(n.splat_count);
+        std::vector<std::uint8_t> octants(n.splat_count);
+        for (std::size_t k = 0; k < decoded.size(); ++k) {
+          CompactSplat c;
+          std::copy_n(bytes.data() + k * kCompactSplatBytes, kCompactSplatBytes, c.bytes);
+          decoded[k] = decode_splat(c, frame, &octants[k]);
+        }
+        const std::string why = check_splats(n, decoded, octants);
+        if (!why.empty()) found[i] = store.payload_path(n.file) + ": node " + n.key.name() + ": expected " + why;
+        splats[i] = n.splat_count;
+      }
+    }
+    const std::size_t d = ++done;
+    if (progress && (d % 256 == 0 || d == nodes.size())) progress(d, nodes.size());
+  });
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    report.splats += splats[i];
+    if (found[i].empty()) {
+      report.payload_bytes += std::uint64_t(nodes[i].splat_count) * kCompactSplatBytes;
+      continue;
+    }
+    report.problems.push_back({nodes[i].key.name(), found[i]});
+    report.damaged_nodes.push_back(nodes[i].key.name());
+  }
+  // Structural problems beyond a node's first (its first is its damage(), reported above).
+  std::map<std::size_t, int> seen;
+  for (const auto& [i, message] : store.structural_problems())
+    if (seen[i]++ > 0) report.problems.push_back({nodes[i].key.name(), message});
+  check_occupancy(store, report);
+  return report;
+}
+
+}  // namespace ps

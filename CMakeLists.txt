@@ -39,6 +39,15 @@ if(PHONGSPLAT_SANITIZE)
   add_link_options(-fsanitize=${PHONGSPLAT_SANITIZE})
 endif()
 
+# libFuzzer targets (tests/fuzz, tools/fuzz.sh): a clang build whose code is instrumented for coverage.
+option(PHONGSPLAT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(PHONGSPLAT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PHONGSPLAT_FUZZ needs clang (CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 set(PHONGSPLAT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 
 # One static library per module; arrows only point down: geom <- splat <- io <- stream <- render <- app.

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+add_subdirectory(fuzz)
 include(GoogleTest)
 
 # One executable per test file, tests/test_<module>_<topic>.cpp, linked to its module only
@@ -24,3 +25,7 @@ foreach(src ${test_sources})
     PHONGSPLAT_ARTIFACTS="${CMAKE_BINARY_DIR}/artifacts")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endforeach()
+
+# The kept fuzz inputs (seeds and every input that once crashed) replayed through the fuzz targets' bodies.
+target_link_libraries(test_app_fuzz_regressions PRIVATE ps_fuzz_harness)
+target_compile_definitions(test_app_fuzz_regressions PRIVATE PHONGSPLAT_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")

@@ -1,0 +1,40 @@
+#!/bin/bash
+# Fuzzes every reader with libFuzzer (clang, ASan + UBSan): builds build-fuzz/ (PHONGSPLAT_FUZZ=ON), then
+# runs each target for SECONDS from its seed corpus (tests/fuzz/corpus/<target>), two at a time, and
+# prints one line per target: executions, coverage (edges), corpus size, findings. A finding's input is
+# left in build-fuzz/findings/<target>/; fix the reader, then keep the input as
+# tests/fuzz/corpus/<target>/crash-<what> so the regular suite replays it.
+# usage: tools/fuzz.sh [SECONDS per target, default 60] [TARGET...]
+set -euo pipefail
+repo=$(cd "$(dirname "$0")/.." && pwd)
+seconds=${1:-60}
+shift || true
+targets=("$@")
+((${#targets[@]})) || targets=(ply xyz las mesh splat_ply camera store)
+build=$repo/build-fuzz
+CC=clang CXX=clang++ cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPHONGSPLAT_FUZZ=ON \
+  -DPHONGSPLAT_SANITIZE=address,undefined,float-cast-overflow -DPHONGSPLAT_BUILD_BENCH=OFF -DPHONGSPLAT_BUILD_TESTS=ON >/dev/null
+cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
+export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0:abort_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+run_one() {
+  local t=$1 work=$build/fuzz-work/$1
+  mkdir -p "$work/corpus" "$build/findings/$t"
+  cp -n "$repo/tests/fuzz/corpus/$t"/* "$work/corpus/" 2>/dev/null || true
+  local status=0
+  "$build/tests/fuzz/fuzz_$t" "$work/corpus" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=2048 \
+    -timeout=20 -artifact_prefix="$build/findings/$t/" -close_fd_mask=1 >"$work/log" 2>&1 || status=$?
+  local execs cov units
+  execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/log" | grep -o '[0-9]*$' || echo 0)
+  cov=$(grep -o 'cov: [0-9]*' "$work/log" | tail -1 | grep -o '[0-9]*' || echo 0)
+  units=$(ls "$work/corpus" | wc -l)
+  printf '%-10s %10s executions  %6s edges  %5s corpus inputs  %s\n' "$t" "$execs" "$cov" "$units" \
+    "$( ((status == 0)) && echo 'no finding' || echo "FINDING (exit $status): $(ls "$build/findings/$t" | head -3 | tr '\n' ' ')see $work/log")"
+}
+pids=()
+for t in "${targets[@]}"; do
+  run_one "$t" &
+  pids+=($!)
+  if ((${#pids[@]} >= $(nproc))); then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
+done
+wait

@@ -1,6 +1,8 @@
 // The store's binary formats (docs/FORMAT.md): little-endian fixed records, CRC-32 checksums, atomic writes.
 #include "io/store_format.h"
 
+#include <zlib.h>
+
 #include "geom/morton.h"
 #include "io/input_error.h"
 
@@ -119,19 +121,16 @@ NodeKey StoreCube::key_at(const glm::dvec3& p, int level) const {
 }
 
 std::uint32_t crc32(const void* data, std::size_t bytes, std::uint32_t crc) {
-  static const auto table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  crc = ~crc;
-  const auto* p = static_cast<const std::uint8_t*>(data);
-  for (std::size_t i = 0; i < bytes; ++i) crc = table[(crc ^ p[i]) & 0xff] ^ (crc >> 8);
-  return ~crc;
+  // zlib's (uInt lengths: long buffers in pieces).
+  const auto* p = static_cast<const Bytef*>(data);
+  uLong c = crc;
+  while (bytes > 0) {
+    const auto n = uInt(std::min<std::size_t>(bytes, std::size_t(1) << 30));
+    c = ::crc32(c, p, n);
+    p += n;
+    bytes -= n;
+  }
+  return std::uint32_t(c);
 }
 
 std::vector<std::uint8_t> encode_node_records(const std::vector<NodeRecord>& nodes, const StoreCube& cube) {

@@ -76,7 +76,7 @@ inline constexpr std::size_t kNodeRecordBytes = 104;
 /// Byte offset of the first node record in hierarchy.bin (after magic, version and count).
 inline constexpr std::size_t kHierarchyHeaderBytes = 16;
 
-/// CRC-32 (IEEE 802.3 polynomial, as zlib's crc32), continuing from `crc`.
+/// CRC-32 (IEEE 802.3 polynomial): zlib's crc32, continuing from `crc`.
 std::uint32_t crc32(const void* data, std::size_t bytes, std::uint32_t crc = 0);
 
 /// Serializes records in the given order ("PSHIER01", version, count, records, CRC). Atomic (.partial +

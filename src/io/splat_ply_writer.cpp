@@ -4,10 +4,9 @@
 // far from the origin (x = x + x_lo, evaluated in double).
 #include "io/splat_ply.h"
 
-#include <cerrno>
-#include <cstdio>
+#include "io/atomic_file.h"
+
 #include <cstring>
-#include <stdexcept>
 
 namespace ps {
 namespace {
@@ -26,20 +25,14 @@ constexpr const char* kHeaderBody =
 
 constexpr std::size_t kRecordBytes = 23 * 4 + 3;
 
-[[noreturn]] void fail(const std::string& what, const std::string& path) {
-  throw std::runtime_error(what + " " + path + ": " + std::strerror(errno));
-}
-
 }  // namespace
 
 void write_splat_ply(const std::string& path, const std::vector<Splat>& splats) {
-  const std::string partial = path + ".partial";
-  std::FILE* f = std::fopen(partial.c_str(), "wb");
-  if (!f) fail("cannot create", partial);
+  AtomicFile f(path);
   std::string header = "ply\nformat binary_little_endian 1.0\n"
                        "comment phongsplat Phong splats (Botsch, Spernat, Kobbelt 2004); see docs/FORMAT.md\n"
                        "element splat " + std::to_string(splats.size()) + "\n" + kHeaderBody;
-  bool ok = std::fwrite(header.data(), 1, header.size(), f) == header.size();
+  f.write(header);
 
   std::vector<unsigned char> buf;
   buf.reserve(kRecordBytes * 4096);
@@ -48,7 +41,7 @@ void write_splat_ply(const std::string& path, const std::vector<Splat>& splats) 
     std::memcpy(b, &v, 4);  // the build is little-endian only (static_assert in the reader)
     buf.insert(buf.end(), b, b + 4);
   };
-  for (std::size_t i = 0; ok && i < splats.size(); ++i) {
+  for (std::size_t i = 0; i < splats.size(); ++i) {
     const Splat& s = splats[i];
     const glm::vec3 c(s.center);
     for (int k = 0; k < 3; ++k) put(c[k]);
@@ -61,20 +54,11 @@ void write_splat_ply(const std::string& path, const std::vector<Splat>& splats) 
     for (const ClipLine& l : s.clip) put(l.a), put(l.b), put(l.c);
     for (int k = 0; k < 3; ++k) put(float(s.center[k] - double(c[k])));
     if (buf.size() >= kRecordBytes * 4096 || i + 1 == splats.size()) {
-      ok = std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
+      f.write(buf.data(), buf.size());
       buf.clear();
     }
   }
-  ok = (std::fflush(f) == 0) && ok;
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok) {
-    std::remove(partial.c_str());
-    fail("cannot write", partial);
-  }
-  if (std::rename(partial.c_str(), path.c_str()) != 0) {
-    std::remove(partial.c_str());
-    fail("cannot rename into place", path);
-  }
+  f.commit();
 }
 
 }  // namespace ps

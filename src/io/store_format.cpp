@@ -231,31 +231,4 @@ std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
   return out;
 }
 
-void write_file_atomic(const std::string& path, const void* data, std::size_t bytes) {
-  const std::string partial = path + ".partial";
-  std::FILE* f = std::fopen(partial.c_str(), "wb");
-  if (!f) throw std::runtime_error("cannot create " + partial + ": " + std::strerror(errno));
-  bool ok = bytes == 0 || std::fwrite(data, 1, bytes, f) == bytes;
-  ok = std::fflush(f) == 0 && ok;
-  ok = ::fsync(fileno(f)) == 0 && ok;
-  ok = std::fclose(f) == 0 && ok;
-  if (!ok || std::rename(partial.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(partial.c_str());
-    throw std::runtime_error("cannot write " + path + ": " + why);
-  }
-  const std::string folder = std::filesystem::path(path).parent_path().string();
-  sync_path(folder.empty() ? "." : folder);
-}
-
-void sync_path(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0 || ::fsync(fd) != 0) {
-    const std::string why = std::strerror(errno);
-    if (fd >= 0) ::close(fd);
-    throw std::runtime_error("cannot flush " + path + " to disk: " + why);
-  }
-  ::close(fd);
-}
-
 }  // namespace ps

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "geom/point_set.h"
+#include "io/atomic_file.h"  // write_file_atomic, sync_path
 
 #include <glm/glm.hpp>
 
@@ -102,10 +103,5 @@ PointSet decode_raw_points(const std::uint8_t* data, std::size_t bytes);
 
 /// Whole-file helpers (throw std::runtime_error / InputError with the path).
 std::vector<std::uint8_t> read_file_bytes(const std::string& path);
-/// Writes `path`.partial, flushes it to the device (fsync), renames it to `path` and syncs the folder, so
-/// that after a crash or power loss `path` is either absent or whole.
-void write_file_atomic(const std::string& path, const void* data, std::size_t bytes);
-/// fsync of one file or folder; throws std::runtime_error with the path when it fails.
-void sync_path(const std::string& path);
 
 }  // namespace ps

@@ -1,5 +1,6 @@
 #include "render/image_io.h"
 
+#include "io/atomic_file.h"
 #include "io/input_error.h"
 
 #include <stb_image.h>
@@ -13,17 +14,6 @@
 #include <stdexcept>
 
 namespace ps::render {
-namespace {
-
-void commit(const std::string& partial, const std::string& path, bool ok) {
-  if (!ok || std::rename(partial.c_str(), path.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(partial.c_str());
-    throw std::runtime_error("cannot write " + path + ": " + why);
-  }
-}
-
-}  // namespace
 
 Image image_from_gl(const std::vector<std::uint8_t>& rgba, int width, int height) {
   Image img{width, height, std::vector<std::uint8_t>(rgba.size())};
@@ -34,7 +24,6 @@ Image image_from_gl(const std::vector<std::uint8_t>& rgba, int width, int height
 }
 
 void write_png(const std::string& path, const Image& image, bool keep_alpha) {
-  const std::string partial = path + ".partial";
   const int comp = keep_alpha ? 4 : 3;
   std::vector<std::uint8_t> px;
   if (keep_alpha) {
@@ -43,9 +32,16 @@ void write_png(const std::string& path, const Image& image, bool keep_alpha) {
     px.reserve(std::size_t(image.width) * std::size_t(image.height) * 3);
     for (std::size_t i = 0; i < image.rgba.size(); i += 4) px.insert(px.end(), image.rgba.begin() + long(i), image.rgba.begin() + long(i) + 3);
   }
-  errno = 0;
-  const int ok = stbi_write_png(partial.c_str(), image.width, image.height, comp, px.data(), image.width * comp);
-  commit(partial, path, ok != 0);
+  std::vector<std::uint8_t> png;  // encoded in memory, then written whole
+  const int ok = stbi_write_png_to_func(
+      [](void* context, void* data, int size) {
+        auto* out = static_cast<std::vector<std::uint8_t>*>(context);
+        out->insert(out->end(), static_cast<std::uint8_t*>(data), static_cast<std::uint8_t*>(data) + size);
+      },
+      &png, image.width, image.height, comp, px.data(), image.width * comp);
+  if (!ok) throw std::runtime_error("cannot encode " + path + " as PNG (" + std::to_string(image.width) + " x " +
+                                    std::to_string(image.height) + ")");
+  write_file_atomic(path, png.data(), png.size());
 }
 
 Image read_png(const std::string& path) {
@@ -58,13 +54,10 @@ Image read_png(const std::string& path) {
 }
 
 void write_pfm(const std::string& path, const std::vector<float>& values, int width, int height) {
-  const std::string partial = path + ".partial";
-  std::FILE* f = std::fopen(partial.c_str(), "wb");
-  if (!f) commit(partial, path, false);
-  bool ok = std::fprintf(f, "Pf\n%d %d\n-1.0\n", width, height) > 0;  // negative scale: little-endian
-  ok = ok && std::fwrite(values.data(), sizeof(float), values.size(), f) == values.size();
-  ok = (std::fclose(f) == 0) && ok;
-  commit(partial, path, ok);
+  AtomicFile f(path);
+  f.write("Pf\n" + std::to_string(width) + " " + std::to_string(height) + "\n-1.0\n");  // negative scale: little-endian
+  f.write(values.data(), values.size() * sizeof(float));
+  f.commit();
 }
 
 double psnr(const Image& a, const Image& b) {

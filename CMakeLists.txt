@@ -52,7 +52,7 @@ phongsplat_module(ps_splat src/splat)
 target_link_libraries(ps_splat PUBLIC ps_geom)
 
 phongsplat_module(ps_io src/io)
-target_link_libraries(ps_io PUBLIC ps_splat)
+target_link_libraries(ps_io PUBLIC ps_splat nlohmann_json::nlohmann_json)
 
 # The streaming runtime: selection, loaders, caches. No GL, so that it is testable alone.
 phongsplat_module(ps_stream src/stream)

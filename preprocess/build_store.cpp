@@ -5,10 +5,12 @@
 #include "io/input_error.h"
 #include "geom/surface_scale.h"
 #include "io/json.h"
+#include "io/json_io.h"
 #include "preprocess/chunk_job.h"
 #include "preprocess/chunking.h"
 #include "preprocess/vdb_grids.h"
 
+#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -79,26 +81,26 @@ void write_plan(const std::string& path, const ChunkPlan& plan, const InputScan&
 bool read_plan(const std::string& path, const std::string& signature, ChunkPlan& plan, InputScan& scan) {
   if (!fs::exists(path)) return false;
   try {
-  const JsonValue doc = read_json_file(path);
-  const JsonValue* sig = doc.find("signature");
-  if (!sig || !sig->is_string() || sig->as_string() != signature) return false;
-  const auto& cube = doc.find("cube")->as_array();
-  plan.cube.origin = {cube[0].as_number(), cube[1].as_number(), cube[2].as_number()};
-  plan.cube.size = cube[3].as_number();
-  plan.count_level = int(doc.find("count_level")->as_number());
-  plan.leaf_level = int(doc.find("leaf_level")->as_number());
-  scan.points = std::uint64_t(doc.find("points")->as_number());
-  scan.stats.skipped_nonfinite = std::uint64_t(doc.find("skipped")->as_number());
-  const auto& b = doc.find("bounds")->as_array();
-  scan.bounds.min = {b[0].as_number(), b[1].as_number(), b[2].as_number()};
-  scan.bounds.max = {b[3].as_number(), b[4].as_number(), b[5].as_number()};
-  for (const JsonValue& c : doc.find("chunks")->as_array()) {
-    const auto& a = c.as_array();
-    plan.chunks.push_back({std::uint8_t(a[0].as_number()), std::uint32_t(a[1].as_number()),
-                           std::uint32_t(a[2].as_number()), std::uint32_t(a[3].as_number())});
-    plan.counts.push_back(std::uint64_t(a[4].as_number()));
-  }
-  } catch (const std::exception&) {  // unreadable or from another version: start over
+    const nlohmann::json doc = read_json_file(path);
+    const JsonField root(doc, path);
+    if (root["signature"].string() != signature) return false;
+    const std::vector<double> cube = root["cube"].numbers(4);
+    plan.cube.origin = {cube[0], cube[1], cube[2]};
+    plan.cube.size = cube[3];
+    plan.count_level = int(root["count_level"].number());
+    plan.leaf_level = int(root["leaf_level"].number());
+    scan.points = std::uint64_t(root["points"].number());
+    scan.stats.skipped_nonfinite = std::uint64_t(root["skipped"].number());
+    const std::vector<double> b = root["bounds"].numbers(6);
+    scan.bounds.min = {b[0], b[1], b[2]};
+    scan.bounds.max = {b[3], b[4], b[5]};
+    const JsonField chunks = root["chunks"];
+    for (std::size_t i = 0; i < chunks.size(); ++i) {
+      const std::vector<double> c = chunks[i].numbers(5);
+      plan.chunks.push_back({std::uint8_t(c[0]), std::uint32_t(c[1]), std::uint32_t(c[2]), std::uint32_t(c[3])});
+      plan.counts.push_back(std::uint64_t(c[4]));
+    }
+  } catch (const InputError&) {  // unreadable, damaged, or from another version: start over
     plan = ChunkPlan{};
     return false;
   }

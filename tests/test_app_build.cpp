@@ -12,6 +12,8 @@
 #include "test_tmp.h"
 #include "xyz_fixture.h"
 
+#include <nlohmann/json.hpp>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -137,8 +139,8 @@ TEST(BuildCommand, FolderOfMixedTilesBuildsIntoOneStoreAndExportsLevels) {
   const std::string store = tmp("tiles.store");
   ASSERT_EQ(run("build " + dir + " -o " + store + kArgs + " --force"), 0);
   const Store st(store);
-  EXPECT_EQ(st.meta().find("counts")->find("points")->as_number(), 30000.0);
-  EXPECT_EQ(st.meta().find("inputs")->as_array().size(), 3u);
+  EXPECT_EQ(st.meta()["counts"]["points"].number(), 30000.0);
+  EXPECT_EQ(st.meta()["inputs"].size(), 3u);
   ASSERT_EQ(run("info " + store), 0);
   const std::string finest = tmp("tiles_finest.ply"), coarse = tmp("tiles_level0.ply");
   ASSERT_EQ(run("export " + store + " --level finest -o " + finest), 0);
@@ -183,9 +185,9 @@ TEST(BuildCommand, FolderOfLasTilesBuildsIntoOneStoreWithColoursAndEstimatedNorm
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("\"normals_estimated\":24000,"), std::string::npos) << r.out;
   const Store st(store);
-  EXPECT_EQ(st.meta().find("counts")->find("points")->as_number(), 24000.0);
-  EXPECT_EQ(st.meta().find("inputs")->as_array().size(), 4u);
-  EXPECT_GT(st.meta().find("counts")->find("chunks")->as_number(), 1.0) << "tiles and chunks should not coincide";
+  EXPECT_EQ(st.meta()["counts"]["points"].number(), 24000.0);
+  EXPECT_EQ(st.meta()["inputs"].size(), 4u);
+  EXPECT_GT(st.meta()["counts"]["chunks"].number(), 1.0) << "tiles and chunks should not coincide";
   ASSERT_EQ(run("export " + store + " --level finest -o " + finest), 0);
   const std::vector<Splat> splats = read_splat_ply(finest);
   ASSERT_GT(splats.size(), 100u);
@@ -227,7 +229,7 @@ TEST(BuildCommand, MultiFileRealDataFromLibcgalDemo) {
   const std::string store = tmp("points3.store");
   ASSERT_EQ(run("build" + files + " -o " + store + " --memory 32M --quiet --force"), 0);
   const Store st(store);
-  EXPECT_EQ(st.meta().find("inputs")->as_array().size(), count);
+  EXPECT_EQ(st.meta()["inputs"].size(), count);
   EXPECT_GT(st.nodes().size(), 1u);
 }
 
@@ -245,21 +247,21 @@ TEST(BuildCommand, AutoEpsilonReadsTheNoiseAndStopsModellingIt) {
   const std::string xyz = tmp("auto_field.xyz");
   test::write_noisy_height_field(xyz, 300, 0.02, 5);
   auto finest_samples_per_splat = [](const Store& st) {
-    const auto& levels = st.meta().find("levels")->as_array();
-    return 90000.0 / levels.back().find("splats")->as_number();
+    const JsonField levels = st.meta()["levels"];
+    return 90000.0 / levels[levels.size() - 1]["splats"].number();
   };
   const std::string store = tmp("auto_field.store"), fixed = tmp("fixed_field.store");
   ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 16M --epsilon auto --quiet --force"), 0);
   const Store st(store);
-  const JsonValue* p = st.meta().find("parameters");
-  EXPECT_EQ(p->find("epsilon_source")->as_string(), "auto");
-  EXPECT_NEAR(p->find("noise")->as_number(), 0.02, 0.005);
-  EXPECT_NEAR(p->find("spacing")->as_number(), 0.1, 0.02);
-  EXPECT_GT(st.meta().find("counts")->find("chunks")->as_number(), 1.0);
+  const JsonField p = st.meta()["parameters"];
+  EXPECT_EQ(p["epsilon_source"].string(), "auto");
+  EXPECT_NEAR(p["noise"].number(), 0.02, 0.005);
+  EXPECT_NEAR(p["spacing"].number(), 0.1, 0.02);
+  EXPECT_GT(st.meta()["counts"]["chunks"].number(), 1.0);
   EXPECT_GE(finest_samples_per_splat(st), 10.0);
   ASSERT_EQ(run("build " + xyz + " -o " + fixed + " --memory 16M --epsilon 0.004 --quiet --force"), 0);
   EXPECT_LT(finest_samples_per_splat(Store(fixed)), 0.5 * finest_samples_per_splat(st));
-  EXPECT_EQ(Store(fixed).meta().find("parameters")->find("epsilon_source")->as_string(), "given");
+  EXPECT_EQ(Store(fixed).meta()["parameters"]["epsilon_source"].string(), "given");
   // Leaving --epsilon out is auto: the same store.
   const std::string plain = tmp("plain_field.store");
   ASSERT_EQ(run("build " + xyz + " -o " + plain + " --memory 16M --quiet --force"), 0);
@@ -275,7 +277,7 @@ TEST(BuildCommand, ChunkStepAloneReproducesTheFullBuild) {
   test::write_xyz(xyz, s);
   ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 1G --epsilon 2e-3 --quiet --force"), 0);
   const Store st(store);
-  ASSERT_EQ(st.meta().find("counts")->find("chunks")->as_number(), 1.0);
+  ASSERT_EQ(st.meta()["counts"]["chunks"].number(), 1.0);
   // The raw records as the distribution pass writes them: the samples as read, in file order, minus the
   // cube's origin.
   auto source = open_point_source(xyz);
@@ -288,7 +290,7 @@ TEST(BuildCommand, ChunkStepAloneReproducesTheFullBuild) {
   std::snprintf(cube, sizeof cube, "%.17g,%.17g,%.17g,%.17g", st.cube().origin.x, st.cube().origin.y, st.cube().origin.z,
                 st.cube().size);
   const std::string out = tmp("one_chunk_alone");
-  const int leaf_level = int(st.meta().find("parameters")->find("leaf_level")->as_number());
+  const int leaf_level = int(st.meta()["parameters"]["leaf_level"].number());
   ASSERT_EQ(run("build --chunk " + raw + " --key 0,0,0,0 --cube " + cube + " --epsilon 2e-3 --memory 1G --leaf-level " +
                 std::to_string(leaf_level) + " -o " + out),
             0);
@@ -321,12 +323,12 @@ TEST(BuildCommand, AutoCreaseAngleReadsNoisyNormalsOnTheChunks) {
     return n;
   };
   const Store a(store), f(fixed);
-  EXPECT_GT(a.meta().find("counts")->find("chunks")->as_number(), 1.0);
-  const JsonValue* p = a.meta().find("parameters");
-  EXPECT_EQ(p->find("crease_source")->as_string(), "auto");
-  EXPECT_GT(p->find("neighbor_angle_deg")->as_number(), 8.0);
-  EXPECT_GT(p->find("crease_angle")->as_number(), 60.0);
-  EXPECT_EQ(f.meta().find("parameters")->find("crease_angle")->as_number(), 40.0);
+  EXPECT_GT(a.meta()["counts"]["chunks"].number(), 1.0);
+  const JsonField p = a.meta()["parameters"];
+  EXPECT_EQ(p["crease_source"].string(), "auto");
+  EXPECT_GT(p["neighbor_angle_deg"].number(), 8.0);
+  EXPECT_GT(p["crease_angle"].number(), 60.0);
+  EXPECT_EQ(f.meta()["parameters"]["crease_angle"].number(), 40.0);
   std::size_t clipped_a = 0, clipped_f = 0;
   const std::size_t na = leaves(a, clipped_a), nf = leaves(f, clipped_f);
   std::cout << "leaf splats auto " << na << " (" << clipped_a << " clip-lined), 40 degrees " << nf << " (" << clipped_f
@@ -359,7 +361,7 @@ TEST(BuildCommand, NodeFacesAreNotEdgesOfTheData) {
   test::write_xyz(xyz, s);
   ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 16M --epsilon 0.01 --quiet --force"), 0);
   const Store st(store);
-  ASSERT_GT(st.meta().find("counts")->find("chunks")->as_number(), 4.0);
+  ASSERT_GT(st.meta()["counts"]["chunks"].number(), 4.0);
   std::size_t leaves = 0, splats = 0, inner_clipped = 0;
   for (const NodeRecord& node : st.nodes()) {
     if (!node.is_leaf()) continue;
@@ -375,6 +377,52 @@ TEST(BuildCommand, NodeFacesAreNotEdgesOfTheData) {
   std::cout << leaves << " leaves, " << splats << " splats, " << inner_clipped << " clip-lined away from the rim\n";
   EXPECT_GT(leaves, 8u);
   EXPECT_LE(double(inner_clipped), 0.002 * double(splats));
+}
+
+}  // namespace
+}  // namespace ps
+
+namespace ps {
+namespace {
+
+// `info` prints JSON that parses back, store paths included whatever their characters (UTF-8 kept as it
+// is, quotes and backslashes escaped); it and report_levels read meta.json through checked fields, so a
+// damaged member fails with a message naming meta.json and the member (it was std::bad_variant_access in
+// `info`, a null dereference in report_levels).
+TEST(BuildCommand, InfoAndReportLevelsReadMetaJsonSafely) {
+  const std::string xyz = tmp("meta_checks.xyz");
+  test::write_xyz(xyz, sample_analytic(AnalyticSurface::sphere, 20000, 8));
+  // A quote, a backslash, a tab and "é" (UTF-8) in the store's folder name.
+  const std::string store = tmp("meta \"checks\\ \t\xc3\xa9.store");
+  ASSERT_EQ(run("build " + xyz + " -o '" + store + "'" + kArgs + " --force"), 0);
+  const std::string bin = PHONGSPLAT_BINARY;
+  const test::CommandResult info = test::run_command(bin + " info '" + store + "'", "app_build_info");
+  ASSERT_EQ(info.status, 0) << info.err;
+  nlohmann::json out;
+  ASSERT_NO_THROW(out = nlohmann::json::parse(info.out)) << info.out;
+  EXPECT_EQ(out["store"], store);
+  const nlohmann::json meta = nlohmann::json::parse(test::slurp(store + "/meta.json"));
+  EXPECT_EQ(out["bounds"], meta["bounds"]);
+  EXPECT_EQ(out["parameters"]["epsilon"], meta["parameters"]["epsilon"]);
+  EXPECT_EQ(meta["inputs"][0], xyz);
+
+  auto damage = [&](const std::function<void(nlohmann::json&)>& edit) {
+    nlohmann::json m = meta;
+    edit(m);
+    std::ofstream(store + "/meta.json", std::ios::trunc) << m.dump(2);
+  };
+  damage([](nlohmann::json& m) { m["bounds"]["min"][0] = "x"; });
+  const test::CommandResult bad = test::run_command(bin + " info '" + store + "'", "app_build_info_bad");
+  EXPECT_EQ(bad.status, 1) << bad.err;
+  EXPECT_NE(bad.err.find("meta.json: key \"bounds\".\"min\"[0]: expected a number"), std::string::npos) << bad.err;
+#ifdef REPORT_LEVELS_BINARY
+  damage([](nlohmann::json& m) { m["counts"].erase("points"); });
+  const test::CommandResult levels =
+      test::run_command(std::string(REPORT_LEVELS_BINARY) + " '" + store + "'", "app_build_report_levels");
+  EXPECT_EQ(levels.status, 1) << levels.err;
+  EXPECT_NE(levels.err.find("meta.json: key \"counts\".\"points\": expected a whole number"), std::string::npos)
+      << levels.err;
+#endif
 }
 
 }  // namespace

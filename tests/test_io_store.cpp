@@ -6,6 +6,7 @@
 #include "io/store_format.h"
 #include "io/store_reader.h"
 
+#include "input_error_expect.h"
 #include "test_tmp.h"
 
 #include <gtest/gtest.h>
@@ -312,6 +313,66 @@ TEST(StoreReader, MetaWithoutAChunkCountIsRejected) {
   std::ofstream(m.dir + "/meta.json", std::ios::trunc) << R"({"format": "phongsplat-store", "format_version": 2,
     "cube": {"origin": [-2.0, 1.0, 6400000.0], "size": 8.0}, "counts": {"nodes": 3}})";
   EXPECT_THROW(Store s(m.dir), InputError);
+}
+
+// meta.json is untrusted input too: a member the reader needs that is missing or of the wrong type fails the
+// open with an InputError naming meta.json and the member's key path (json_io.h's JsonField), never
+// std::bad_variant_access or a message that leaves the reader to guess which member.
+TEST(StoreReader, DamagedMetaFailsNamingTheMember) {
+  const MiniStore m("badmeta");
+  const std::string meta = m.dir + "/meta.json";
+  const std::string head = R"("format": "phongsplat-store", "format_version": 2)";
+  const std::string cube = R"("cube": {"origin": [-2.0, 1.0, 6400000.0], "size": 8.0})";
+  const std::string counts = R"("counts": {"chunks": 1, "nodes": 3})";
+  struct Case {
+    std::string json, key, found;
+  };
+  const std::vector<Case> cases = {
+      {"{" + head + R"(, "cube": {"origin": [-2.0, 1.0, 6400000.0], "size": "x"}, )" + counts + "}",
+       R"(key "cube"."size")", R"(found the string "x")"},
+      {"{" + head + ", " + counts + "}", R"(key "cube")", "found nothing"},
+      {"{" + head + R"(, "cube": {"origin": [-2.0, 1.0, 6400000.0]}, )" + counts + "}", R"(key "cube"."size")",
+       "found nothing"},
+      {"{" + head + R"(, "cube": [1, 2], )" + counts + "}", R"(key "cube")", "found an array of 2 elements"},
+      {"{" + head + R"(, "cube": {"origin": [-2.0, 1.0], "size": 8.0}, )" + counts + "}", R"(key "cube"."origin")",
+       "found an array of 2 elements"},
+      {"{" + head + R"(, "cube": {"origin": [-2.0, "1", 6400000.0], "size": 8.0}, )" + counts + "}",
+       R"(key "cube"."origin"[1])", R"(found the string "1")"},
+      {"{" + head + R"(, "cube": {"origin": [-2.0, 1.0, 6400000.0], "size": -8.0}, )" + counts + "}",
+       R"(key "cube"."size")", "found the number -8"},
+      {"{" + head + ", " + cube + R"(, "counts": {"chunks": 1.5}})", R"(key "counts"."chunks")",
+       "found the number 1.5"},
+      {"{" + head + ", " + cube + R"(, "counts": {"chunks": -1}})", R"(key "counts"."chunks")", "found the number -1"},
+      {"{" + head + ", " + cube + R"(, "counts": {"chunks": "1"}})", R"(key "counts"."chunks")",
+       R"(found the string "1")"},
+      {"{" + head + ", " + cube + R"(, "counts": 3})", R"(key "counts")", "found the number 3"},
+      {R"({"format": "phongsplat-store", "format_version": "2", )" + cube + ", " + counts + "}",
+       R"(key "format_version")", R"(found the string "2")"},
+      {R"({"format": "phongsplat-store", "format_version": 1, )" + cube + ", " + counts + "}",
+       R"(key "format_version")", "found the number 1"},
+      {R"({"format": 7, "format_version": 2, )" + cube + ", " + counts + "}", R"(key "format")", "found the number 7"},
+      {"[1, 2]", "the top level", "found an array of 2 elements"},
+  };
+  for (const Case& c : cases) {
+    std::ofstream(meta, std::ios::trunc) << c.json;
+    try {
+      const Store s(m.dir);
+      ADD_FAILURE() << "a store with this meta.json opened: " << c.json;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(e.file(), meta) << what;
+      EXPECT_NE(what.find(c.key + ": expected "), std::string::npos) << "expected '" << c.key << "' in: " << what;
+      EXPECT_NE(what.find(c.found), std::string::npos) << "expected '" << c.found << "' in: " << what;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "expected InputError for " << c.json << ", got " << typeid(e).name() << ": " << e.what();
+    }
+  }
+  // Not JSON: the parser's position (the second comma, where a key was expected), as every reader says it.
+  const std::string broken = "{\"format\": \"phongsplat-store\",\n \"format_version\": 2,, }";
+  std::ofstream(meta, std::ios::trunc) << broken;
+  const InputError e = test::expect_input_error([&] { const Store s(m.dir); }, meta, "expected");
+  EXPECT_EQ(e.offset(), broken.find(",,") + 1);
+  EXPECT_EQ(e.line(), 2u);
 }
 
 // Payloads that are not where their records say do not fail the open: the nodes are reported.

@@ -163,7 +163,7 @@ TEST(Build, OccupancyGridAgreesWithTheLeaves) {
   const Fixture& f = torus_store();
   const Store store(f.store);
   const SparseIntGrid occ = SparseIntGrid::read(f.store + "/occupancy.vdb", "occupancy");
-  const int level = int(store.meta().find("parameters")->find("occupancy_level")->as_number());
+  const int level = int(store.meta()["parameters"]["occupancy_level"].number());
   std::set<std::tuple<int, int, int>> voxels;
   std::size_t wrong = 0;
   for (const glm::dvec3& p : f.samples.positions) {

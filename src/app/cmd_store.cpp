@@ -1,10 +1,13 @@
 // `phongsplat build`, `info` and `export`: the out-of-core LOD store from the command line.
 #include "app/commands.h"
 #include "io/json.h"
+#include "io/json_io.h"
 #include "io/splat_ply.h"
 #include "io/store_reader.h"
 #include "preprocess/build_store.h"
 #include "preprocess/chunk_job.h"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -206,35 +209,31 @@ int cmd_info(Args& args) {
     l.splats += n.splat_count;
     l.leaves += n.is_leaf();
   }
-  std::printf("{\"store\":%s,\"nodes\":%zu,\"bytes_per_splat\":32,\"levels\":[", json_string(in[0]).c_str(),
-              store.nodes().size());
-  for (std::size_t i = 0; i < levels.size(); ++i)
-    std::printf("%s{\"level\":%zu,\"nodes\":%llu,\"leaves\":%llu,\"splats\":%llu}", i ? "," : "", i,
-                (unsigned long long)levels[i].nodes, (unsigned long long)levels[i].leaves,
-                (unsigned long long)levels[i].splats);
-  const JsonValue* bounds = store.meta().find("bounds");
-  const JsonValue* params = store.meta().find("parameters");
-  auto vec = [](const JsonValue* v) {
-    std::string s = "[";
-    if (v && v->is_array())
-      for (std::size_t i = 0; i < v->as_array().size(); ++i) {
-        char buf[40];
-        std::snprintf(buf, sizeof buf, "%s%.17g", i ? "," : "", v->as_array()[i].as_number());
-        s += buf;
-      }
-    return s + "]";
-  };
-  std::printf("],\"bounds\":{\"min\":%s,\"max\":%s},\"parameters\":{", vec(bounds ? bounds->find("min") : nullptr).c_str(),
-              vec(bounds ? bounds->find("max") : nullptr).c_str());
-  if (params && params->is_object()) {
-    bool first = true;
-    for (const auto& [k, v] : params->as_object()) {
-      if (!v.is_number()) continue;
-      std::printf("%s%s:%.17g", first ? "" : ",", json_string(k).c_str(), v.as_number());
-      first = false;
-    }
+  nlohmann::ordered_json out;
+  out["store"] = in[0];
+  out["nodes"] = store.nodes().size();
+  out["bytes_per_splat"] = 32;
+  out["levels"] = nlohmann::ordered_json::array();
+  for (std::size_t i = 0; i < levels.size(); ++i) {
+    nlohmann::ordered_json l;
+    l["level"] = i;
+    l["nodes"] = levels[i].nodes;
+    l["leaves"] = levels[i].leaves;
+    l["splats"] = levels[i].splats;
+    out["levels"].push_back(l);
   }
-  std::printf("}}\n");
+  // From meta.json: the input's bounds ([] when a hand-made store has none) and the numeric parameters.
+  const JsonField meta = store.meta(), bounds = meta["bounds"], params = meta["parameters"];
+  for (const char* side : {"min", "max"})
+    out["bounds"][side] =
+        bounds.exists() ? nlohmann::ordered_json(bounds[side].numbers(3)) : nlohmann::ordered_json::array();
+  out["parameters"] = nlohmann::ordered_json::object();
+  if (params.exists()) {
+    if (!params.value().is_object()) params.fail("an object");
+    for (const auto& [key, value] : params.value().items())
+      if (value.is_number()) out["parameters"][key] = nlohmann::ordered_json(value);
+  }
+  std::puts(json_text(out).c_str());
   return 0;
 }
 

@@ -3,7 +3,7 @@
 #include "app/args.h"
 #include "app/render_store.h"
 #include "io/input_error.h"
-#include "io/json.h"
+#include "io/json_io.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -11,19 +11,20 @@
 namespace ps::app {
 
 Bounds store_data_bounds(const Store& store, const Bounds& fallback) {
-  const JsonValue* b = store.meta().find("bounds");
-  const JsonValue* lo = b ? b->find("min") : nullptr;
-  const JsonValue* hi = b ? b->find("max") : nullptr;
-  if (!lo || !hi || !lo->is_array() || !hi->is_array() || lo->as_array().size() != 3 || hi->as_array().size() != 3)
+  // Only a framing hint: bounds that are missing (a hand-made store) or damaged frame by the fallback.
+  try {
+    const JsonField b = store.meta()["bounds"];
+    if (!b.exists()) return fallback;
+    const std::vector<double> lo = b["min"].numbers(3), hi = b["max"].numbers(3);
+    Bounds out;
+    for (int i = 0; i < 3; ++i) {
+      out.min[i] = lo[std::size_t(i)];
+      out.max[i] = hi[std::size_t(i)];
+    }
+    return out.empty() ? fallback : out;
+  } catch (const InputError&) {
     return fallback;
-  Bounds out;
-  for (int i = 0; i < 3; ++i) {
-    const JsonValue &l = lo->as_array()[std::size_t(i)], &h = hi->as_array()[std::size_t(i)];
-    if (!l.is_number() || !h.is_number()) return fallback;
-    out.min[i] = l.as_number();
-    out.max[i] = h.as_number();
   }
-  return out.empty() ? fallback : out;
 }
 
 void Warnings::warn(const std::vector<std::string>& warnings) {

@@ -61,7 +61,8 @@ class StoreContent : public ViewContent {
   render::StreamFrame last_;
 };
 
-/// The input's bounds as the store's meta.json records them, else `fallback`.
+/// The input's bounds as the store's meta.json records them, else `fallback` (also when they are missing,
+/// damaged or empty: they only frame views).
 Bounds store_data_bounds(const Store& store, const Bounds& fallback);
 
 }  // namespace ps::app

@@ -47,8 +47,8 @@ TradeoffResult run_store_tradeoff(const std::string& path, const TradeoffOptions
   TradeoffResult result;
   const Bounds bounds = store_data_bounds(store, hierarchy[0].bounds);
   result.diagonal = glm::length(bounds.extent());
-  result.samples = std::uint64_t(store.meta().find("counts")->find("points")->as_number());
-  const double epsilon = store.meta().find("parameters")->find("epsilon")->as_number();
+  result.samples = store.meta()["counts"]["points"].whole(0, ~0ull);
+  const double epsilon = store.meta()["parameters"]["epsilon"].number();
   const int w = o.render.width, h = o.render.height;
   const std::vector<render::Camera> cameras = views_around(bounds, o);
   render::RenderTarget target(w, h);

@@ -15,4 +15,7 @@ InputError::InputError(std::string file, std::uint64_t offset, std::uint64_t lin
     : std::runtime_error(format(file, offset, line, expected)), file_(std::move(file)), offset_(offset),
       line_(line) {}
 
+InputError::InputError(std::string file, const std::string& problem)
+    : std::runtime_error(file + ": " + problem), file_(std::move(file)), offset_(0), line_(0) {}
+
 }  // namespace ps

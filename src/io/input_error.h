@@ -13,6 +13,9 @@ namespace ps {
 class InputError : public std::runtime_error {
  public:
   InputError(std::string file, std::uint64_t offset, std::uint64_t line, const std::string& expected);
+  /// A problem with no byte position (the content of a parsed document, where `problem` names the key
+  /// path instead): the message is "<file>: <problem>"; offset() and line() are 0.
+  InputError(std::string file, const std::string& problem);
 
   const std::string& file() const { return file_; }
   std::uint64_t offset() const { return offset_; }

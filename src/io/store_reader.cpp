@@ -3,7 +3,10 @@
 #include "io/store_reader.h"
 
 #include "io/input_error.h"
+#include "io/json_io.h"
 #include "splat/compact_splat.h"
+
+#include <nlohmann/json.hpp>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -64,38 +67,24 @@ bool finite_non_negative(float v) {
 
 }  // namespace
 
-Store::Store(std::string dir) : dir_(std::move(dir)) {
-  const std::string meta_path = dir_ + "/meta.json";
-  if (!std::filesystem::exists(meta_path))
+Store::Store(std::string dir) : dir_(std::move(dir)), meta_path_(dir_ + "/meta.json") {
+  if (!std::filesystem::exists(meta_path_))
     throw InputError(dir_, 0, 0, "a phongsplat store directory with meta.json (built by `phongsplat build`)");
-  meta_ = read_json_file(meta_path);
-  const JsonValue* format = meta_.find("format");
-  const JsonValue* version = meta_.find("format_version");
-  if (!format || !format->is_string() || format->as_string() != "phongsplat-store")
-    throw InputError(meta_path, 0, 1, "\"format\": \"phongsplat-store\"");
-  if (!version || !version->is_number() || version->as_number() != double(kStoreFormatVersion))
-    throw InputError(meta_path, 0, 1, "format_version " + std::to_string(kStoreFormatVersion));
-  const JsonValue* cube = meta_.find("cube");
-  const JsonValue* origin = cube ? cube->find("origin") : nullptr;
-  const JsonValue* size = cube ? cube->find("size") : nullptr;
-  if (!origin || !origin->is_array() || origin->as_array().size() != 3 || !size || !size->is_number())
-    throw InputError(meta_path, 0, 1, "\"cube\": {\"origin\": [x, y, z], \"size\": s}");
+  meta_ = std::make_shared<const nlohmann::json>(read_json_file(meta_path_));
+  const JsonField meta = this->meta();
+  if (meta["format"].string() != "phongsplat-store") meta["format"].fail("\"phongsplat-store\"");
+  if (meta["format_version"].whole(0, std::numeric_limits<std::uint32_t>::max()) != kStoreFormatVersion)
+    meta["format_version"].fail(std::to_string(kStoreFormatVersion) + " (the store format this phongsplat reads)");
+  const JsonField cube = meta["cube"];
+  const std::vector<double> origin = cube["origin"].numbers(3);
   for (int i = 0; i < 3; ++i) {
-    const JsonValue& v = origin->as_array()[std::size_t(i)];
-    if (!v.is_number()) throw InputError(meta_path, 0, 1, "\"cube\": {\"origin\": [x, y, z], \"size\": s}");
-    cube_.origin[i] = v.as_number();
+    if (!std::isfinite(origin[std::size_t(i)])) cube["origin"][std::size_t(i)].fail("a finite number");
+    cube_.origin[i] = origin[std::size_t(i)];
   }
-  cube_.size = size->as_number();
-  if (!(cube_.size > 0.0) || !std::isfinite(cube_.size) ||
-      !std::isfinite(cube_.origin.x + cube_.origin.y + cube_.origin.z))
-    throw InputError(meta_path, 0, 1, "a finite cube origin and a finite cube size > 0");
-  const JsonValue* counts = meta_.find("counts");
-  const JsonValue* chunks = counts ? counts->find("chunks") : nullptr;
-  if (!chunks || !chunks->is_number() || !(chunks->as_number() >= 0.0) ||
-      chunks->as_number() != std::floor(chunks->as_number()) ||
-      chunks->as_number() >= double(std::numeric_limits<std::uint32_t>::max()))
-    throw InputError(meta_path, 0, 1, "\"counts\": {\"chunks\": c} with a whole c >= 0 (the number of chunk files)");
-  payload_files_ = std::uint32_t(chunks->as_number()) + 1;
+  cube_.size = cube["size"].number();
+  if (!(cube_.size > 0.0) || !std::isfinite(cube_.size)) cube["size"].fail("a finite number > 0");
+  // The number of chunk payload files chunks/0.bin .. chunks/<c-1>.bin; 1 + c files must fit a u32.
+  payload_files_ = std::uint32_t(meta["counts"]["chunks"].whole(0, std::numeric_limits<std::uint32_t>::max() - 1)) + 1;
   const std::string hierarchy_path = dir_ + "/hierarchy.bin";
   nodes_ = read_hierarchy(hierarchy_path, cube_);
   validate(hierarchy_path);

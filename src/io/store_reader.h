@@ -2,7 +2,7 @@
 // with checksums (one at a time for tools, or through kept-open files for the streaming runtime).
 #pragma once
 
-#include "io/json.h"
+#include "io/json_io.h"
 #include "io/store_format.h"
 #include "splat/splat.h"
 
@@ -28,7 +28,10 @@ class Store {
   explicit Store(std::string dir);
 
   const std::string& dir() const { return dir_; }
-  const JsonValue& meta() const { return meta_; }
+  /// meta.json as parsed, for checked reads of its members (docs/FORMAT.md lists them): a member that is
+  /// missing or mistyped throws InputError naming meta.json and the key. The open checked only the members
+  /// it uses (format, format_version, cube, counts.chunks); a hand-made store may lack the others.
+  JsonField meta() const { return JsonField(*meta_, meta_path_); }
   const StoreCube& cube() const { return cube_; }
   /// Sorted by NodeKey; every node but the level-0 root has its parent; bounds absolute (object space).
   const std::vector<NodeRecord>& nodes() const { return nodes_; }
@@ -64,7 +67,8 @@ class Store {
   void locate_payloads();
 
   std::string dir_;
-  JsonValue meta_;
+  std::string meta_path_;
+  std::shared_ptr<const nlohmann::json> meta_;  ///< shared: a copied Store's fields refer to the same document
   StoreCube cube_;
   std::vector<NodeRecord> nodes_;
   std::uint32_t payload_files_ = 1;

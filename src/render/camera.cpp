@@ -1,7 +1,9 @@
 #include "render/camera.h"
 
 #include "io/input_error.h"
-#include "io/json.h"
+#include "io/json_io.h"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -66,45 +68,33 @@ Camera orbit_camera(const Bounds& bounds, double azimuth_deg, double elevation_d
   return cam;
 }
 
+namespace {
+
+// A finite [x, y, z] (JSON has no NaN, but 1e999 reads as infinity).
+glm::dvec3 finite_vec3(const JsonField& f) {
+  const std::vector<double> v = f.numbers(3);
+  for (std::size_t i = 0; i < 3; ++i)
+    if (!std::isfinite(v[i])) f[i].fail("a finite number");
+  return {v[0], v[1], v[2]};
+}
+
+}  // namespace
+
 Camera read_camera_json(const std::string& path) {
-  const JsonValue doc = read_json_file(path);
-  if (!doc.is_object()) throw InputError(path, 0, 1, "a JSON object with eye and target");
-  auto vec3 = [&](const char* key, bool required, glm::dvec3 fallback) {
-    const JsonValue* v = doc.find(key);
-    if (!v) {
-      if (required) throw InputError(path, 0, 1, std::string("member \"") + key + "\": [x, y, z]");
-      return fallback;
-    }
-    if (!v->is_array() || v->as_array().size() != 3)
-      throw InputError(path, 0, 1, std::string("\"") + key + "\" as an array of three numbers");
-    glm::dvec3 out;
-    for (int i = 0; i < 3; ++i) {
-      const JsonValue& e = v->as_array()[std::size_t(i)];
-      if (!e.is_number() || !std::isfinite(e.as_number()))
-        throw InputError(path, 0, 1, std::string("finite numbers in \"") + key + "\"");
-      out[i] = e.as_number();
-    }
-    return out;
-  };
-  auto number = [&](const char* key, double fallback, double lo, double hi) {
-    const JsonValue* v = doc.find(key);
-    if (!v) return fallback;
-    if (!v->is_number() || !(v->as_number() >= lo && v->as_number() <= hi))
-      throw InputError(path, 0, 1, std::string("\"") + key + "\" as a number in [" + std::to_string(lo) + ", " +
-                                       std::to_string(hi) + "]");
-    return v->as_number();
-  };
+  const nlohmann::json doc = read_json_file(path);
+  const JsonField root(doc, path);
+  if (!doc.is_object()) root.fail("an object with \"eye\" and \"target\"");
   Camera cam;
-  cam.eye = vec3("eye", true, {});
-  cam.target = vec3("target", true, {});
-  cam.up = vec3("up", false, {0, 1, 0});
-  cam.fov_y_deg = number("fov_y", 40.0, 1e-3, 179.0);
-  cam.near = number("near", 0.0, 0.0, 1e300);
-  cam.far = number("far", 0.0, 0.0, 1e300);
+  cam.eye = finite_vec3(root["eye"]);
+  cam.target = finite_vec3(root["target"]);
+  cam.up = root["up"].exists() ? finite_vec3(root["up"]) : glm::dvec3(0, 1, 0);
+  cam.fov_y_deg = root["fov_y"].number_or(40.0, 1e-3, 179.0);
+  cam.near = root["near"].number_or(0.0, 0.0, 1e300);
+  cam.far = root["far"].number_or(0.0, 0.0, 1e300);
   try {
     (void)cam.rotation();
   } catch (const std::invalid_argument& e) {
-    throw InputError(path, 0, 1, std::string("a usable camera: ") + e.what());
+    throw InputError(path, std::string("not a usable camera: ") + e.what());
   }
   return cam;
 }

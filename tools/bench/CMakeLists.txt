@@ -8,3 +8,9 @@ foreach(src ${bench_sources})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # shared fixtures (compact_fixture.h)
   target_compile_definitions(${name} PRIVATE PHONGSPLAT_DATA_DIR="${PHONGSPLAT_DATA_DIR}")
 endforeach()
+
+# tests/ is added before this directory: test_app_build checks report_levels on a damaged meta.json.
+if(TARGET test_app_build AND TARGET report_levels)
+  target_compile_definitions(test_app_build PRIVATE REPORT_LEVELS_BINARY="$<TARGET_FILE:report_levels>")
+  add_dependencies(test_app_build report_levels)
+endif()

@@ -72,14 +72,14 @@ int main(int argc, char** argv) {
   }
   try {
     const ps::Store store(argv[1]);
-    const std::uint64_t points = std::uint64_t(store.meta().find("counts")->find("points")->as_number());
+    const std::uint64_t points = store.meta()["counts"]["points"].whole(0, ~0ull);
     const ps::PointSet samples =
         samples_path.empty() ? ps::PointSet{} : read_every_kth(samples_path, points, max_samples);
     const double deg = 180.0 / std::numbers::pi;
     // The samples indexed once for every level's overhang.
     const std::unique_ptr<ps::OverhangMeter> overhang =
         samples.empty() || against_reps ? nullptr : std::make_unique<ps::OverhangMeter>(samples);
-    const int rep_grid = against_reps ? int(store.meta().find("parameters")->find("rep_grid")->as_number()) : 0;
+    const int rep_grid = against_reps ? int(store.meta()["parameters"]["rep_grid"].whole(1, 1u << 11)) : 0;
     std::vector<std::size_t> counts(std::size_t(store.depth()) + 1);
     std::vector<std::size_t> shared(counts.size());
     for (int level = 0; level <= store.depth(); ++level)

@@ -18,6 +18,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -78,32 +79,53 @@ void write_plan(const std::string& path, const ChunkPlan& plan, const InputScan&
   write_file_atomic(path, text.data(), text.size());
 }
 
+// The plan an earlier run wrote for the same inputs and parameters (`signature`), into `plan` and `scan`.
+// False, with both untouched, when there is none: no file, another signature (an input path that is not
+// valid UTF-8 is stored altered, so such builds never match and start over), or a file that does not read
+// as a complete plan -- not JSON, a member missing or mistyped, a short array, a value out of range, chunk
+// keys out of order or outside their level, chunk counts that do not add up to the points. The caller then
+// starts over from the counting phase: a damaged plan.json costs phases 2-3 again, never a crash, and is
+// never half-trusted (it was the mark that those phases completed, written after them).
 bool read_plan(const std::string& path, const std::string& signature, ChunkPlan& plan, InputScan& scan) {
   if (!fs::exists(path)) return false;
+  ChunkPlan p;
+  InputScan s = scan;
   try {
     const nlohmann::json doc = read_json_file(path);
     const JsonField root(doc, path);
     if (root["signature"].string() != signature) return false;
     const std::vector<double> cube = root["cube"].numbers(4);
-    plan.cube.origin = {cube[0], cube[1], cube[2]};
-    plan.cube.size = cube[3];
-    plan.count_level = int(root["count_level"].number());
-    plan.leaf_level = int(root["leaf_level"].number());
-    scan.points = std::uint64_t(root["points"].number());
-    scan.stats.skipped_nonfinite = std::uint64_t(root["skipped"].number());
+    p.cube.origin = {cube[0], cube[1], cube[2]};
+    p.cube.size = cube[3];
+    if (!std::isfinite(cube[0] + cube[1] + cube[2]) || !(p.cube.size > 0.0) || !std::isfinite(p.cube.size))
+      root["cube"].fail("a finite origin and a finite size > 0");
+    p.count_level = int(root["count_level"].whole(0, std::uint64_t(LodParams{}.max_level)));
+    p.leaf_level = int(root["leaf_level"].whole(0, 64));
+    s.points = root["points"].whole(1, ~0ull);
+    s.stats.skipped_nonfinite = root["skipped"].whole(0, ~0ull);
     const std::vector<double> b = root["bounds"].numbers(6);
-    scan.bounds.min = {b[0], b[1], b[2]};
-    scan.bounds.max = {b[3], b[4], b[5]};
+    s.bounds.min = {b[0], b[1], b[2]};
+    s.bounds.max = {b[3], b[4], b[5]};
     const JsonField chunks = root["chunks"];
+    std::uint64_t total = 0;
     for (std::size_t i = 0; i < chunks.size(); ++i) {
-      const std::vector<double> c = chunks[i].numbers(5);
-      plan.chunks.push_back({std::uint8_t(c[0]), std::uint32_t(c[1]), std::uint32_t(c[2]), std::uint32_t(c[3])});
-      plan.counts.push_back(std::uint64_t(c[4]));
+      const JsonField c = chunks[i];
+      if (c.size() != 5) c.fail("[level, x, y, z, samples]");
+      const std::uint64_t level = c[0].whole(0, std::uint64_t(p.count_level)), cells = (1ull << level) - 1;
+      const NodeKey key{std::uint8_t(level), std::uint32_t(c[1].whole(0, cells)), std::uint32_t(c[2].whole(0, cells)),
+                        std::uint32_t(c[3].whole(0, cells))};
+      if (!p.chunks.empty() && !(p.chunks.back() < key)) c.fail("a chunk key after the previous one (key order)");
+      p.chunks.push_back(key);
+      p.counts.push_back(c[4].whole(0, s.points - total));  // never more than the points left
+      total += p.counts.back();
     }
+    if (p.chunks.empty() || total != s.points)
+      chunks.fail("chunks whose samples add up to \"points\" (" + std::to_string(s.points) + ")");
   } catch (const InputError&) {  // unreadable, damaged, or from another version: start over
-    plan = ChunkPlan{};
     return false;
   }
+  plan = std::move(p);
+  scan = s;
   return true;
 }
 

@@ -4,7 +4,6 @@
 
 #include "io/input_error.h"
 #include "geom/surface_scale.h"
-#include "io/json.h"
 #include "io/json_io.h"
 #include "preprocess/chunk_job.h"
 #include "preprocess/chunking.h"
@@ -61,21 +60,21 @@ std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::ui
 }
 
 void write_plan(const std::string& path, const ChunkPlan& plan, const InputScan& scan, const std::string& signature) {
-  std::ostringstream j;
-  j.precision(17);
-  j << "{\"signature\":" << json_string(signature) << ",\"cube\":[" << plan.cube.origin.x << "," << plan.cube.origin.y
-    << "," << plan.cube.origin.z << "," << plan.cube.size << "],\"count_level\":" << plan.count_level
-    << ",\"leaf_level\":" << plan.leaf_level << ",\"points\":" << scan.points
-    << ",\"skipped\":" << scan.stats.skipped_nonfinite << ",\"bounds\":[" << scan.bounds.min.x << ","
-    << scan.bounds.min.y << "," << scan.bounds.min.z << "," << scan.bounds.max.x << "," << scan.bounds.max.y << ","
-    << scan.bounds.max.z << "],\"chunks\":[";
+  nlohmann::ordered_json j;
+  j["signature"] = signature;
+  j["cube"] = {plan.cube.origin.x, plan.cube.origin.y, plan.cube.origin.z, plan.cube.size};
+  j["count_level"] = plan.count_level;
+  j["leaf_level"] = plan.leaf_level;
+  j["points"] = scan.points;
+  j["skipped"] = scan.stats.skipped_nonfinite;
+  j["bounds"] = {scan.bounds.min.x, scan.bounds.min.y, scan.bounds.min.z,
+                 scan.bounds.max.x, scan.bounds.max.y, scan.bounds.max.z};
+  j["chunks"] = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
     const NodeKey& k = plan.chunks[i];
-    j << (i ? "," : "") << "[" << int(k.level) << "," << k.x << "," << k.y << "," << k.z << "," << plan.counts[i]
-      << "]";
+    j["chunks"].push_back({int(k.level), k.x, k.y, k.z, plan.counts[i]});
   }
-  j << "]}\n";
-  const std::string text = j.str();
+  const std::string text = json_text(j) + "\n";
   write_file_atomic(path, text.data(), text.size());
 }
 
@@ -427,38 +426,51 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
 
   // meta.json last, then drop the intermediates and rename the finished store into place.
   {
-    std::ostringstream j;
-    j.precision(17);
-    j << "{\n  \"format\": \"phongsplat-store\",\n  \"format_version\": " << kStoreFormatVersion
-      << ",\n  \"bounds\": {\"min\": [" << scan.bounds.min.x << ", " << scan.bounds.min.y << ", " << scan.bounds.min.z
-      << "], \"max\": [" << scan.bounds.max.x << ", " << scan.bounds.max.y << ", " << scan.bounds.max.z << "]},\n"
-      << "  \"cube\": {\"origin\": [" << plan.cube.origin.x << ", " << plan.cube.origin.y << ", " << plan.cube.origin.z
-      << "], \"size\": " << plan.cube.size << "},\n"
-      << "  \"counts\": {\"points\": " << scan.points << ", \"skipped\": " << report.skipped
-      << ", \"chunks\": " << report.chunks << ", \"nodes\": " << report.nodes << ", \"splats\": " << report.splats
-      << "},\n"
-      << "  \"bytes_per_splat\": 32,\n"
-      << "  \"parameters\": {\"epsilon\": " << lod.epsilon << ", \"epsilon_source\": " << json_string(report.epsilon_source)
-      << ", \"noise\": " << report.noise << ", \"spacing\": " << report.spacing << ", \"lod_tolerance\": " << lod.lod_tolerance
-      << ", \"leaf_max\": " << lod.leaf_max << ", \"leaf_level\": " << lod.leaf_level
-      << ", \"reduction\": " << lod.reduction << ", \"rep_grid\": " << lod.rep_grid
-      << ", \"crease_angle\": " << lod.cover.crease_angle_deg << ", \"crease_source\": " << json_string(report.crease_source)
-      << ", \"neighbor_angle_deg\": " << report.neighbor_angle_deg << ", \"memory_bytes\": " << options.memory_bytes
-      << ", \"chunk_max\": " << chunk_max << ", \"count_level\": " << plan.count_level
-      << ", \"occupancy_level\": " << voxel_level << "},\n"
-      << "  \"levels\": [";
-    for (std::size_t i = 0; i < report.levels.size(); ++i) {
-      const LevelSummary& l = report.levels[i];
-      j << (i ? ", " : "") << "{\"level\": " << l.level << ", \"nodes\": " << l.nodes << ", \"leaves\": " << l.leaves
-        << ", \"splats\": " << l.splats << "}";
+    nlohmann::ordered_json m;
+    m["format"] = "phongsplat-store";
+    m["format_version"] = kStoreFormatVersion;
+    m["bounds"]["min"] = {scan.bounds.min.x, scan.bounds.min.y, scan.bounds.min.z};
+    m["bounds"]["max"] = {scan.bounds.max.x, scan.bounds.max.y, scan.bounds.max.z};
+    m["cube"]["origin"] = {plan.cube.origin.x, plan.cube.origin.y, plan.cube.origin.z};
+    m["cube"]["size"] = plan.cube.size;
+    nlohmann::ordered_json& counts = m["counts"];
+    counts["points"] = scan.points;
+    counts["skipped"] = report.skipped;
+    counts["chunks"] = report.chunks;
+    counts["nodes"] = report.nodes;
+    counts["splats"] = report.splats;
+    m["bytes_per_splat"] = 32;
+    nlohmann::ordered_json& p = m["parameters"];
+    p["epsilon"] = lod.epsilon;
+    p["epsilon_source"] = report.epsilon_source;
+    p["noise"] = report.noise;
+    p["spacing"] = report.spacing;
+    p["lod_tolerance"] = lod.lod_tolerance;
+    p["leaf_max"] = lod.leaf_max;
+    p["leaf_level"] = lod.leaf_level;
+    p["reduction"] = lod.reduction;
+    p["rep_grid"] = lod.rep_grid;
+    p["crease_angle"] = lod.cover.crease_angle_deg;
+    p["crease_source"] = report.crease_source;
+    p["neighbor_angle_deg"] = report.neighbor_angle_deg;
+    p["memory_bytes"] = options.memory_bytes;
+    p["chunk_max"] = chunk_max;
+    p["count_level"] = plan.count_level;
+    p["occupancy_level"] = voxel_level;
+    m["levels"] = nlohmann::ordered_json::array();
+    for (const LevelSummary& l : report.levels) {
+      nlohmann::ordered_json level;
+      level["level"] = l.level;
+      level["nodes"] = l.nodes;
+      level["leaves"] = l.leaves;
+      level["splats"] = l.splats;
+      m["levels"].push_back(level);
     }
-    j << "],\n  \"inputs\": [";
-    for (std::size_t i = 0; i < inputs.files.size(); ++i) j << (i ? ", " : "") << json_string(inputs.files[i]);
-    j << "],\n  \"seconds\": {";
-    for (std::size_t i = 0; i < report.phase_seconds.size(); ++i)
-      j << (i ? ", " : "") << json_string(report.phase_seconds[i].first) << ": " << report.phase_seconds[i].second;
-    j << "}\n}\n";
-    const std::string text = j.str();
+    m["inputs"] = inputs.files;
+    m["seconds"] = nlohmann::ordered_json::object();
+    for (const auto& [phase, seconds] : report.phase_seconds) m["seconds"][phase] = seconds;
+    // One member per line, each on its line whole: people and line tools (tools/bench) read it.
+    const std::string text = json_members_per_line(m);
     write_file_atomic(work + "/meta.json", text.data(), text.size());
   }
   fs::remove(plan_path);  // first: a resume must never trust chunks whose samples are being deleted

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -422,6 +423,16 @@ TEST(BuildCommand, InfoAndReportLevelsReadMetaJsonSafely) {
   EXPECT_EQ(levels.status, 1) << levels.err;
   EXPECT_NE(levels.err.find("meta.json: key \"counts\".\"points\": expected a whole number"), std::string::npos)
       << levels.err;
+  damage([](nlohmann::json&) {});
+  const test::CommandResult good =
+      test::run_command(std::string(REPORT_LEVELS_BINARY) + " '" + store + "'", "app_build_report_levels_good");
+  ASSERT_EQ(good.status, 0) << good.err;
+  // One JSON object per line; the summary (last) names the store.
+  nlohmann::json last;
+  std::istringstream lines(good.out);
+  for (std::string line; std::getline(lines, line);) ASSERT_NO_THROW(last = nlohmann::json::parse(line)) << line;
+  EXPECT_EQ(last["report"], "levels_summary");
+  EXPECT_EQ(last["store"], store);
 #endif
 }
 

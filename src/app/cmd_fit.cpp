@@ -1,8 +1,10 @@
 // `phongsplat fit`: input samples -> Phong splat cover (Sec. 3 of Botsch et al. 2004) -> splat PLY.
 #include "app/commands.h"
-#include "io/json.h"
 #include "app/fit_pipeline.h"
+#include "io/json_io.h"
 #include "io/splat_ply.h"
+
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -76,17 +78,28 @@ int cmd_fit(Args& args) {
   const Cover result = fit_samples(points, cover, epsilon, quiet, crease, &scale);
   write_splat_ply(*output, result.splats);
 
-  std::printf("{\"input\":%s,\"samples_read\":%llu,\"samples_skipped\":%llu,\"normals_invalid\":%llu,"
-              "\"normals_estimated\":%llu,\"splats_written\":%zu,\"clip_lined_splats\":%zu,\"clip_lines\":%zu,"
-              "\"boundary_clip_lines\":%zu,\"splats_per_sample\":%.5f,\"epsilon\":%.9g,\"epsilon_source\":\"%s\","
-              "\"noise\":%.9g,\"spacing\":%.9g,\"normal_noise_deg\":%.4g,\"neighbor_angle_deg\":%.4g,"
-              "\"crease_angle\":%.4g,\"crease_source\":\"%s\",\"seconds\":%.3f}\n",
-              json_string(inputs[0]).c_str(), (unsigned long long)read.accepted, (unsigned long long)read.skipped_nonfinite,
-              (unsigned long long)read.normals_invalid, (unsigned long long)nstats.estimated, result.splats.size(),
-              result.stats.clipped_splats, result.stats.clip_lines, result.stats.boundary_clip_lines,
-              double(result.splats.size()) / double(points.size()), cover.epsilon,
-              epsilon ? "given" : "auto", scale.noise, scale.spacing, scale.normal_noise_deg,
-              scale.neighbor_angle_deg, cover.crease_angle_deg, crease ? "given" : "auto", seconds_since(t0));
+  // Counts and measurements at full precision (they round-trip); the wall time to the millisecond.
+  nlohmann::ordered_json line;
+  line["input"] = inputs[0];
+  line["samples_read"] = read.accepted;
+  line["samples_skipped"] = read.skipped_nonfinite;
+  line["normals_invalid"] = read.normals_invalid;
+  line["normals_estimated"] = nstats.estimated;
+  line["splats_written"] = result.splats.size();
+  line["clip_lined_splats"] = result.stats.clipped_splats;
+  line["clip_lines"] = result.stats.clip_lines;
+  line["boundary_clip_lines"] = result.stats.boundary_clip_lines;
+  line["splats_per_sample"] = double(result.splats.size()) / double(points.size());
+  line["epsilon"] = cover.epsilon;
+  line["epsilon_source"] = epsilon ? "given" : "auto";
+  line["noise"] = scale.noise;
+  line["spacing"] = scale.spacing;
+  line["normal_noise_deg"] = scale.normal_noise_deg;
+  line["neighbor_angle_deg"] = scale.neighbor_angle_deg;
+  line["crease_angle"] = cover.crease_angle_deg;
+  line["crease_source"] = crease ? "given" : "auto";
+  line["seconds"] = json_rounded(seconds_since(t0), 3);
+  std::puts(json_text(line).c_str());
   return 0;
 }
 

@@ -1,12 +1,14 @@
 // `phongsplat render`: splats (or samples fitted on the fly, or a mesh as ground truth) -> PNG, headless.
 #include "app/commands.h"
-#include "io/json.h"
 #include "app/render_options.h"
 #include "app/render_store.h"
 #include "app/scene.h"
 #include "app/stream_options.h"
+#include "io/json_io.h"
 #include "render/gl_context.h"
 #include "render/image_io.h"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -53,12 +55,21 @@ constexpr const char* kHelp =
 
 void write_stats(const std::string& path, const render::FrameStats& st, const std::string& mode, int w, int h,
                  const std::string& renderer) {
+  nlohmann::ordered_json j;
+  j["mode"] = mode;
+  j["width"] = w;
+  j["height"] = h;
+  j["submitted"] = st.submitted;
+  j["drawn"] = st.drawn;
+  j["culled"] = st.submitted - st.drawn;
+  // GPU timer milliseconds to the microsecond, as the store's stats have them.
+  j["ms_visibility"] = json_rounded(st.ms_visibility, 3);
+  j["ms_accumulate"] = json_rounded(st.ms_accumulate, 3);
+  j["ms_normalize"] = json_rounded(st.ms_normalize, 3);
+  j["ms_total"] = json_rounded(st.ms_total(), 3);
+  j["gl_renderer"] = renderer;
   std::ofstream f(path + ".partial");
-  f << "{\"mode\":" << json_string(mode) << ",\"width\":" << w << ",\"height\":" << h
-    << ",\"submitted\":" << st.submitted << ",\"drawn\":" << st.drawn << ",\"culled\":" << st.submitted - st.drawn
-    << ",\"ms_visibility\":" << st.ms_visibility << ",\"ms_accumulate\":" << st.ms_accumulate
-    << ",\"ms_normalize\":" << st.ms_normalize << ",\"ms_total\":" << st.ms_total()
-    << ",\"gl_renderer\":" << json_string(renderer) << "}\n";
+  f << json_text(j) << '\n';
   f.close();
   if (!f || std::rename((path + ".partial").c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot write " + path);

@@ -1,6 +1,5 @@
 // `phongsplat build`, `info` and `export`: the out-of-core LOD store from the command line.
 #include "app/commands.h"
-#include "io/json.h"
 #include "io/json_io.h"
 #include "io/splat_ply.h"
 #include "io/store_reader.h"
@@ -126,8 +125,11 @@ int build_one_chunk(Args& args, const std::string& raw) {
   const ChunkResult r = build_chunk(load(raw), halo ? load(*halo) : PointSet{}, node, store_cube, lod, 1, exterior);
   const std::filesystem::path out(*output);
   write_chunk_result(out.parent_path().empty() ? "." : out.parent_path().string(), out.filename().string(), r);
-  std::printf("{\"chunk\":%s,\"nodes\":%zu,\"payload_bytes\":%zu}\n", json_string(node.name()).c_str(), r.nodes.size(),
-              r.payload.size());
+  nlohmann::ordered_json line;
+  line["chunk"] = node.name();
+  line["nodes"] = r.nodes.size();
+  line["payload_bytes"] = r.payload.size();
+  std::puts(json_text(line).c_str());
   return 0;
 }
 
@@ -175,20 +177,36 @@ int cmd_build(Args& args) {
     start = std::chrono::steady_clock::now();
     if (quiet) return;
     if (tty) std::fprintf(stderr, "\r%-10s done in %.1f s%40s\n", phase.c_str(), seconds, "");
-    else std::fprintf(stderr, "{\"phase\":%s,\"seconds\":%.3f,\"items\":%llu}\n", json_string(phase).c_str(), seconds,
-                      (unsigned long long)done);
+    else {
+      nlohmann::ordered_json line;
+      line["phase"] = phase;
+      line["seconds"] = json_rounded(seconds, 3);
+      line["items"] = done;
+      std::fprintf(stderr, "%s\n", json_text(line).c_str());
+    }
   };
   const auto t0 = std::chrono::steady_clock::now();
   const BuildReport r = build_store(o, progress);
-  std::printf("{\"store\":%s,\"points\":%llu,\"skipped\":%llu,\"normals_estimated\":%llu,\"chunks\":%llu,"
-              "\"nodes\":%llu,\"splats\":%llu,\"levels\":%zu,\"epsilon\":%.9g,\"epsilon_source\":\"%s\","
-              "\"noise\":%.9g,\"spacing\":%.9g,\"neighbor_angle_deg\":%.4g,\"crease_angle\":%.4g,\"crease_source\":\"%s\","
-              "\"resumed\":%s,\"seconds\":%.3f}\n",
-              json_string(o.output).c_str(), (unsigned long long)r.points, (unsigned long long)r.skipped,
-              (unsigned long long)r.normals_estimated, (unsigned long long)r.chunks, (unsigned long long)r.nodes,
-              (unsigned long long)r.splats, r.levels.size(), r.epsilon, r.epsilon_source.c_str(), r.noise, r.spacing,
-              r.neighbor_angle_deg, r.crease_angle_deg, r.crease_source.c_str(), r.resumed ? "true" : "false",
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  // Measured values at full precision (they round-trip); the wall time to the millisecond.
+  nlohmann::ordered_json line;
+  line["store"] = o.output;
+  line["points"] = r.points;
+  line["skipped"] = r.skipped;
+  line["normals_estimated"] = r.normals_estimated;
+  line["chunks"] = r.chunks;
+  line["nodes"] = r.nodes;
+  line["splats"] = r.splats;
+  line["levels"] = r.levels.size();
+  line["epsilon"] = r.epsilon;
+  line["epsilon_source"] = r.epsilon_source;
+  line["noise"] = r.noise;
+  line["spacing"] = r.spacing;
+  line["neighbor_angle_deg"] = r.neighbor_angle_deg;
+  line["crease_angle"] = r.crease_angle_deg;
+  line["crease_source"] = r.crease_source;
+  line["resumed"] = r.resumed;
+  line["seconds"] = json_rounded(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 3);
+  std::puts(json_text(line).c_str());
   return 0;
 }
 
@@ -261,8 +279,12 @@ int cmd_export(Args& args) {
   }
   const std::vector<Splat> splats = store.read_cut(l);
   write_splat_ply(*output, splats);
-  std::printf("{\"store\":%s,\"level\":%s,\"nodes\":%zu,\"splats\":%zu}\n", json_string(in[0]).c_str(),
-              json_string(level).c_str(), store.cut(l).size(), splats.size());
+  nlohmann::ordered_json line;
+  line["store"] = in[0];
+  line["level"] = level;
+  line["nodes"] = store.cut(l).size();
+  line["splats"] = splats.size();
+  std::puts(json_text(line).c_str());
   return 0;
 }
 

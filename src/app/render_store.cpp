@@ -5,15 +5,16 @@
 
 #include "app/store_view.h"
 
-#include "io/json.h"
+#include "io/json_io.h"
 #include "io/store_format.h"
 #include "render/camera_path.h"
 #include "render/gl_context.h"
 #include "render/image_io.h"
 #include "render/stream_renderer.h"
 
+#include <nlohmann/json.hpp>
+
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -123,19 +124,27 @@ int render_store(const StoreRenderJob& job, const RenderOptions& view) {
       write_file_atomic(p, csv.data(), csv.size());
     } else {
       const stream::StreamStats& s = last.stream;
-      char buf[1024];
-      std::snprintf(buf, sizeof buf,
-                    "{\"mode\":%s,\"width\":%d,\"height\":%d,\"frames_streamed\":%zu,\"complete\":%s,"
-                    "\"splats_drawn\":%llu,\"nodes_drawn\":%u,\"gpu_bytes\":%llu,\"resident_splats\":%llu,"
-                    "\"cache_bytes\":%llu,\"max_sse_px\":%.6g,\"nodes_skipped\":%u,\"submitted\":%zu,\"drawn\":%zu,"
-                    "\"ms_visibility\":%.3f,\"ms_accumulate\":%.3f,\"ms_normalize\":%.3f,\"gl_renderer\":%s}\n",
-                    json_string(render::to_string(view.settings.mode)).c_str(), view.width, view.height, streamed,
-                    s.complete ? "true" : "false", (unsigned long long)s.splats_drawn, s.nodes_drawn,
-                    (unsigned long long)s.gpu_bytes, (unsigned long long)s.resident_splats,
-                    (unsigned long long)s.cache_bytes, s.max_sse_px, s.nodes_skipped, last.render.submitted,
-                    last.render.drawn, last.render.ms_visibility, last.render.ms_accumulate, last.render.ms_normalize,
-                    json_string(context->description()).c_str());
-      write_file_atomic(p, buf, std::strlen(buf));
+      nlohmann::ordered_json j;
+      j["mode"] = render::to_string(view.settings.mode);
+      j["width"] = view.width;
+      j["height"] = view.height;
+      j["frames_streamed"] = streamed;
+      j["complete"] = s.complete;
+      j["splats_drawn"] = s.splats_drawn;
+      j["nodes_drawn"] = s.nodes_drawn;
+      j["gpu_bytes"] = s.gpu_bytes;
+      j["resident_splats"] = s.resident_splats;
+      j["cache_bytes"] = s.cache_bytes;
+      j["max_sse_px"] = s.max_sse_px;
+      j["nodes_skipped"] = s.nodes_skipped;
+      j["submitted"] = last.render.submitted;
+      j["drawn"] = last.render.drawn;
+      j["ms_visibility"] = json_rounded(last.render.ms_visibility, 3);
+      j["ms_accumulate"] = json_rounded(last.render.ms_accumulate, 3);
+      j["ms_normalize"] = json_rounded(last.render.ms_normalize, 3);
+      j["gl_renderer"] = context->description();
+      const std::string text = json_text(j) + "\n";
+      write_file_atomic(p, text.data(), text.size());
     }
   }
   return 0;

@@ -27,8 +27,8 @@ run() {  # run NAME BINARY: prints the row, leaves seconds in $seconds
   rss=$((rss_kb / 1024))
   local phases splats
   phases=$(sed -n 's/.*"seconds": {\(.*\)}.*/\1/p' "$store/meta.json" | tr -d '\n')
-  splats=$(sed -n 's/.*"splats": \([0-9]*\)}.*/\1/p' "$store/meta.json" | head -1)
-  [[ -z $points ]] && points=$(sed -n 's/.*"points": \([0-9]*\),.*/\1/p' "$store/meta.json" | head -1)
+  splats=$(sed -n 's/.*"splats": *\([0-9]*\)}.*/\1/p' "$store/meta.json" | head -1)
+  [[ -z $points ]] && points=$(sed -n 's/.*"points": *\([0-9]*\),.*/\1/p' "$store/meta.json" | head -1)
   echo "{\"ab\":\"$name\",\"binary\":\"$bin\",\"input\":\"$input\",\"points\":$points,\"memory\":\"$memory\"," \
     "\"threads\":$threads,\"epsilon\":$epsilon,\"seconds\":$seconds," \
     "\"points_per_second\":$(awk "BEGIN {print int($points / $seconds)}"),\"peak_rss_mib\":$rss," \

@@ -18,7 +18,7 @@ rss_kb=$(awk -F': ' '/Maximum resident set size/ {print $2}' "$work/bench_build.
 wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {print $2}' "$work/bench_build.time")
 seconds=$(echo "$wall" | awk -F: '{ if (NF == 3) print $1 * 3600 + $2 * 60 + $3; else print $1 * 60 + $2 }')
 phases=$(sed -n 's/.*"seconds": {\(.*\)}.*/\1/p' "$store/meta.json" | tr -d '\n')
-splats=$(sed -n 's/.*"splats": \([0-9]*\)}.*/\1/p' "$store/meta.json" | head -1)
+splats=$(sed -n 's/.*"splats": *\([0-9]*\)}.*/\1/p' "$store/meta.json" | head -1)
 echo "{\"bench\":\"build\",\"surface\":\"$surface\",\"points\":$n,\"memory\":\"$memory\",\"threads\":$threads," \
   "\"seconds\":$seconds,\"points_per_second\":$(awk "BEGIN {print int($n / $seconds)}"),\"peak_rss_mib\":$((rss_kb / 1024))," \
   "\"splats\":${splats:-0},\"phase_seconds\":{$phases}}" | tr -d '\n'

@@ -4,8 +4,11 @@
 //   default input: N samples of the analytic torus (exact normals); --input: any file phongsplat reads
 //   (meshes sampled to N samples).
 #include "geom/analytic_surfaces.h"
+#include "io/json_io.h"
 #include "io/point_source.h"
 #include "splat/cover.h"
+
+#include <nlohmann/json.hpp>
 
 #include <tbb/global_control.h>
 
@@ -49,12 +52,19 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const ps::Cover cover = ps::cover_point_set(points, params);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("{\"bench\":\"fit\",\"input\":\"%s\",\"samples\":%zu,\"threads\":%zu,\"epsilon_rel_diagonal\":%g,"
-                "\"epsilon\":%.6g,\"splats\":%zu,\"splats_per_sample\":%.5f,\"clipped_splats\":%zu,\"seconds\":%.3f,"
-                "\"samples_per_second\":%.0f}\n",
-                name.c_str(), points.size(), threads, rel, params.epsilon, cover.splats.size(),
-                double(cover.splats.size()) / double(points.size()), cover.stats.clipped_splats, s,
-                double(points.size()) / s);
+    nlohmann::ordered_json line;
+    line["bench"] = "fit";
+    line["input"] = name;
+    line["samples"] = points.size();
+    line["threads"] = threads;
+    line["epsilon_rel_diagonal"] = rel;
+    line["epsilon"] = ps::json_significant(params.epsilon, 6);
+    line["splats"] = cover.splats.size();
+    line["splats_per_sample"] = ps::json_rounded(double(cover.splats.size()) / double(points.size()), 5);
+    line["clipped_splats"] = cover.stats.clipped_splats;
+    line["seconds"] = ps::json_rounded(s, 3);
+    line["samples_per_second"] = ps::json_rounded(double(points.size()) / s, 0);
+    std::puts(ps::json_text(line).c_str());
     std::fflush(stdout);
   }
   return 0;

@@ -2,6 +2,9 @@
 // usage: bench_normals [--samples N]   prints one JSON line.
 #include "geom/analytic_surfaces.h"
 #include "geom/normal_estimation.h"
+#include "io/json_io.h"
+
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -17,7 +20,12 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const ps::NormalEstimationStats st = ps::estimate_normals(pts, {});
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("{\"bench\":\"normals\",\"samples\":%zu,\"estimated\":%llu,\"seconds\":%.3f,\"samples_per_second\":%.0f}\n",
-              n, (unsigned long long)st.estimated, s, double(n) / s);
+  nlohmann::ordered_json line;
+  line["bench"] = "normals";
+  line["samples"] = n;
+  line["estimated"] = st.estimated;
+  line["seconds"] = ps::json_rounded(s, 3);
+  line["samples_per_second"] = ps::json_rounded(double(n) / s, 0);
+  std::puts(ps::json_text(line).c_str());
   return 0;
 }

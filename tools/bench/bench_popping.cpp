@@ -7,9 +7,12 @@
 #include "app/args.h"
 #include "app/popping.h"
 #include "app/render_options.h"
-#include "app/stream_options.h"
 #include "app/store_view.h"
+#include "app/stream_options.h"
+#include "io/json_io.h"
 #include "render/gl_context.h"
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -49,15 +52,26 @@ int main(int argc, char** argv) {
       const app::PoppingRun r =
           app::measure_popping(store, camera, view.width, view.height, view.settings, c, max_frames, dir);
       dssim[run] = r.max_dssim;
-      std::printf("{\"bench\":\"popping\",\"store\":\"%s\",\"fade\":%d,\"frames\":%d,\"settled\":%s,\"max_1_minus_ssim\":%.6f,"
-                  "\"min_psnr_db\":%.3f,\"max_splats\":%llu,\"max_uncovered_increase\":%llu,\"width\":%d,\"height\":%d,"
-                  "\"gl\":\"%s\"}\n",
-                  inputs[0].c_str(), r.fade_frames, r.frames, r.settled ? "true" : "false", r.max_dssim,
-                  std::isinf(r.min_psnr_db) ? 999.0 : r.min_psnr_db, (unsigned long long)r.max_splats,
-                  (unsigned long long)r.max_uncovered_increase, view.width, view.height, context->description().c_str());
+      nlohmann::ordered_json line;
+      line["bench"] = "popping";
+      line["store"] = inputs[0];
+      line["fade"] = r.fade_frames;
+      line["frames"] = r.frames;
+      line["settled"] = r.settled;
+      line["max_1_minus_ssim"] = json_rounded(r.max_dssim, 6);
+      line["min_psnr_db"] = json_rounded(std::isinf(r.min_psnr_db) ? 999.0 : r.min_psnr_db, 3);
+      line["max_splats"] = r.max_splats;
+      line["max_uncovered_increase"] = r.max_uncovered_increase;
+      line["width"] = view.width;
+      line["height"] = view.height;
+      line["gl"] = context->description();
+      std::puts(json_text(line).c_str());
     }
-    std::printf("{\"bench\":\"popping_ratio\",\"fade\":%d,\"ratio_1_minus_ssim\":%.4f}\n", config.fade_frames,
-                dssim[0] > 0.0 ? dssim[1] / dssim[0] : 0.0);
+    nlohmann::ordered_json ratio;
+    ratio["bench"] = "popping_ratio";
+    ratio["fade"] = config.fade_frames;
+    ratio["ratio_1_minus_ssim"] = json_rounded(dssim[0] > 0.0 ? dssim[1] / dssim[0] : 0.0, 4);
+    std::puts(json_text(ratio).c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_popping: %s\n", e.what());

@@ -6,8 +6,11 @@
 // "phong-late" switch off the accumulation pass's early depth test (RenderSettings::early_depth_test), the
 // A/B of that optimization in the same run: the torus hides about half of itself.
 #include "geom/analytic_surfaces.h"
+#include "io/json_io.h"
 #include "render/gl_context.h"
 #include "render/splat_renderer.h"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -95,11 +98,19 @@ int main(int argc, char** argv) {
         std::sort(gpu.begin(), gpu.end());
         std::sort(accumulate.begin(), accumulate.end());
         const double med = wall[wall.size() / 2], med_gpu = gpu[gpu.size() / 2];
-        std::printf("{\"bench\":\"render\",\"mode\":\"%s\",\"splats\":%zu,\"width\":%d,\"height\":%d,\"frames\":%d,"
-                    "\"median_ms\":%.2f,\"median_gpu_ms\":%.2f,\"median_accumulate_ms\":%.2f,"
-                    "\"splats_per_second\":%.0f,\"gl\":\"%s\"}\n",
-                    mode.c_str(), n, w, h, frames, med, med_gpu, accumulate[accumulate.size() / 2],
-                    double(n) / (med * 1e-3), gl.c_str());
+        nlohmann::ordered_json line;
+        line["bench"] = "render";
+        line["mode"] = mode;
+        line["splats"] = n;
+        line["width"] = w;
+        line["height"] = h;
+        line["frames"] = frames;
+        line["median_ms"] = ps::json_rounded(med, 2);
+        line["median_gpu_ms"] = ps::json_rounded(med_gpu, 2);
+        line["median_accumulate_ms"] = ps::json_rounded(accumulate[accumulate.size() / 2], 2);
+        line["splats_per_second"] = ps::json_rounded(double(n) / (med * 1e-3), 0);
+        line["gl"] = gl;
+        std::puts(ps::json_text(line).c_str());
         std::fflush(stdout);
       }
     }

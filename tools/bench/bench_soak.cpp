@@ -6,12 +6,15 @@
 // usage: bench_soak STORE [--frames N (10000)] [--size WxH (160x120)] [--seed S] [--no-gl] [stream options]
 #include "app/args.h"
 #include "app/stream_options.h"
+#include "io/json_io.h"
 #include "render/gl_context.h"
 #include "render/render_target.h"
 #include "render/stream_renderer.h"
 #include "stream/streamer.h"
 
 #include "camera_walk.h"
+
+#include <nlohmann/json.hpp>
 
 #include <malloc.h>
 
@@ -135,18 +138,30 @@ int main(int argc, char** argv) {
     const long rss_end = rss_kib();
     const double allocs_per_frame =
         double(g_allocations.load() - allocs_mark) / double(std::max<long long>(frames - allocs_at_mark_frame, 1));
-    std::printf(
-        "{\"bench\":\"soak\",\"store\":\"%s\",\"frames\":%lld,\"gl\":%s,\"size\":\"%s\",\"violations\":%ld,"
-        "\"budget_splats\":%llu,\"max_splats\":%llu,\"budget_gpu\":%llu,\"max_gpu\":%llu,\"budget_upload\":%llu,"
-        "\"max_upload\":%llu,\"budget_cache\":%llu,\"max_cache\":%llu,\"frames_uploading\":%llu,"
-        "\"rss_kib_frame_1000\":%ld,\"rss_kib_last\":%ld,\"rss_ratio\":%.4f,\"allocations_per_frame_last_1000\":%.2f,"
-        "\"ms_frame_median\":%.3f,\"ms_frame_p99\":%.3f,\"renderer\":\"%s\"}\n",
-        inputs[0].c_str(), frames, gl ? "true" : "false", size.c_str(), violations, (unsigned long long)b.splats,
-        (unsigned long long)max_splats, (unsigned long long)b.gpu_bytes, (unsigned long long)max_gpu,
-        (unsigned long long)b.upload_bytes, (unsigned long long)max_upload, (unsigned long long)b.cache_bytes,
-        (unsigned long long)max_cache, (unsigned long long)loads, rss_1000, rss_end,
-        rss_1000 > 0 ? double(rss_end) / double(rss_1000) : 0.0, allocs_per_frame, percentile(ms, 0.5),
-        percentile(ms, 0.99), context ? context->description().c_str() : "none");
+    nlohmann::ordered_json line;
+    line["bench"] = "soak";
+    line["store"] = inputs[0];
+    line["frames"] = frames;
+    line["gl"] = gl;
+    line["size"] = size;
+    line["violations"] = violations;
+    line["budget_splats"] = b.splats;
+    line["max_splats"] = max_splats;
+    line["budget_gpu"] = b.gpu_bytes;
+    line["max_gpu"] = max_gpu;
+    line["budget_upload"] = b.upload_bytes;
+    line["max_upload"] = max_upload;
+    line["budget_cache"] = b.cache_bytes;
+    line["max_cache"] = max_cache;
+    line["frames_uploading"] = loads;
+    line["rss_kib_frame_1000"] = rss_1000;
+    line["rss_kib_last"] = rss_end;
+    line["rss_ratio"] = json_rounded(rss_1000 > 0 ? double(rss_end) / double(rss_1000) : 0.0, 4);
+    line["allocations_per_frame_last_1000"] = json_rounded(allocs_per_frame, 2);
+    line["ms_frame_median"] = json_rounded(percentile(ms, 0.5), 3);
+    line["ms_frame_p99"] = json_rounded(percentile(ms, 0.99), 3);
+    line["renderer"] = context ? context->description() : std::string("none");
+    std::puts(json_text(line).c_str());
     return violations ? 1 : 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_soak: %s\n", e.what());

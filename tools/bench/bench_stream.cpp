@@ -14,12 +14,15 @@
 //                                                       colour error against the unlimited render, as the
 //                                                       splat budget and --sse loosen
 #include "app/stream_options.h"
+#include "io/json_io.h"
+#include "io/store_format.h"
+#include "io/store_reader.h"
 #include "render/gl_context.h"
 #include "render/stream_renderer.h"
 #include "stream/selection.h"
 #include "stream/streamer.h"
-#include "io/store_format.h"
-#include "io/store_reader.h"
+
+#include <nlohmann/json.hpp>
 
 #include <sys/resource.h>
 
@@ -111,11 +114,16 @@ int synthetic_bench(int levels) {
       nodes = std::max(nodes, w.order.size());
       splats = std::max(splats, std::size_t(d.splats));
     }
-    std::printf(
-        "{\"bench\":\"select_synthetic\",\"nodes\":%zu,\"budget_splats\":%llu,\"frames\":200,"
-        "\"ms_median\":%.4f,\"ms_max\":%.4f,\"max_nodes_wanted\":%zu,\"max_splats\":%zu}\n",
-        h.size(), (unsigned long long)budget, median(times), *std::max_element(times.begin(), times.end()), nodes,
-        splats);
+    nlohmann::ordered_json line;
+    line["bench"] = "select_synthetic";
+    line["nodes"] = h.size();
+    line["budget_splats"] = budget;
+    line["frames"] = 200;
+    line["ms_median"] = ps::json_rounded(median(times), 4);
+    line["ms_max"] = ps::json_rounded(*std::max_element(times.begin(), times.end()), 4);
+    line["max_nodes_wanted"] = nodes;
+    line["max_splats"] = splats;
+    std::puts(ps::json_text(line).c_str());
   }
   return 0;
 }
@@ -145,9 +153,14 @@ int synthetic_store_bench(const std::string& dir, int levels, std::uint32_t spla
   }
   ps::write_file_atomic(dir + "/chunks/top.bin", payload.data(), payload.size());
   ps::write_hierarchy(dir + "/hierarchy.bin", records, cube);
-  const std::string meta = "{\"format\": \"phongsplat-store\", \"format_version\": 2, \"cube\": {\"origin\": [0, 0, 0], "
-                           "\"size\": 10000}, \"counts\": {\"chunks\": 0, \"nodes\": " +
-                           std::to_string(records.size()) + "}}\n";
+  nlohmann::ordered_json m;
+  m["format"] = "phongsplat-store";
+  m["format_version"] = ps::kStoreFormatVersion;
+  m["cube"]["origin"] = {cube.origin.x, cube.origin.y, cube.origin.z};
+  m["cube"]["size"] = cube.size;
+  m["counts"]["chunks"] = 0;
+  m["counts"]["nodes"] = records.size();
+  const std::string meta = ps::json_members_per_line(m);
   ps::write_file_atomic(dir + "/meta.json", meta.data(), meta.size());
   const ps::Store store(dir);
   ps::Bounds world;
@@ -169,11 +182,17 @@ int synthetic_store_bench(const std::string& dir, int levels, std::uint32_t spla
       drawn = std::max<std::uint64_t>(drawn, plan.stats.nodes_drawn);
       wanted = std::max<std::uint64_t>(wanted, plan.stats.nodes_wanted);
     }
-    std::printf("{\"bench\":\"stream_synthetic_store\",\"nodes\":%zu,\"splats_per_node\":%u,\"budget_splats\":%llu,"
-                "\"frames\":200,\"ms_select_median\":%.4f,\"ms_select_max\":%.4f,\"max_nodes_wanted\":%llu,"
-                "\"max_nodes_drawn\":%llu}\n",
-                records.size(), splats, (unsigned long long)budget, median(select),
-                *std::max_element(select.begin(), select.end()), (unsigned long long)wanted, (unsigned long long)drawn);
+    nlohmann::ordered_json line;
+    line["bench"] = "stream_synthetic_store";
+    line["nodes"] = records.size();
+    line["splats_per_node"] = splats;
+    line["budget_splats"] = budget;
+    line["frames"] = 200;
+    line["ms_select_median"] = ps::json_rounded(median(select), 4);
+    line["ms_select_max"] = ps::json_rounded(*std::max_element(select.begin(), select.end()), 4);
+    line["max_nodes_wanted"] = wanted;
+    line["max_nodes_drawn"] = drawn;
+    std::puts(ps::json_text(line).c_str());
     std::fflush(stdout);
   }
   return 0;
@@ -218,17 +237,29 @@ int store_bench(const std::string& path, std::vector<std::uint64_t> budgets, int
         if (resident) bytes_per_splat = std::max(bytes_per_splat, double(fr.stream.gpu_bytes) / double(resident));
         complete += fr.stream.complete;
       }
-      std::printf(
-          "{\"bench\":\"stream_store\",\"store\":\"%s\",\"nodes\":%zu,\"mode\":\"%s\",\"size\":\"%dx%d\","
-          "\"budget_splats\":%llu,\"budget_gpu\":%llu,\"budget_cache\":%llu,\"frames\":%d,\"complete_frames\":%d,"
-          "\"max_splats_drawn\":%llu,\"max_gpu_bytes\":%llu,\"max_cache_bytes\":%llu,\"max_upload_bytes\":%llu,"
-          "\"gpu_bytes_per_resident_splat\":%.3f,\"ms_select_median\":%.3f,\"ms_draw_median\":%.3f,"
-          "\"ms_frame_median\":%.3f,\"fps\":%.2f,\"peak_rss_kib\":%ld,\"gl\":\"%s\"}\n",
-          path.c_str(), store.nodes().size(), ps::render::to_string(mode), w, hgt, (unsigned long long)budget,
-          (unsigned long long)gpu, (unsigned long long)cache, frames, complete, (unsigned long long)max_splats,
-          (unsigned long long)max_gpu, (unsigned long long)max_cache, (unsigned long long)max_up, bytes_per_splat,
-          median(select_ms), median(draw_ms), median(wall_ms), 1000.0 / median(wall_ms), peak_rss_kib(),
-          context->description().c_str());
+      nlohmann::ordered_json line;
+      line["bench"] = "stream_store";
+      line["store"] = path;
+      line["nodes"] = store.nodes().size();
+      line["mode"] = ps::render::to_string(mode);
+      line["size"] = std::to_string(w) + "x" + std::to_string(hgt);
+      line["budget_splats"] = budget;
+      line["budget_gpu"] = gpu;
+      line["budget_cache"] = cache;
+      line["frames"] = frames;
+      line["complete_frames"] = complete;
+      line["max_splats_drawn"] = max_splats;
+      line["max_gpu_bytes"] = max_gpu;
+      line["max_cache_bytes"] = max_cache;
+      line["max_upload_bytes"] = max_up;
+      line["gpu_bytes_per_resident_splat"] = ps::json_rounded(bytes_per_splat, 3);
+      line["ms_select_median"] = ps::json_rounded(median(select_ms), 3);
+      line["ms_draw_median"] = ps::json_rounded(median(draw_ms), 3);
+      line["ms_frame_median"] = ps::json_rounded(median(wall_ms), 3);
+      line["fps"] = ps::json_rounded(1000.0 / median(wall_ms), 2);
+      line["peak_rss_kib"] = peak_rss_kib();
+      line["gl"] = context->description();
+      std::puts(ps::json_text(line).c_str());
       std::fflush(stdout);
     }
   }
@@ -287,11 +318,17 @@ int curve_bench(const std::string& path, int w, int h, double at) {
   config.sse_px = 0.05;
   const Converged reference = converge(store, config, camera, target, settings);
   auto report = [&](const char* knob, double value, const Converged& c) {
-    std::printf(
-        "{\"bench\":\"stream_curve\",\"store\":\"%s\",\"size\":\"%dx%d\",\"knob\":\"%s\",\"value\":%g,"
-        "\"splats_drawn\":%llu,\"ms_frame\":%.3f,\"rms_error\":%.4f,\"reference_splats\":%llu}\n",
-        path.c_str(), w, h, knob, value, (unsigned long long)c.splats, c.ms, rms_error(reference.rgba, c.rgba),
-        (unsigned long long)reference.splats);
+    nlohmann::ordered_json line;
+    line["bench"] = "stream_curve";
+    line["store"] = path;
+    line["size"] = std::to_string(w) + "x" + std::to_string(h);
+    line["knob"] = knob;
+    line["value"] = ps::json_significant(value, 6);
+    line["splats_drawn"] = c.splats;
+    line["ms_frame"] = ps::json_rounded(c.ms, 3);
+    line["rms_error"] = ps::json_rounded(rms_error(reference.rgba, c.rgba), 4);
+    line["reference_splats"] = reference.splats;
+    std::puts(ps::json_text(line).c_str());
     std::fflush(stdout);
   };
   for (double fraction : {0.01, 0.03, 0.1, 0.3, 1.0}) {

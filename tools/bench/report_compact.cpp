@@ -6,12 +6,15 @@
 // usage: report_compact [--samples N] [--synthetic N] [--data DIR (default: data)]
 #include "geom/analytic_surfaces.h"
 #include "geom/random.h"
+#include "io/json_io.h"
 #include "io/mesh.h"
 #include "io/point_source.h"
 #include "splat/compact_splat.h"
 #include "splat/cover.h"
 
 #include "compact_fixture.h"  // tests/: the placements the test measures
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -158,23 +161,43 @@ std::vector<Placed> synthetic(std::size_t count) {
 
 void print(const char* dataset, double epsilon, int depth, const std::vector<Placed>& placed) {
   const Errors e = round_trip(placed);
-  std::printf(
-      "{\"report\":\"compact_splat\",\"dataset\":\"%s\",\"epsilon\":%.3g,\"node_depth\":%d,\"splats\":%zu,"
-      "\"bytes_per_splat\":%zu,\"centre_rel_diag_max\":%.3e,\"centre_rel_diag_rms\":%.3e,"
-      "\"centre_rel_radius_max\":%.3e,\"centre_rel_radius_rms\":%.3e,"
-      "\"radius_rel_max\":%.3e,\"radius_rel_rms\":%.3e,\"tiny_radii\":%zu,\"tiny_radius_abs_S_max\":%.3e,"
-      "\"plane_normal_deg_max\":%.5f,"
-      "\"plane_normal_deg_rms\":%.5f,\"u_axis_deg_max\":%.5f,\"u_axis_deg_rms\":%.5f,"
-      "\"nbar_deg_max\":%.5f,\"nbar_deg_rms\":%.5f,\"normal_field_deg_max\":%.5f,"
-      "\"normal_field_deg_rms\":%.5f,\"clip_lines\":%zu,\"clip_rim_uv_max\":%.3e,\"clip_rim_uv_rms\":%.3e,"
-      "\"clip_rim_inward_uv_max\":%.3e,"
-      "\"clips_dropped\":%zu,\"clips_narrow\":%zu,\"colour_mismatches\":%zu,\"octant_mismatches\":%zu,"
-      "\"encode_ns\":%.0f,\"decode_ns\":%.0f}\n",
-      dataset, epsilon, depth, placed.size(), kCompactSplatBytes, e.centre.max, e.centre.rms(), e.centre_by_radius.max,
-      e.centre_by_radius.rms(), e.radius.max, e.radius.rms(), e.tiny_radii, e.tiny_radius_abs, e.plane.max * kDeg,
-      e.plane.rms() * kDeg, e.u_axis.max * kDeg, e.u_axis.rms() * kDeg, e.nbar.max * kDeg, e.nbar.rms() * kDeg,
-      e.field.max * kDeg, e.field.rms() * kDeg, e.clip.n, e.clip.max, e.clip.rms(), e.clip_inward, e.dropped_clips,
-      e.narrow_clips, e.colour_mismatches, e.octant_mismatches, e.encode_ns, e.decode_ns);
+  // Errors to 4 significant digits, angles to 1e-5 degrees, times to the nanosecond, as people read them.
+  auto sig4 = [](double v) { return json_significant(v, 4); };
+  auto deg5 = [](double v) { return json_rounded(v * kDeg, 5); };
+  nlohmann::ordered_json line;
+  line["report"] = "compact_splat";
+  line["dataset"] = dataset;
+  line["epsilon"] = json_significant(epsilon, 3);
+  line["node_depth"] = depth;
+  line["splats"] = placed.size();
+  line["bytes_per_splat"] = kCompactSplatBytes;
+  line["centre_rel_diag_max"] = sig4(e.centre.max);
+  line["centre_rel_diag_rms"] = sig4(e.centre.rms());
+  line["centre_rel_radius_max"] = sig4(e.centre_by_radius.max);
+  line["centre_rel_radius_rms"] = sig4(e.centre_by_radius.rms());
+  line["radius_rel_max"] = sig4(e.radius.max);
+  line["radius_rel_rms"] = sig4(e.radius.rms());
+  line["tiny_radii"] = e.tiny_radii;
+  line["tiny_radius_abs_S_max"] = sig4(e.tiny_radius_abs);
+  line["plane_normal_deg_max"] = deg5(e.plane.max);
+  line["plane_normal_deg_rms"] = deg5(e.plane.rms());
+  line["u_axis_deg_max"] = deg5(e.u_axis.max);
+  line["u_axis_deg_rms"] = deg5(e.u_axis.rms());
+  line["nbar_deg_max"] = deg5(e.nbar.max);
+  line["nbar_deg_rms"] = deg5(e.nbar.rms());
+  line["normal_field_deg_max"] = deg5(e.field.max);
+  line["normal_field_deg_rms"] = deg5(e.field.rms());
+  line["clip_lines"] = e.clip.n;
+  line["clip_rim_uv_max"] = sig4(e.clip.max);
+  line["clip_rim_uv_rms"] = sig4(e.clip.rms());
+  line["clip_rim_inward_uv_max"] = sig4(e.clip_inward);
+  line["clips_dropped"] = e.dropped_clips;
+  line["clips_narrow"] = e.narrow_clips;
+  line["colour_mismatches"] = e.colour_mismatches;
+  line["octant_mismatches"] = e.octant_mismatches;
+  line["encode_ns"] = json_rounded(e.encode_ns, 0);
+  line["decode_ns"] = json_rounded(e.decode_ns, 0);
+  std::puts(json_text(line).c_str());
   std::fflush(stdout);
 }
 
@@ -224,11 +247,15 @@ int main(int argc, char** argv) {
   }
   print("synthetic", 0.0, -1, synthetic(synthetic_count));
   const double plane = 3.0 / (32767.0 * std::numbers::sqrt2);
-  std::printf(
-      "{\"report\":\"compact_splat_bounds\",\"centre_rel_diag\":%.3e,\"radius_rel\":%.3e,"
-      "\"plane_normal_deg\":%.5f,\"u_axis_deg\":%.5f,\"nbar_deg\":%.5f,\"clip_rim_uv\":%.3e,"
-      "\"clip_rim_inward_uv\":%.1e}\n",
-      1.0 / 131070.0, std::ldexp(1.0, -12), plane * kDeg, (plane + 1.6101 / 16384) * kDeg, 1.5 / 32767.0 * kDeg,
-      1.6101 / 256, 1e-4);
+  nlohmann::ordered_json bounds;
+  bounds["report"] = "compact_splat_bounds";
+  bounds["centre_rel_diag"] = json_significant(1.0 / 131070.0, 4);
+  bounds["radius_rel"] = json_significant(std::ldexp(1.0, -12), 4);
+  bounds["plane_normal_deg"] = json_rounded(plane * kDeg, 5);
+  bounds["u_axis_deg"] = json_rounded((plane + 1.6101 / 16384) * kDeg, 5);
+  bounds["nbar_deg"] = json_rounded(1.5 / 32767.0 * kDeg, 5);
+  bounds["clip_rim_uv"] = json_significant(1.6101 / 256, 4);
+  bounds["clip_rim_inward_uv"] = json_significant(1e-4, 2);
+  std::puts(json_text(bounds).c_str());
   return 0;
 }

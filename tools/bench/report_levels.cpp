@@ -8,10 +8,13 @@
 // usage: report_levels STORE [--samples INPUT] [--max-samples N] [--against samples|representatives]
 //        one JSON line per level, then a summary.
 #include "io/input_error.h"
+#include "io/json_io.h"
 #include "io/point_source.h"
 #include "io/store_reader.h"
 #include "preprocess/lod_builder.h"
 #include "splat/field_quality.h"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -92,33 +95,43 @@ int main(int argc, char** argv) {
       const std::size_t l = std::size_t(level);
       const double ratio = l + 1 < counts.size() ? double(counts[l]) / double(counts[l + 1]) : 0.0;
       worst_ratio = std::max(worst_ratio, ratio);
-      std::printf(
-          "{\"report\":\"levels\",\"level\":%d,\"splats\":%zu,\"ratio_to_finer\":%.4f,\"leaf_splats_shared_with_"
-          "finer\":%zu",
-          level, counts[l], ratio, l + 1 < counts.size() ? shared[l + 1] : 0);
+      nlohmann::ordered_json line;
+      line["report"] = "levels";
+      line["level"] = level;
+      line["splats"] = counts[l];
+      line["ratio_to_finer"] = ps::json_rounded(ratio, 4);
+      line["leaf_splats_shared_with_finer"] = l + 1 < counts.size() ? shared[l + 1] : 0;
       double error = 0.0;
       const std::vector<ps::Splat> cut = store.read_cut(level, &error);
-      std::printf(",\"geometric_error\":%.6g", error);
+      line["geometric_error"] = ps::json_significant(error, 6);
       if (!samples.empty()) {
         // Within the level's own error (5% slack for the float rounding of positions and the error).
         const ps::PointSet reps = against_reps && level < store.depth()
                                       ? ps::representatives(samples, store.cube(), ps::NodeKey{}, rep_grid << level)
                                       : ps::PointSet{};
         const ps::CutCoverage c = ps::cut_coverage(cut, reps.empty() ? samples : reps, error * 1.05);
-        std::printf(",\"samples\":%zu,\"uncovered\":%zu,\"rms_deg_linear\":%.4f,\"rms_deg_constant\":%.4f", c.samples,
-                    c.uncovered, c.rms_linear * deg, c.rms_constant * deg);
+        line["samples"] = c.samples;
+        line["uncovered"] = c.uncovered;
+        line["rms_deg_linear"] = ps::json_rounded(c.rms_linear * deg, 4);
+        line["rms_deg_constant"] = ps::json_rounded(c.rms_constant * deg, 4);
         if (!against_reps) {
           const ps::Overhang o = overhang->measure(cut, error);
-          std::printf(",\"sample_gap\":%.6g,\"area_beyond_error\":%.5f,\"overhang_p99\":%.6g,\"overhang_max\":%.6g",
-                      o.gap, o.area > 0.0 ? o.area_beyond / o.area : 0.0, o.p99_distance, o.max_distance);
+          line["sample_gap"] = ps::json_significant(o.gap, 6);
+          line["area_beyond_error"] = ps::json_rounded(o.area > 0.0 ? o.area_beyond / o.area : 0.0, 5);
+          line["overhang_p99"] = ps::json_significant(o.p99_distance, 6);
+          line["overhang_max"] = ps::json_significant(o.max_distance, 6);
         }
       }
-      std::printf("}\n");
+      std::puts(ps::json_text(line).c_str());
       std::fflush(stdout);
     }
-    std::printf(
-        "{\"report\":\"levels_summary\",\"store\":\"%s\",\"levels\":%zu,\"finest_splats\":%zu,\"worst_ratio\":%.4f}\n",
-        argv[1], counts.size(), counts.back(), worst_ratio);
+    nlohmann::ordered_json summary;
+    summary["report"] = "levels_summary";
+    summary["store"] = argv[1];
+    summary["levels"] = counts.size();
+    summary["finest_splats"] = counts.back();
+    summary["worst_ratio"] = ps::json_rounded(worst_ratio, 4);
+    std::puts(ps::json_text(summary).c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "report_levels: %s\n", e.what());
     return 1;

@@ -6,8 +6,11 @@
 // usage: report_normal_field [--samples N] [--cluster K[,K...]] [--input FILE] [--clusters-per-size C]
 //        one JSON line per surface and cluster size.
 #include "geom/analytic_surfaces.h"
+#include "io/json_io.h"
 #include "io/point_source.h"
 #include "splat/field_quality.h"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -23,10 +26,16 @@ namespace {
 void report(const char* name, const ps::PointSet& points, std::size_t cluster, std::size_t stride) {
   const double deg = 180.0 / std::numbers::pi;
   const ps::FieldErrors e = ps::knn_cluster_field_errors(points, cluster, stride);
-  std::printf(
-      "{\"report\":\"normal_field\",\"surface\":\"%s\",\"samples\":%zu,\"cluster\":%zu,\"clusters\":%zu,"
-      "\"rms_deg_linear\":%.5f,\"rms_deg_constant\":%.5f,\"ratio\":%.2f}\n",
-      name, points.size(), cluster, e.clusters, e.linear * deg, e.constant * deg, e.constant / e.linear);
+  nlohmann::ordered_json line;
+  line["report"] = "normal_field";
+  line["surface"] = name;
+  line["samples"] = points.size();
+  line["cluster"] = cluster;
+  line["clusters"] = e.clusters;
+  line["rms_deg_linear"] = ps::json_rounded(e.linear * deg, 5);
+  line["rms_deg_constant"] = ps::json_rounded(e.constant * deg, 5);
+  line["ratio"] = ps::json_rounded(e.constant / e.linear, 2);
+  std::puts(ps::json_text(line).c_str());
   std::fflush(stdout);
 }
 

@@ -12,6 +12,7 @@
 // usage: report_stability [--size WxH]
 #include "app/fit_pipeline.h"
 #include "app/shading_metrics.h"
+#include "io/json_io.h"
 #include "io/mesh.h"
 #include "io/store_reader.h"
 #include "preprocess/build_store.h"
@@ -21,6 +22,8 @@
 #include "render/stream_renderer.h"
 #include "stream/streamer.h"
 #include "xyz_fixture.h"
+
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <unistd.h>
@@ -185,10 +188,18 @@ int main(int argc, char** argv) {
       const std::vector<std::uint8_t> inside = app::interior_mask(reference, reference, 2);
       for (std::size_t i = 0; i < inside.size(); ++i) holes += inside[i] && !view.covered(i);
       const app::ShadingErrors e = app::compare_views(reference, view, 2);
-      std::printf("{\"report\":\"stability\",\"case\":\"%s\",\"mode\":\"%s\",\"psnr_db\":%.2f,\"median_normal_deg\":%.3f,"
-                  "\"silhouette_fraction\":%.4f,\"nan_values\":%zu,\"holes\":%zu,\"compared\":%zu,\"size\":\"%dx%d\"}\n",
-                  k.name.c_str(), compact ? "phong-store" : render::to_string(mode), e.psnr_db, e.median_normal_deg, e.silhouette_fraction, nan,
-                  holes, e.compared, w, h);
+      nlohmann::ordered_json line;
+      line["report"] = "stability";
+      line["case"] = k.name;
+      line["mode"] = compact ? "phong-store" : render::to_string(mode);
+      line["psnr_db"] = json_rounded(e.psnr_db, 2);
+      line["median_normal_deg"] = json_rounded(e.median_normal_deg, 3);
+      line["silhouette_fraction"] = json_rounded(e.silhouette_fraction, 4);
+      line["nan_values"] = nan;
+      line["holes"] = holes;
+      line["compared"] = e.compared;
+      line["size"] = std::to_string(w) + "x" + std::to_string(h);
+      std::puts(json_text(line).c_str());
       char cell[160];
       std::snprintf(cell, sizeof cell, " %.1f dB, %.2f deg, sil. %.2f%%, %zu holes, %zu NaN |", e.psnr_db,
                     e.median_normal_deg, 100.0 * e.silhouette_fraction, holes, nan);

@@ -5,8 +5,10 @@
 // 2 usage error.
 #include "geom/procedural.h"
 #include "io/input_error.h"
-#include "io/json.h"
+#include "io/json_io.h"
 #include "io/mesh.h"
+
+#include <nlohmann/json.hpp>
 
 #include <unistd.h>
 
@@ -319,12 +321,15 @@ int run(const Options& o) {
   }
   const std::uint64_t bytes = writer.finish();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf(
-      "{\"surface\":%s,\"path\":%s,\"count\":%llu,\"seed\":%llu,\"bytes\":%llu,\"seconds\":%.3f,"
-      "\"points_per_s\":%.4g}\n",
-      ps::json_string(o.surface).c_str(), ps::json_string(o.output).c_str(), static_cast<unsigned long long>(o.count),
-      static_cast<unsigned long long>(o.seed), static_cast<unsigned long long>(bytes), seconds,
-      seconds > 0 ? double(o.count) / seconds : 0.0);
+  nlohmann::ordered_json line;
+  line["surface"] = o.surface;
+  line["path"] = o.output;
+  line["count"] = o.count;
+  line["seed"] = o.seed;
+  line["bytes"] = bytes;
+  line["seconds"] = ps::json_rounded(seconds, 3);  // timings at the resolution they mean something
+  line["points_per_s"] = ps::json_significant(seconds > 0 ? double(o.count) / seconds : 0.0, 4);
+  std::puts(ps::json_text(line).c_str());
   return 0;
 }
 

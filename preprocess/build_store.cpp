@@ -4,11 +4,12 @@
 
 #include "io/input_error.h"
 #include "geom/surface_scale.h"
-#include "io/json.h"
+#include "io/json_io.h"
 #include "preprocess/chunk_job.h"
 #include "preprocess/chunking.h"
 #include "preprocess/vdb_grids.h"
 
+#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -16,6 +17,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -58,50 +60,71 @@ std::string plan_signature(const InputSet& inputs, const LodParams& lod, std::ui
 }
 
 void write_plan(const std::string& path, const ChunkPlan& plan, const InputScan& scan, const std::string& signature) {
-  std::ostringstream j;
-  j.precision(17);
-  j << "{\"signature\":" << json_string(signature) << ",\"cube\":[" << plan.cube.origin.x << "," << plan.cube.origin.y
-    << "," << plan.cube.origin.z << "," << plan.cube.size << "],\"count_level\":" << plan.count_level
-    << ",\"leaf_level\":" << plan.leaf_level << ",\"points\":" << scan.points
-    << ",\"skipped\":" << scan.stats.skipped_nonfinite << ",\"bounds\":[" << scan.bounds.min.x << ","
-    << scan.bounds.min.y << "," << scan.bounds.min.z << "," << scan.bounds.max.x << "," << scan.bounds.max.y << ","
-    << scan.bounds.max.z << "],\"chunks\":[";
+  nlohmann::ordered_json j;
+  j["signature"] = signature;
+  j["cube"] = {plan.cube.origin.x, plan.cube.origin.y, plan.cube.origin.z, plan.cube.size};
+  j["count_level"] = plan.count_level;
+  j["leaf_level"] = plan.leaf_level;
+  j["points"] = scan.points;
+  j["skipped"] = scan.stats.skipped_nonfinite;
+  j["bounds"] = {scan.bounds.min.x, scan.bounds.min.y, scan.bounds.min.z,
+                 scan.bounds.max.x, scan.bounds.max.y, scan.bounds.max.z};
+  j["chunks"] = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
     const NodeKey& k = plan.chunks[i];
-    j << (i ? "," : "") << "[" << int(k.level) << "," << k.x << "," << k.y << "," << k.z << "," << plan.counts[i]
-      << "]";
+    j["chunks"].push_back({int(k.level), k.x, k.y, k.z, plan.counts[i]});
   }
-  j << "]}\n";
-  const std::string text = j.str();
+  const std::string text = json_text(j) + "\n";
   write_file_atomic(path, text.data(), text.size());
 }
 
+// The plan an earlier run wrote for the same inputs and parameters (`signature`), into `plan` and `scan`.
+// False, with both untouched, when there is none: no file, another signature (an input path that is not
+// valid UTF-8 is stored altered, so such builds never match and start over), or a file that does not read
+// as a complete plan -- not JSON, a member missing or mistyped, a short array, a value out of range, chunk
+// keys out of order or outside their level, chunk counts that do not add up to the points. The caller then
+// starts over from the counting phase: a damaged plan.json costs phases 2-3 again, never a crash, and is
+// never half-trusted (it was the mark that those phases completed, written after them).
 bool read_plan(const std::string& path, const std::string& signature, ChunkPlan& plan, InputScan& scan) {
   if (!fs::exists(path)) return false;
+  ChunkPlan p;
+  InputScan s = scan;
   try {
-  const JsonValue doc = read_json_file(path);
-  const JsonValue* sig = doc.find("signature");
-  if (!sig || !sig->is_string() || sig->as_string() != signature) return false;
-  const auto& cube = doc.find("cube")->as_array();
-  plan.cube.origin = {cube[0].as_number(), cube[1].as_number(), cube[2].as_number()};
-  plan.cube.size = cube[3].as_number();
-  plan.count_level = int(doc.find("count_level")->as_number());
-  plan.leaf_level = int(doc.find("leaf_level")->as_number());
-  scan.points = std::uint64_t(doc.find("points")->as_number());
-  scan.stats.skipped_nonfinite = std::uint64_t(doc.find("skipped")->as_number());
-  const auto& b = doc.find("bounds")->as_array();
-  scan.bounds.min = {b[0].as_number(), b[1].as_number(), b[2].as_number()};
-  scan.bounds.max = {b[3].as_number(), b[4].as_number(), b[5].as_number()};
-  for (const JsonValue& c : doc.find("chunks")->as_array()) {
-    const auto& a = c.as_array();
-    plan.chunks.push_back({std::uint8_t(a[0].as_number()), std::uint32_t(a[1].as_number()),
-                           std::uint32_t(a[2].as_number()), std::uint32_t(a[3].as_number())});
-    plan.counts.push_back(std::uint64_t(a[4].as_number()));
-  }
-  } catch (const std::exception&) {  // unreadable or from another version: start over
-    plan = ChunkPlan{};
+    const nlohmann::json doc = read_json_file(path);
+    const JsonField root(doc, path);
+    if (root["signature"].string() != signature) return false;
+    const std::vector<double> cube = root["cube"].numbers(4);
+    p.cube.origin = {cube[0], cube[1], cube[2]};
+    p.cube.size = cube[3];
+    if (!std::isfinite(cube[0] + cube[1] + cube[2]) || !(p.cube.size > 0.0) || !std::isfinite(p.cube.size))
+      root["cube"].fail("a finite origin and a finite size > 0");
+    p.count_level = int(root["count_level"].whole(0, std::uint64_t(LodParams{}.max_level)));
+    p.leaf_level = int(root["leaf_level"].whole(0, 64));
+    s.points = root["points"].whole(1, ~0ull);
+    s.stats.skipped_nonfinite = root["skipped"].whole(0, ~0ull);
+    const std::vector<double> b = root["bounds"].numbers(6);
+    s.bounds.min = {b[0], b[1], b[2]};
+    s.bounds.max = {b[3], b[4], b[5]};
+    const JsonField chunks = root["chunks"];
+    std::uint64_t total = 0;
+    for (std::size_t i = 0; i < chunks.size(); ++i) {
+      const JsonField c = chunks[i];
+      if (c.size() != 5) c.fail("[level, x, y, z, samples]");
+      const std::uint64_t level = c[0].whole(0, std::uint64_t(p.count_level)), cells = (1ull << level) - 1;
+      const NodeKey key{std::uint8_t(level), std::uint32_t(c[1].whole(0, cells)), std::uint32_t(c[2].whole(0, cells)),
+                        std::uint32_t(c[3].whole(0, cells))};
+      if (!p.chunks.empty() && !(p.chunks.back() < key)) c.fail("a chunk key after the previous one (key order)");
+      p.chunks.push_back(key);
+      p.counts.push_back(c[4].whole(0, s.points - total));  // never more than the points left
+      total += p.counts.back();
+    }
+    if (p.chunks.empty() || total != s.points)
+      chunks.fail("chunks whose samples add up to \"points\" (" + std::to_string(s.points) + ")");
+  } catch (const InputError&) {  // unreadable, damaged, or from another version: start over
     return false;
   }
+  plan = std::move(p);
+  scan = s;
   return true;
 }
 
@@ -403,38 +426,51 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
 
   // meta.json last, then drop the intermediates and rename the finished store into place.
   {
-    std::ostringstream j;
-    j.precision(17);
-    j << "{\n  \"format\": \"phongsplat-store\",\n  \"format_version\": " << kStoreFormatVersion
-      << ",\n  \"bounds\": {\"min\": [" << scan.bounds.min.x << ", " << scan.bounds.min.y << ", " << scan.bounds.min.z
-      << "], \"max\": [" << scan.bounds.max.x << ", " << scan.bounds.max.y << ", " << scan.bounds.max.z << "]},\n"
-      << "  \"cube\": {\"origin\": [" << plan.cube.origin.x << ", " << plan.cube.origin.y << ", " << plan.cube.origin.z
-      << "], \"size\": " << plan.cube.size << "},\n"
-      << "  \"counts\": {\"points\": " << scan.points << ", \"skipped\": " << report.skipped
-      << ", \"chunks\": " << report.chunks << ", \"nodes\": " << report.nodes << ", \"splats\": " << report.splats
-      << "},\n"
-      << "  \"bytes_per_splat\": 32,\n"
-      << "  \"parameters\": {\"epsilon\": " << lod.epsilon << ", \"epsilon_source\": " << json_string(report.epsilon_source)
-      << ", \"noise\": " << report.noise << ", \"spacing\": " << report.spacing << ", \"lod_tolerance\": " << lod.lod_tolerance
-      << ", \"leaf_max\": " << lod.leaf_max << ", \"leaf_level\": " << lod.leaf_level
-      << ", \"reduction\": " << lod.reduction << ", \"rep_grid\": " << lod.rep_grid
-      << ", \"crease_angle\": " << lod.cover.crease_angle_deg << ", \"crease_source\": " << json_string(report.crease_source)
-      << ", \"neighbor_angle_deg\": " << report.neighbor_angle_deg << ", \"memory_bytes\": " << options.memory_bytes
-      << ", \"chunk_max\": " << chunk_max << ", \"count_level\": " << plan.count_level
-      << ", \"occupancy_level\": " << voxel_level << "},\n"
-      << "  \"levels\": [";
-    for (std::size_t i = 0; i < report.levels.size(); ++i) {
-      const LevelSummary& l = report.levels[i];
-      j << (i ? ", " : "") << "{\"level\": " << l.level << ", \"nodes\": " << l.nodes << ", \"leaves\": " << l.leaves
-        << ", \"splats\": " << l.splats << "}";
+    nlohmann::ordered_json m;
+    m["format"] = "phongsplat-store";
+    m["format_version"] = kStoreFormatVersion;
+    m["bounds"]["min"] = {scan.bounds.min.x, scan.bounds.min.y, scan.bounds.min.z};
+    m["bounds"]["max"] = {scan.bounds.max.x, scan.bounds.max.y, scan.bounds.max.z};
+    m["cube"]["origin"] = {plan.cube.origin.x, plan.cube.origin.y, plan.cube.origin.z};
+    m["cube"]["size"] = plan.cube.size;
+    nlohmann::ordered_json& counts = m["counts"];
+    counts["points"] = scan.points;
+    counts["skipped"] = report.skipped;
+    counts["chunks"] = report.chunks;
+    counts["nodes"] = report.nodes;
+    counts["splats"] = report.splats;
+    m["bytes_per_splat"] = 32;
+    nlohmann::ordered_json& p = m["parameters"];
+    p["epsilon"] = lod.epsilon;
+    p["epsilon_source"] = report.epsilon_source;
+    p["noise"] = report.noise;
+    p["spacing"] = report.spacing;
+    p["lod_tolerance"] = lod.lod_tolerance;
+    p["leaf_max"] = lod.leaf_max;
+    p["leaf_level"] = lod.leaf_level;
+    p["reduction"] = lod.reduction;
+    p["rep_grid"] = lod.rep_grid;
+    p["crease_angle"] = lod.cover.crease_angle_deg;
+    p["crease_source"] = report.crease_source;
+    p["neighbor_angle_deg"] = report.neighbor_angle_deg;
+    p["memory_bytes"] = options.memory_bytes;
+    p["chunk_max"] = chunk_max;
+    p["count_level"] = plan.count_level;
+    p["occupancy_level"] = voxel_level;
+    m["levels"] = nlohmann::ordered_json::array();
+    for (const LevelSummary& l : report.levels) {
+      nlohmann::ordered_json level;
+      level["level"] = l.level;
+      level["nodes"] = l.nodes;
+      level["leaves"] = l.leaves;
+      level["splats"] = l.splats;
+      m["levels"].push_back(level);
     }
-    j << "],\n  \"inputs\": [";
-    for (std::size_t i = 0; i < inputs.files.size(); ++i) j << (i ? ", " : "") << json_string(inputs.files[i]);
-    j << "],\n  \"seconds\": {";
-    for (std::size_t i = 0; i < report.phase_seconds.size(); ++i)
-      j << (i ? ", " : "") << json_string(report.phase_seconds[i].first) << ": " << report.phase_seconds[i].second;
-    j << "}\n}\n";
-    const std::string text = j.str();
+    m["inputs"] = inputs.files;
+    m["seconds"] = nlohmann::ordered_json::object();
+    for (const auto& [phase, seconds] : report.phase_seconds) m["seconds"][phase] = seconds;
+    // One member per line, each on its line whole: people and line tools (tools/bench) read it.
+    const std::string text = json_members_per_line(m);
     write_file_atomic(work + "/meta.json", text.data(), text.size());
   }
   fs::remove(plan_path);  // first: a resume must never trust chunks whose samples are being deleted

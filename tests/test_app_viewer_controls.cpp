@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 namespace ps::app {
@@ -102,21 +103,93 @@ TEST(ViewerControls, ZoomNeverReachesTheTarget) {
   EXPECT_NEAR(v.distance(), 1e4 * d, 1e-6 * d);
 }
 
+// Where a world point appears in a width x height viewport (pixels, y down, the centre at (w/2, h/2)),
+// from the camera's eye, target and up alone: a pinhole of vertical field fov_y_deg with square pixels.
+// Written here from the geometry (not Camera::rotation or ray_direction), so that pan is judged by what
+// it must do to the picture, not by the formula it uses.
+glm::dvec2 project(const render::Camera& c, const glm::dvec3& p, int width, int height) {
+  const glm::dvec3 forward = glm::normalize(c.target - c.eye);
+  const glm::dvec3 right = glm::normalize(glm::cross(forward, c.up));
+  const glm::dvec3 up = glm::cross(right, forward);
+  const glm::dvec3 d = p - c.eye;
+  const double depth = glm::dot(d, forward);
+  const double focal = 0.5 * height / std::tan(0.5 * c.fov_y_deg * kPi / 180.0);  // pixels
+  return {0.5 * width + focal * glm::dot(d, right) / depth, 0.5 * height - focal * glm::dot(d, up) / depth};
+}
+
+// Pan grabs the point at the target's depth: after a drag by (dx, dy) pixels the old target must appear
+// dx, dy pixels from where it was (the centre), and the view must only translate (same offset eye -
+// target, same frame). A pan that does nothing leaves it at the centre; one of the wrong sign, at
+// (400 - dx, 300 - dy); one of the wrong scale, short of or past the cursor.
 TEST(ViewerControls, PanMovesEyeAndTargetTogether) {
   ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
   v.set_viewport(800, 600);
   const render::Camera before = v.camera();
+  ASSERT_EQ(before.fov_y_deg, 40.0) << "the numbers below assume the default field of view";
+  {
+    const glm::dvec2 centre = project(before, before.target, 800, 600);
+    EXPECT_NEAR(centre.x, 400.0, 1e-9);
+    EXPECT_NEAR(centre.y, 300.0, 1e-9);
+  }
   v.pan(120.0, -45.0);
   const render::Camera after = v.camera();
   expect_near(after.eye - after.target, before.eye - before.target);
-  EXPECT_LT(after.target.x, 0.0) << "dragging right moves the camera left";
-  EXPECT_LT(after.target.y, 0.1) << "dragging up moves the camera down";
+  const glm::dvec2 grabbed = project(after, before.target, 800, 600);
+  EXPECT_NEAR(grabbed.x, 400.0 + 120.0, 1e-6) << "the old target must follow the cursor across";
+  EXPECT_NEAR(grabbed.y, 300.0 - 45.0, 1e-6) << "and up";
+  // The same by hand for the home camera, eye (0, 1, 5) looking at the origin with up +y: right is +x,
+  // the screen's up is (0, 5, -1) / sqrt(26); at the target's depth sqrt(26) the 600 pixels of height
+  // span 2 sqrt(26) tan(20 deg), and the camera moves opposite to the drag: -120 pixels along right and
+  // -45 pixels along up.
+  const double d = std::sqrt(26.0);
+  const double metre_per_pixel = 2.0 * d * std::tan(20.0 * kPi / 180.0) / 600.0;
+  const glm::dvec3 screen_up = glm::dvec3(0.0, 5.0, -1.0) / d;
+  const glm::dvec3 expected = metre_per_pixel * (-120.0 * glm::dvec3(1, 0, 0) - 45.0 * screen_up);
+  expect_near(after.target - before.target, expected, 1e-12);
+  expect_near(after.eye - before.eye, expected, 1e-12);
+  EXPECT_LT(after.target.x, -0.1) << "dragging right moves the camera left";
+  EXPECT_LT(after.target.y, -0.05) << "dragging up moves the camera down";
+  // The view only translates: every point at the target's depth moves by the drag on screen (a turn or
+  // a roll would move the corners differently from the centre).
+  for (const glm::dvec3 offset : {glm::dvec3(1, 0, 0), glm::dvec3(0, 5, -1) / std::sqrt(26.0), glm::dvec3(-0.7, -0.3, 0.06)}) {
+    const glm::dvec2 was = project(before, before.target + offset, 800, 600);
+    const glm::dvec2 now = project(after, before.target + offset, 800, 600);
+    EXPECT_NEAR(now.x - was.x, 120.0, 1e-6);
+    EXPECT_NEAR(now.y - was.y, -45.0, 1e-6);
+  }
+
   // The point at target depth follows the cursor: a full-height drag pans by the visible height.
   ViewerControls w(home_camera(), {0, 1, 0}, unit_box());
   w.set_viewport(800, 600);
   w.pan(0.0, 600.0);
   const double visible = 2.0 * glm::length(home_camera().eye) * std::tan(20.0 * kPi / 180.0);
   EXPECT_NEAR(glm::length(w.camera().target), visible, 1e-9);
+  expect_near(w.camera().target, visible * screen_up, 1e-9);  // dragging down moves the camera up
+}
+
+// The same grab rule from a turned, zoomed camera in a wide viewport: the amount scales with the
+// distance and the viewport height, the direction with the camera's own frame.
+TEST(ViewerControls, PanFollowsTheCursorFromAnyView) {
+  ViewerControls v(home_camera(), {0, 1, 0}, unit_box());
+  v.set_viewport(1280, 400);
+  v.orbit(2.1, -0.6);
+  v.zoom(3.0);
+  for (const glm::dvec2 drag : {glm::dvec2(-200.0, 0.0), glm::dvec2(0.0, 37.5), glm::dvec2(333.0, -150.0)}) {
+    const render::Camera before = v.camera();
+    const glm::dvec2 at = project(before, before.target, 1280, 400);
+    EXPECT_NEAR(at.x, 640.0, 1e-9);
+    EXPECT_NEAR(at.y, 200.0, 1e-9);
+    v.pan(drag.x, drag.y);
+    const render::Camera after = v.camera();
+    const glm::dvec2 grabbed = project(after, before.target, 1280, 400);
+    EXPECT_NEAR(grabbed.x, 640.0 + drag.x, 1e-6) << drag.x << ", " << drag.y;
+    EXPECT_NEAR(grabbed.y, 200.0 + drag.y, 1e-6) << drag.x << ", " << drag.y;
+    expect_near(after.eye - after.target, before.eye - before.target, 1e-9);
+    // Moved by |drag| pixels' worth at the target's depth, in the image plane.
+    const double per_pixel = 2.0 * v.distance() * std::tan(20.0 * kPi / 180.0) / 400.0;
+    EXPECT_NEAR(glm::length(after.target - before.target), glm::length(drag) * per_pixel, 1e-9);
+    EXPECT_NEAR(glm::dot(after.target - before.target, before.eye - before.target), 0.0, 1e-9);
+  }
 }
 
 TEST(ViewerControls, DragStateMachine) {

@@ -60,21 +60,44 @@ std::vector<glm::dvec2> random_cloud(SplitMix64& rng, int n, double sx, double s
   return pts;
 }
 
+// ((x - cx) / rx)^2 + ((y - cy) / ry)^2 from the fields, not AxisEllipse::level.
+double level_of(const AxisEllipse& e, const glm::dvec2& p) {
+  const double x = (p.x - e.center.x) / e.radius_x, y = (p.y - e.center.y) / e.radius_y;
+  return x * x + y * y;
+}
+
+// Containment and area judged on the ellipse's fields (level_of, pi rx ry), and tightness: an enclosing
+// ellipse of minimum area is, for its aspect, a minimum enclosing circle of the scaled points, which has
+// at least two of them on its rim (with one or none it could shrink). The ellipse is within 1e-7 of the
+// optimum, then inflated by 2e-6 (enclosing_ellipse.h): the rim points have a level of at least 1 - 1e-5.
+// An ellipse 1% too large (levels at most 0.98), one centred off the cloud or one missing a point fails.
 TEST(EnclosingEllipse, ContainsEverySampleAndIsWithinTwoPercentOfOptimum) {
   SplitMix64 rng(7);
-  int cases = 0;
   for (int trial = 0; trial < 24; ++trial) {
     const int n = 3 + int(rng.next() % 14);
     const double sx = std::exp(rng.uniform(-1.0, 1.0)), sy = std::exp(rng.uniform(-1.5, 1.5));
     const auto pts = random_cloud(rng, n, sx, sy, rng.uniform(-2, 2));
     const AxisEllipse e = min_enclosing_axis_ellipse(pts, 0.0);
-    for (const auto& p : pts) ASSERT_LE(e.level(p), 1.0) << "trial " << trial;
+    ASSERT_GT(e.radius_x, 0.0) << "trial " << trial;
+    ASSERT_GT(e.radius_y, 0.0) << "trial " << trial;
+    int on_rim = 0;
+    glm::dvec2 lo(1e300), hi(-1e300);
+    for (const auto& p : pts) {
+      const double level = level_of(e, p);
+      EXPECT_LE(level, 1.0) << "trial " << trial << ": a point outside";
+      on_rim += level >= 1.0 - 1e-5;
+      lo = glm::min(lo, p), hi = glm::max(hi, p);
+    }
+    EXPECT_GE(on_rim, 2) << "trial " << trial << ": an enclosing ellipse touching fewer than two points is not the smallest";
+    EXPECT_TRUE(e.center.x >= lo.x && e.center.x <= hi.x && e.center.y >= lo.y && e.center.y <= hi.y)
+        << "trial " << trial << ": the centre of the smallest ellipse lies in the points' bounding box";
+    const double area = std::numbers::pi * e.radius_x * e.radius_y;
+    EXPECT_NEAR(e.area(), area, 1e-12 * area) << "trial " << trial;
     const double brute = brute_force_min_area(pts);
-    EXPECT_LE(e.area(), 1.02 * brute) << "trial " << trial << " n=" << n;
-    EXPECT_GE(e.area(), 0.98 * brute) << "trial " << trial;
-    ++cases;
+    ASSERT_LT(brute, 1e300) << "trial " << trial << ": the brute force found no enclosing circle";
+    EXPECT_LE(area, 1.02 * brute) << "trial " << trial << " n=" << n;
+    EXPECT_GE(area, 0.98 * brute) << "trial " << trial;
   }
-  EXPECT_EQ(cases, 24);
 }
 
 TEST(EnclosingEllipse, AxisAlignedRectangleCornersGiveTheCircumscribedEllipse) {

@@ -3,6 +3,8 @@
 #include "geom/random.h"
 #include "splat/cover.h"
 
+#include "splat_oracle.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,8 +16,9 @@
 namespace ps {
 namespace {
 
-// Brute force over all splats: is sample p inside some splat's (clipped) ellipse within eps of its plane?
-std::size_t uncovered(const PointSet& pts, const std::vector<Splat>& splats, double eps) {
+// Brute force over all splats with Splat::covers, the function the cover itself grows and stops by: is
+// sample p inside some splat's (clipped) ellipse within eps of its plane?
+std::size_t uncovered_by_covers(const PointSet& pts, const std::vector<Splat>& splats, double eps) {
   std::size_t missing = 0;
   for (const auto& p : pts.positions) {
     bool ok = false;
@@ -31,6 +34,18 @@ std::size_t uncovered(const PointSet& pts, const std::vector<Splat>& splats, dou
   return missing;
 }
 
+// Every sample covered within eps, by both judges: the independent oracle (splat_oracle.h: the paper's
+// ellipse and clip lines from the splat's fields, sharing no code with src/splat) and Splat::covers. The
+// oracle also needs the frame it assumes: orthogonal axes.
+void expect_all_covered(const PointSet& pts, const std::vector<Splat>& splats, double eps) {
+  ASSERT_FALSE(splats.empty());
+  std::size_t skewed = 0;
+  for (const Splat& s : splats) skewed += !(test::oracle_axes_cosine(s) < 1e-5);
+  EXPECT_EQ(skewed, 0u) << "splats whose axes are not orthogonal";
+  EXPECT_EQ(test::oracle_uncovered(pts.positions, splats, eps), 0u) << "eps " << eps << ", by the oracle";
+  EXPECT_EQ(uncovered_by_covers(pts, splats, eps), 0u) << "eps " << eps << ", by Splat::covers";
+}
+
 TEST(Cover, SphereEverySampleWithinEpsilon) {
   const PointSet pts = sample_analytic(AnalyticSurface::sphere, 8000, 21);
   for (const double eps : {1e-3, 1e-2}) {
@@ -39,7 +54,7 @@ TEST(Cover, SphereEverySampleWithinEpsilon) {
     const Cover c = cover_point_set(pts, params);
     std::cout << "sphere eps " << eps << ": " << c.splats.size() << " splats, "
               << c.stats.mean_cluster_size << " samples per cluster\n";
-    EXPECT_EQ(uncovered(pts, c.splats, eps), 0u) << eps;
+    expect_all_covered(pts, c.splats, eps);
     EXPECT_LT(c.splats.size(), pts.size() / 4) << eps;
     EXPECT_EQ(c.stats.clipped_splats, 0u) << "a smooth sphere has no creases";
   }
@@ -74,7 +89,7 @@ TEST(Cover, FlatSquareNeedsFewSplats) {
   params.epsilon = 1e-4;
   const Cover c = cover_point_set(pts, params);
   std::cout << "flat square: " << c.splats.size() << " splats for 10000 samples\n";
-  EXPECT_EQ(uncovered(pts, c.splats, 1e-4), 0u);
+  expect_all_covered(pts, c.splats, 1e-4);
   EXPECT_LT(c.splats.size(), 200u);
 }
 
@@ -103,7 +118,7 @@ TEST(Cover, SplatsAtTheEdgeOfTheDataAreClippedThere) {
   const double outside = area_outside_square(c.splats, spacing);
   std::cout << "flat square: " << c.splats.size() << " splats, " << c.stats.boundary_clip_lines
             << " boundary clip lines, " << 100.0 * outside << "% of the splat area beyond the edges\n";
-  EXPECT_EQ(uncovered(pts, c.splats, 1e-4), 0u);
+  expect_all_covered(pts, c.splats, 1e-4);
   EXPECT_GT(c.stats.boundary_clip_lines, 0u);
   EXPECT_EQ(c.stats.clip_lines, c.stats.boundary_clip_lines) << "no creases on a plane";
   // Unclipped, the ellipses spill 19% of their area over the edges (measured with these lines disabled);
@@ -118,7 +133,7 @@ TEST(Cover, CubeCreasesAreClippedAndNothingPokesPastAnEdge) {
   const Cover c = cover_point_set(pts, params);
   std::cout << "cube: " << c.splats.size() << " splats, " << c.stats.clipped_splats << " clipped, "
             << c.stats.clip_lines << " clip lines\n";
-  EXPECT_EQ(uncovered(pts, c.splats, 1e-3), 0u);
+  expect_all_covered(pts, c.splats, 1e-3);
   EXPECT_GT(c.stats.clipped_splats, 0u);
   // Sample each splat's kept area densely: what survives the clip lines must stay on its face, up to a
   // fraction of the sample spacing (~0.004 here).
@@ -145,7 +160,7 @@ TEST(Cover, DeterministicAndWorksWithoutNormals) {
   }
   pts.normals.clear();
   const Cover n = cover_point_set(pts, params);
-  EXPECT_EQ(uncovered(pts, n.splats, 2e-3), 0u);
+  expect_all_covered(pts, n.splats, 2e-3);
 }
 
 TEST(Cover, SharedIndexGivesTheSameCoverAtEveryTolerance) {
@@ -167,7 +182,7 @@ TEST(Cover, SharedIndexGivesTheSameCoverAtEveryTolerance) {
         EXPECT_EQ(own.splats[i].axis_v, shared.splats[i].axis_v);
         EXPECT_EQ(own.splats[i].clip_count(), shared.splats[i].clip_count());
       }
-      EXPECT_EQ(uncovered(pts, shared.splats, eps), 0u);
+      expect_all_covered(pts, shared.splats, eps);
     }
   CoverParams params;
   params.epsilon = 1e-3;
@@ -182,7 +197,76 @@ TEST(Cover, EpsilonZeroStillCoversEverything) {
   CoverParams params;
   params.epsilon = 0.0;
   const Cover c = cover_point_set(pts, params);
-  EXPECT_EQ(uncovered(pts, c.splats, 1e-12), 0u);
+  expect_all_covered(pts, c.splats, 1e-12);
+}
+
+
+// The oracle itself, on splats whose geometry is known by hand, so that "0 uncovered" means something:
+// an ellipse of radii 2 and 0.5 in the plane z = 3, then the same turned by 45 degrees about z and tilted.
+TEST(CoverOracle, JudgesHandMadeSplats) {
+  Splat s;
+  s.center = {1.0, 2.0, 3.0};
+  s.axis_u = {2.0f, 0.0f, 0.0f};
+  s.axis_v = {0.0f, 0.5f, 0.0f};
+  const double eps = 1e-3;
+  EXPECT_TRUE(test::oracle_covers(s, {1.0 + 1.9, 2.0, 3.0}, eps));
+  EXPECT_FALSE(test::oracle_covers(s, {1.0 + 2.1, 2.0, 3.0}, eps)) << "beyond the long radius";
+  EXPECT_TRUE(test::oracle_covers(s, {1.0, 2.0 + 0.49, 3.0 + 0.0009}, eps));
+  EXPECT_FALSE(test::oracle_covers(s, {1.0, 2.0 + 0.51, 3.0}, eps)) << "beyond the short radius";
+  EXPECT_FALSE(test::oracle_covers(s, {1.0, 2.0, 3.0 + 0.0011}, eps)) << "off the plane";
+  EXPECT_TRUE(test::oracle_covers(s, {1.0 + 1.2, 2.0 + 0.35, 3.0}, eps));    // 0.36 + 0.49 = 0.85
+  EXPECT_FALSE(test::oracle_covers(s, {1.0 + 1.5, 2.0 + 0.35, 3.0}, eps));   // 0.5625 + 0.49 > 1
+  s.clip[0] = {1.0f, 0.0f, 0.0f};  // keeps u >= 0
+  EXPECT_TRUE(test::oracle_covers(s, {1.0 + 0.5, 2.0, 3.0}, eps));
+  EXPECT_FALSE(test::oracle_covers(s, {1.0 - 0.5, 2.0, 3.0}, eps)) << "clipped";
+  s.clip[1] = {0.0f, -1.0f, 0.5f};  // keeps v <= 0.5, v in units of the 0.5 radius
+  EXPECT_TRUE(test::oracle_covers(s, {1.0 + 0.5, 2.0 + 0.2, 3.0}, eps));
+  EXPECT_FALSE(test::oracle_covers(s, {1.0 + 0.5, 2.0 + 0.3, 3.0}, eps)) << "clipped by the second line";
+
+  Splat t;  // u along (1, 1, 0) / sqrt2 with radius 2, v along (-1, 1, 1) / sqrt3 with radius 0.5
+  t.center = {-4.0, 0.5, 10.0};
+  const glm::dvec3 eu = glm::dvec3(1, 1, 0) / std::sqrt(2.0), ev = glm::dvec3(-1, 1, 1) / std::sqrt(3.0);
+  t.axis_u = glm::vec3(2.0 * eu);
+  t.axis_v = glm::vec3(0.5 * ev);
+  const glm::dvec3 n = glm::normalize(glm::cross(eu, ev));
+  EXPECT_LT(test::oracle_axes_cosine(t), 1e-7);
+  for (const double along : {0.0, 0.5, 0.9})
+    for (const double off : {0.0, 0.9e-3, -0.9e-3}) {
+      const glm::dvec3 q = t.center + along * 2.0 * eu + 0.3 * 0.5 * ev + off * n;
+      EXPECT_TRUE(test::oracle_covers(t, q, eps)) << along << " " << off;  // level along^2 + 0.09 < 1
+      EXPECT_FALSE(test::oracle_covers(t, q + 2.5e-3 * n, eps)) << along << " " << off;
+    }
+  EXPECT_FALSE(test::oracle_covers(t, t.center + 1.0 * 2.0 * eu + 0.3 * 0.5 * ev, eps));  // 1.09
+  EXPECT_FALSE(test::oracle_covers(t, t.center + 2.0 * ev, eps)) << "the long radius along the short axis";
+  Splat zero = t;
+  zero.axis_v = glm::vec3(0.0f);
+  EXPECT_FALSE(test::oracle_covers(zero, zero.center, eps)) << "no ellipse without a radius";
+}
+
+// The oracle catches covers that are not: the same splats shrunk by 20%, moved off their planes by twice
+// epsilon, or with their clip lines turned around, leave samples uncovered (and Splat::covers agrees).
+TEST(CoverOracle, FindsTheSamplesOfBrokenCovers) {
+  const PointSet pts = sample_analytic(AnalyticSurface::cube, 6000, 12);
+  CoverParams params;
+  params.epsilon = 1e-3;
+  const Cover c = cover_point_set(pts, params);
+  expect_all_covered(pts, c.splats, 1e-3);
+  ASSERT_GT(c.stats.clipped_splats, 0u);
+  std::vector<Splat> shrunk = c.splats, moved = c.splats, flipped = c.splats;
+  for (Splat& s : shrunk) s.axis_u *= 0.8f, s.axis_v *= 0.8f;
+  for (Splat& s : moved) s.center += 2e-3 * glm::normalize(glm::cross(glm::dvec3(s.axis_u), glm::dvec3(s.axis_v)));
+  for (Splat& s : flipped)
+    for (ClipLine& l : s.clip)
+      if (l.active()) l = {-l.a, -l.b, -l.c};
+  for (const auto& [name, splats] :
+       {std::pair{"shrunk", &shrunk}, std::pair{"moved", &moved}, std::pair{"flipped", &flipped}}) {
+    const std::size_t oracle = test::oracle_uncovered(pts.positions, *splats, 1e-3);
+    const std::size_t covers = uncovered_by_covers(pts, *splats, 1e-3);
+    std::cout << name << ": " << oracle << " uncovered by the oracle, " << covers << " by Splat::covers\n";
+    EXPECT_GT(oracle, 0u) << name;
+    EXPECT_EQ(oracle, covers) << name;
+  }
+  EXPECT_GT(test::oracle_uncovered(pts.positions, moved, 1e-3), pts.size() / 2) << "off every plane";
 }
 
 }  // namespace

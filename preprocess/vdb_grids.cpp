@@ -11,6 +11,8 @@
 #include <openvdb/openvdb.h>
 
 #include <algorithm>
+#include <cmath>
+#include <stdexcept>
 #include <cstdio>
 #include <mutex>
 #include <sstream>
@@ -27,9 +29,20 @@ openvdb::Coord coord(const glm::ivec3& c) { return openvdb::Coord(c.x, c.y, c.z)
 
 }  // namespace
 
+// The grid's world frame: cell (i,j,k) covers origin + voxel * [i, i+1) etc. Kept beside the grid rather
+// than read from its OpenVDB transform, which cannot hold a voxel below ~1.4e-5 (math::ScaleMap refuses a
+// scale whose determinant is under 3e-15: "Non-zero scale values required"), i.e. any store of an object a
+// few millimetres across in metres. write() records it as grid metadata; the transform carries it too
+// whenever OpenVDB can represent it, for other tools reading the file.
+constexpr const char* kVoxelMeta = "phongsplat_voxel_size";
+constexpr const char* kOriginMeta = "phongsplat_origin";
+constexpr double kSmallestTransformVoxel = 1e-4;  // det 1e-12, far above ScaleMap's 3e-15
+
 struct SparseIntGrid::Impl {
   openvdb::Int32Grid::Ptr grid;
   openvdb::Int32Grid::Accessor acc;
+  double voxel = 1.0;
+  openvdb::Vec3d origin{-0.5};  // a grid never written: index space, cell i centred on i
   explicit Impl(openvdb::Int32Grid::Ptr g) : grid(std::move(g)), acc(grid->getAccessor()) {}
 };
 
@@ -70,9 +83,19 @@ void SparseIntGrid::write(const std::string& path, const std::string& name, doub
                           const glm::dvec3& origin) const {
   openvdb::Int32Grid::Ptr g = impl_->grid->deepCopy();
   g->setName(name);
-  openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(voxel_size);
-  // OpenVDB puts index i at the voxel's centre: voxel i covers origin + voxel_size * [i, i+1).
-  xf->postTranslate(openvdb::Vec3d(origin.x, origin.y, origin.z) + 0.5 * voxel_size);
+  if (!(voxel_size > 0.0) || !std::isfinite(voxel_size) || !std::isfinite(origin.x) || !std::isfinite(origin.y) ||
+      !std::isfinite(origin.z))
+    throw std::invalid_argument("SparseIntGrid::write: a finite voxel size > 0 and a finite origin");
+  g->insertMeta(kVoxelMeta, openvdb::DoubleMetadata(voxel_size));
+  g->insertMeta(kOriginMeta, openvdb::Vec3DMetadata(openvdb::Vec3d(origin.x, origin.y, origin.z)));
+  // OpenVDB puts index i at the voxel's centre: voxel i covers origin + voxel_size * [i, i+1). A voxel
+  // too small for its transform leaves the transform at index space (voxel 1, cell i covering [i, i+1)).
+  const bool representable = voxel_size >= kSmallestTransformVoxel;
+  openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(representable ? voxel_size : 1.0);
+  if (representable)
+    xf->postTranslate(openvdb::Vec3d(origin.x, origin.y, origin.z) + 0.5 * voxel_size);
+  else
+    xf->postTranslate(openvdb::Vec3d(0.5));
   g->setTransform(xf);
   g->setGridClass(openvdb::GRID_UNKNOWN);
   std::ostringstream os(std::ios::binary);
@@ -103,23 +126,39 @@ SparseIntGrid SparseIntGrid::read(const std::string& path, const std::string& na
     if (!g) throw InputError(path, 0, 0, "grid '" + name + "' of type Int32");
     SparseIntGrid out(g->background());
     out.impl_ = std::make_unique<Impl>(g);
+    const auto voxel = g->getMetadata<openvdb::DoubleMetadata>(kVoxelMeta);
+    const auto origin = g->getMetadata<openvdb::Vec3DMetadata>(kOriginMeta);
+    if (voxel && origin) {
+      const openvdb::Vec3d o = origin->value();
+      if (!(voxel->value() > 0.0) || !std::isfinite(voxel->value()) || !std::isfinite(o[0]) || !std::isfinite(o[1]) ||
+          !std::isfinite(o[2]))
+        throw InputError(path, 0, 0, "grid '" + name + "' with a finite voxel size > 0 and a finite origin");
+      out.impl_->voxel = voxel->value();
+      out.impl_->origin = o;
+    } else {  // a file from before the metadata: its transform is the frame
+      const openvdb::math::Transform& xf = g->transform();
+      if (!xf.isLinear() || !g->hasUniformVoxels())
+        throw InputError(path, 0, 0, "grid '" + name + "' with a uniform linear transform");
+      out.impl_->voxel = xf.voxelSize()[0];
+      out.impl_->origin = xf.indexToWorld(openvdb::Vec3d(-0.5));
+    }
     return out;
   } catch (const openvdb::Exception& e) {
     throw InputError(path, 0, 0, std::string("an OpenVDB file with grid '") + name + "' (" + e.what() + ")");
   }
 }
 
-double SparseIntGrid::voxel_size() const { return impl_->grid->transform().voxelSize()[0]; }
+double SparseIntGrid::voxel_size() const { return impl_->voxel; }
 
 bool SparseIntGrid::trace(const glm::dvec3& origin, const glm::dvec3& dir, double t0, double t1,
                           const RayVisit& visit) const {
   using RayT = openvdb::math::Ray<double>;
   using Vec3 = openvdb::Vec3d;
-  const openvdb::math::Transform& xf = impl_->grid->transform();
-  // Index space with voxel i covering [i, i+1) (the transform puts i at the voxel's centre), so that the
-  // DDA's floor() names the voxel. The transform is linear: t carries over unchanged.
-  const Vec3 o = xf.worldToIndex(Vec3(origin.x, origin.y, origin.z)) + Vec3(0.5);
-  const Vec3 d = xf.worldToIndex(Vec3(origin.x + dir.x, origin.y + dir.y, origin.z + dir.z)) + Vec3(0.5) - o;
+  // Index space with voxel i covering [i, i+1), so that the DDA's floor() names the voxel. The map is
+  // linear: t carries over unchanged.
+  const double inv = 1.0 / impl_->voxel;
+  const Vec3 o = (Vec3(origin.x, origin.y, origin.z) - impl_->origin) * inv;
+  const Vec3 d = Vec3(dir.x, dir.y, dir.z) * inv;
   if (!(d.lengthSqr() > 0.0) || !(t1 >= t0)) return false;
   // Clip to the active voxels' box (slab test) so that the walk never starts far outside the data.
   const openvdb::CoordBBox box = impl_->grid->evalActiveVoxelBoundingBox();

@@ -33,6 +33,9 @@ class SparseIntGrid {
   /// `origin` (cell (i,j,k) covers origin + voxel_size * [i, i+1) etc.; OpenVDB's index-to-world
   /// transform maps i to the cell's centre, origin + voxel_size * (i + 1/2)). Byte-identical for identical
   /// grids: the file's random UUID is replaced by one derived from the content. Atomic (.partial + rename).
+  /// The frame is also stored as grid metadata (phongsplat_voxel_size, phongsplat_origin), which read()
+  /// trusts first: a voxel below 1e-4 cannot be held by an OpenVDB transform (ScaleMap refuses it), and
+  /// such a grid's transform is left at index space.
   void write(const std::string& path, const std::string& name, double voxel_size, const glm::dvec3& origin) const;
   /// Reads grid `name` of a .vdb file. Throws InputError.
   ///

@@ -168,10 +168,25 @@ SurfaceScale chunk_surface_scale(const std::string& points_dir, const ChunkPlan&
   return out;
 }
 
+// Where a build may stop for BuildOptions::interrupt: every progress point of every phase.
+struct StopCheck {
+  const std::atomic<bool>* flag = nullptr;
+  std::string work;
+  void operator()() const {
+    if (flag && flag->load(std::memory_order_relaxed)) throw BuildInterrupted(work);
+  }
+};
+
 class Phase {
  public:
-  Phase(const BuildProgress& p, BuildReport& r, std::string name) : p_(p), r_(r), name_(std::move(name)) {}
+  Phase(const BuildProgress& p, BuildReport& r, std::string name, const StopCheck& stop)
+      : p_(p), r_(r), name_(std::move(name)), stop_(stop) {
+    stop_();
+  }
+  /// Reports progress; throws BuildInterrupted when the build was asked to stop (from any thread: the
+  /// phases' workers pass exceptions on to the caller).
   void update(std::uint64_t done, std::uint64_t total) const {
+    stop_();
     if (p_.update) p_.update(name_, done, total);
   }
   void finish(std::uint64_t done) {
@@ -184,6 +199,7 @@ class Phase {
   const BuildProgress& p_;
   BuildReport& r_;
   std::string name_;
+  const StopCheck& stop_;
   Clock::time_point t0_ = Clock::now();
 };
 
@@ -197,7 +213,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   BuildReport report;
   const int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-  const InputSet inputs = expand_inputs(options.inputs, options.sampling);
+  InputSet inputs = expand_inputs(options.inputs, options.sampling);
   fs::path out_path = fs::path(options.output).lexically_normal();
   if (!out_path.has_filename()) out_path = out_path.parent_path();  // "store/" -> "store"
   if (out_path.empty()) throw std::runtime_error("-o: '" + options.output + "' is not a usable store path");
@@ -208,6 +224,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   if (!options.resume) fs::remove_all(work);
   fs::create_directories(points_dir);
   fs::create_directories(chunks_dir);
+  const StopCheck stop{options.interrupt, work};
 
   // Phases 1-3: scan (bounds, epsilon), count and chunk, distribute. Reused by --resume when complete.
   const std::uint64_t chunk_max = chunk_capacity(options.memory_bytes);
@@ -215,12 +232,27 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   ChunkPlan plan;
   InputScan scan;
   {
-    Phase phase(progress, report, "scan");
+    Phase phase(progress, report, "scan", stop);
     scan = stream_inputs(
         inputs, [](const PointSet&) {}, [&](std::uint64_t n) { phase.update(n, 0); });
     phase.finish(scan.points);
   }
   if (scan.points == 0) throw std::runtime_error("the inputs hold no usable samples");
+  // The store keeps node sizes, errors and splat axes as 32-bit floats and the builder squares lengths in
+  // them: a root cube beyond 1e18 units (squared 1e36, under float's 3.4e38 with room for sums) would
+  // overflow into a store that does not verify. The cube is also at least 2^-50 of the farthest
+  // coordinate (cube_around), so this bounds coordinates to about 1e33 as well.
+  constexpr double kMaxCubeSide = 1e18;
+  if (const double side = cube_around(scan.bounds).size; !(side <= kMaxCubeSide)) {
+    std::ostringstream what;
+    what << "the coordinates (" << scan.bounds.min.x << " " << scan.bounds.min.y << " " << scan.bounds.min.z
+         << " to " << scan.bounds.max.x << " " << scan.bounds.max.y << " " << scan.bounds.max.z
+         << ") need a cube of side " << side << ", more than the " << kMaxCubeSide
+         << " units a store can hold (it keeps sizes in 32-bit floats): scale or shift the input";
+    throw InputError(inputs.files.size() == 1 ? inputs.files[0] : std::string("the inputs"), what.str());
+  }
+  inputs.expected_counts = scan.file_points;  // the later passes must read the same
+  inputs.expected_bounds = scan.bounds;
   const bool auto_eps = !options.epsilon;
   // Auto: measured after distribution; until then 0, which the plan's signature records as "auto".
   lod.epsilon = options.epsilon.value_or(0.0);
@@ -240,12 +272,12 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     fs::create_directories(points_dir);
     fs::create_directories(chunks_dir);
     {
-      Phase phase(progress, report, "count");
+      Phase phase(progress, report, "count", stop);
       plan = plan_chunks(inputs, scan, chunk_max, lod.leaf_max, [&](std::uint64_t n) { phase.update(n, scan.points); });
       phase.finish(scan.points);
     }
     {
-      Phase phase(progress, report, "distribute");
+      Phase phase(progress, report, "distribute", stop);
       // Each chunk's halo: kHaloSpacings of its own sample spacing (its side over the root of its count, a
       // surface crossing it), at most 1/8 counting cell. Wide enough for the 16 nearest neighbours of its
       // border samples (2.3 spacings on a uniformly sampled surface, so 3.5x sparser samples still find
@@ -292,7 +324,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
 
   // Phase 4: every chunk, in parallel, each a pure function of its samples.
   {
-    Phase phase(progress, report, "chunks");
+    Phase phase(progress, report, "chunks", stop);
     std::atomic<std::uint64_t> done{0}, estimated{0};
     std::mutex error_mutex;
     std::exception_ptr error;
@@ -348,7 +380,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   // Phase 5: the levels above the chunks, fitted over the chunk roots' representatives.
   std::vector<NodeRecord> records;
   {
-    Phase phase(progress, report, "top");
+    Phase phase(progress, report, "top", stop);
     Terminals roots;
     for (std::size_t i = 0; i < plan.chunks.size(); ++i) {
       std::vector<NodeRecord> nodes = read_chunk_nodes(chunks_dir, chunk_name(i), frame);
@@ -391,7 +423,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   // memory grows with the surface area over the voxel size squared, so it stays coarse.
   const int voxel_level = std::min(deepest + 2, 21);
   {
-    Phase phase(progress, report, "occupancy");
+    Phase phase(progress, report, "occupancy", stop);
     SparseIntGrid occupancy(-1);
     std::uint64_t done = 0;
     std::vector<std::int32_t> leaf_of;

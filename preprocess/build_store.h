@@ -5,9 +5,11 @@
 #include "io/point_source.h"
 #include "preprocess/lod_builder.h"
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,9 @@ struct BuildOptions {
   /// auto_crease_angle from the same chunk measurement (40 unless the normals are noisier than that allows).
   std::optional<double> crease_angle_deg;
   bool resume = false;                 ///< reuse a previous interrupted build's finished phases and chunks
+  /// When set and it becomes true (a SIGINT handler, say), the build stops at its next progress point by
+  /// throwing BuildInterrupted; what it finished stays in `<output>.building` for `resume`.
+  const std::atomic<bool>* interrupt = nullptr;
   bool force = false;                  ///< replace an existing store
   MeshSampling sampling;               ///< for mesh inputs
   LodParams lod;                       ///< epsilon is filled in
@@ -55,6 +60,20 @@ struct BuildReport {
   std::vector<LevelSummary> levels;
   std::vector<std::pair<std::string, double>> phase_seconds;
   bool resumed = false;
+};
+
+/// Thrown by build_store when BuildOptions::interrupt was raised: nothing half-written is left (every file
+/// is written atomically), no store was made, and a build with `resume` continues from what was finished.
+class BuildInterrupted : public std::runtime_error {
+ public:
+  explicit BuildInterrupted(const std::string& work_dir)
+      : std::runtime_error("interrupted; the finished work is kept in " + work_dir +
+                           ": run the same command with --resume to finish"),
+        work_dir_(work_dir) {}
+  const std::string& work_dir() const { return work_dir_; }
+
+ private:
+  std::string work_dir_;
 };
 
 /// Builds the store into `<output>.building/` and renames it to `output` when complete, so an interrupted

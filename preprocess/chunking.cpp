@@ -77,7 +77,8 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
     if (std::uint64_t(worst) > chunk_max)
       throw std::runtime_error("a cell of 1/4096 of the bounding cube holds " + std::to_string(worst) +
                                " samples, more than a chunk may (" + std::to_string(chunk_max) +
-                               " for this --memory): raise --memory");
+                               " for this --memory): raise --memory, or remove repeated samples (so many in so "
+                               "small a cell are usually copies of one position)");
     plan.count_level = level;
     // Sums for every ancestor, then top-down selection.
     std::vector<std::map<NodeKey, std::uint64_t>> sums(std::size_t(level) + 1);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <stdexcept>
 
 namespace ps {
 
@@ -41,19 +42,39 @@ InputScan stream_inputs(const InputSet& inputs, const std::function<void(const P
                         const std::function<void(std::uint64_t)>& progress, const glm::dvec3& frame_origin) {
   InputScan scan;
   PointSet batch;
-  for (const std::string& file : inputs.files) {
+  const bool check = !inputs.expected_counts.empty();
+  if (check && inputs.expected_counts.size() != inputs.files.size())
+    throw std::logic_error("stream_inputs: expected_counts is not one count per file");
+  for (std::size_t f = 0; f < inputs.files.size(); ++f) {
+    const std::string& file = inputs.files[f];
+    auto changed = [&](const std::string& what) {
+      throw InputError(file, 0, 0,
+                       "the contents the build's first pass read (" + what +
+                           "): the file changed or became unreadable during the build; restore it and build again");
+    };
     auto source = open_point_source(file, inputs.sampling);
     scan.has_normals |= source->info().has_normals;
     scan.all_normals &= source->info().has_normals;
     scan.has_colors |= source->info().has_colors;
+    std::uint64_t from_file = 0;
     while (source->read(batch, 1 << 16)) {
+      from_file += batch.size();
       for (const auto& p : batch.positions) scan.bounds.extend(p);
+      if (check) {
+        if (from_file > inputs.expected_counts[f])
+          changed(std::to_string(inputs.expected_counts[f]) + " samples, now more");
+        for (const auto& p : batch.positions)
+          if (!inputs.expected_bounds.contains(p)) changed("all samples inside the scanned bounds, now one outside");
+      }
       if (frame_origin != glm::dvec3(0.0))
         for (auto& p : batch.positions) p -= frame_origin;
       scan.points += batch.size();
       visit(batch);
       if (progress) progress(scan.points);
     }
+    if (check && from_file != inputs.expected_counts[f])
+      changed(std::to_string(inputs.expected_counts[f]) + " samples, now " + std::to_string(from_file));
+    scan.file_points.push_back(from_file);
     const ReadStats& s = source->stats();
     scan.stats.records += s.records;
     scan.stats.accepted += s.accepted;

@@ -1,5 +1,6 @@
 // `phongsplat build`, `info` and `export`: the out-of-core LOD store from the command line.
 #include "app/commands.h"
+#include "app/interrupt.h"
 #include "io/json_io.h"
 #include "io/splat_ply.h"
 #include "io/store_reader.h"
@@ -186,7 +187,15 @@ int cmd_build(Args& args) {
     }
   };
   const auto t0 = std::chrono::steady_clock::now();
-  const BuildReport r = build_store(o, progress);
+  StopOnSignal stop;  // Ctrl-C: a clean stop at the next progress point, resumable
+  o.interrupt = &stop.flag();
+  BuildReport r;
+  try {
+    r = build_store(o, progress);
+  } catch (const BuildInterrupted& e) {
+    std::fprintf(stderr, "%sphongsplat build: %s\n", tty ? "\n" : "", e.what());
+    return exit_status_for_signal(stop.signal());
+  }
   // Measured values at full precision (they round-trip); the wall time to the millisecond.
   nlohmann::ordered_json line;
   line["store"] = o.output;

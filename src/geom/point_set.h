@@ -44,6 +44,10 @@ struct Bounds {
     min = glm::min(min, p);
     max = glm::max(max, p);
   }
+  /// p inside the box, faces included (false for NaN).
+  bool contains(const glm::dvec3& p) const {
+    return p.x >= min.x && p.x <= max.x && p.y >= min.y && p.y <= max.y && p.z >= min.z && p.z <= max.z;
+  }
   glm::dvec3 center() const { return 0.5 * (min + max); }
   glm::dvec3 extent() const { return max - min; }
 };

@@ -1,0 +1,175 @@
+// Inputs at the extremes through `phongsplat build` (and `verify`): empty files, a single point, a million
+// identical points, points on a line or a plane, coordinates of 1e300, a PLY whose header promises more
+// than it holds. Each is either a clear error (exit 1, the file and the reason named) or a store that
+// verifies and covers its samples.
+#include "io/store_reader.h"
+
+#include "test_tmp.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace ps {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string tmp(const std::string& name) { return test::scratch_for_test(name); }
+
+test::CommandResult phongsplat(const std::string& args) {
+  return test::run_command(std::string(PHONGSPLAT_BINARY) + " " + args, "extremes");
+}
+
+std::string write_text(const std::string& name, const std::string& text) {
+  const std::string path = tmp(name);
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+// `count` points p(i), one per line, as XYZ.
+template <class F>
+std::string write_points(const std::string& name, std::size_t count, F p) {
+  std::ostringstream out;
+  out.precision(17);
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto [x, y, z] = p(i);
+    out << x << ' ' << y << ' ' << z << '\n';
+  }
+  return write_text(name, out.str());
+}
+
+struct Built {
+  test::CommandResult result;
+  std::string store;
+};
+
+Built build(const std::string& input, const std::string& options) {
+  const std::string store = tmp("store");
+  fs::remove_all(store);
+  fs::remove_all(store + ".building");
+  return {phongsplat("build " + input + " -o " + store + " --quiet --memory 64M " + options), store};
+}
+
+// A clear error: exit 1, the message names `file` and says `why`, and no store was left.
+void expect_clear_error(const Built& b, const std::string& file, const std::string& why) {
+  EXPECT_EQ(b.result.status, 1) << b.result.err;
+  EXPECT_NE(b.result.err.find(file), std::string::npos) << "the message names " << file << ": " << b.result.err;
+  EXPECT_NE(b.result.err.find(why), std::string::npos) << "the message says '" << why << "': " << b.result.err;
+  EXPECT_EQ(b.result.err.find("terminate"), std::string::npos) << b.result.err;
+  EXPECT_FALSE(fs::exists(b.store)) << "a failed build left a store";
+}
+
+// A store that verifies, holds `points` samples and at least one splat per level, all finite (verify).
+Store expect_store(const Built& b, std::uint64_t points) {
+  EXPECT_EQ(b.result.status, 0) << b.result.err;
+  const test::CommandResult v = phongsplat("verify " + b.store + " --quiet");
+  EXPECT_EQ(v.status, 0) << v.out << v.err;
+  Store s(b.store);
+  EXPECT_EQ(s.meta()["counts"]["points"].whole(0, ~0ull), points);
+  EXPECT_GE(s.meta()["counts"]["splats"].whole(0, ~0ull), 1u);
+  return s;
+}
+
+// Every sample lies within `epsilon` of the plane of some finest-level splat whose ellipse holds its
+// projection: the ellipse test written out here from the splat's stored axes, not Splat::covers.
+std::size_t uncovered(const Store& store, const std::vector<glm::dvec3>& samples, double epsilon) {
+  std::vector<Splat> leaves;
+  for (std::size_t i = 0; i < store.nodes().size(); ++i)
+    if (store.nodes()[i].is_leaf()) {
+      const std::vector<Splat> s = store.read_splats(store.nodes()[i]);
+      leaves.insert(leaves.end(), s.begin(), s.end());
+    }
+  std::size_t missed = 0;
+  for (const glm::dvec3& p : samples) {
+    bool hit = false;
+    for (const Splat& s : leaves) {
+      const glm::dvec3 d = p - s.center;
+      const glm::dvec3 u = glm::dvec3(s.axis_u), v = glm::dvec3(s.axis_v);  // axes scaled by the radii
+      const glm::dvec3 n = glm::normalize(glm::cross(u, v));
+      if (std::abs(glm::dot(d, n)) > epsilon * (1.0 + 1e-4)) continue;
+      const double a = glm::dot(d, u) / glm::dot(u, u), c = glm::dot(d, v) / glm::dot(v, v);
+      if (a * a + c * c <= 1.0 + 1e-4) {
+        hit = true;
+        break;
+      }
+    }
+    missed += !hit;
+  }
+  return missed;
+}
+
+TEST(Extremes, EmptyFilesAreClearErrors) {
+  const std::string xyz = write_text("empty.xyz", "");
+  expect_clear_error(build(xyz, "--epsilon 0.1"), "inputs", "no usable samples");
+  const std::string ply = write_text("empty.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
+                                                  "property float y\nproperty float z\nend_header\n");
+  expect_clear_error(build(ply, "--epsilon 0.1"), "inputs", "no usable samples");
+  const std::string nothing = write_text("zero_bytes.ply", "");
+  expect_clear_error(build(nothing, "--epsilon 0.1"), nothing, "ply");
+}
+
+TEST(Extremes, ASinglePointIsOneSplatOrAskedForItsEpsilon) {
+  const std::string one = write_points("one.xyz", 1, [](std::size_t) { return std::tuple{1.5, -2.0, 3.25}; });
+  const Built given = build(one, "--epsilon 0.1");
+  const Store s = expect_store(given, 1);
+  EXPECT_EQ(uncovered(s, {{1.5, -2.0, 3.25}}, 0.1), 0u);
+  // Without --epsilon there is no spacing to measure it from: say so.
+  expect_clear_error(build(one, ""), "--epsilon", "no spacing");
+}
+
+TEST(Extremes, AMillionIdenticalPointsAreAClearError) {
+  // No cell of the count grid can be split below a chunk's capacity: the build says why and what to do
+  // instead of failing later (or, given the memory, spending quadratic time among coincident neighbours).
+  const std::string same = write_points("same.xyz", 1000000, [](std::size_t) { return std::tuple{7.0, 7.0, 7.0}; });
+  expect_clear_error(build(same, "--epsilon 0.01"), "1000000 samples", "remove repeated samples");
+}
+
+TEST(Extremes, PointsOnALineBuildAndAreCovered) {
+  std::vector<glm::dvec3> pts;
+  for (int i = 0; i < 20000; ++i) pts.push_back({0.3 + 1e-4 * i, 0.5 + 2e-4 * i, -1.0 + 0.5e-4 * i});
+  const std::string line = write_points("line.xyz", pts.size(), [&](std::size_t i) {
+    return std::tuple{pts[i].x, pts[i].y, pts[i].z};
+  });
+  const Store s = expect_store(build(line, "--epsilon 1e-3"), pts.size());
+  std::vector<glm::dvec3> every_50th;
+  for (std::size_t i = 0; i < pts.size(); i += 50) every_50th.push_back(pts[i]);
+  EXPECT_EQ(uncovered(s, every_50th, 1e-3), 0u);
+}
+
+TEST(Extremes, PointsOnAPlaneBuildAndAreCovered) {
+  std::vector<glm::dvec3> pts;
+  for (int i = 0; i < 150; ++i)
+    for (int j = 0; j < 150; ++j) pts.push_back({i / 150.0, j / 150.0, 2.0});
+  const std::string plane = write_points("plane.xyz", pts.size(), [&](std::size_t i) {
+    return std::tuple{pts[i].x, pts[i].y, pts[i].z};
+  });
+  const Store s = expect_store(build(plane, ""), pts.size());  // auto epsilon: spacing 1/150
+  const double eps = s.meta()["parameters"]["epsilon"].number();
+  EXPECT_GT(eps, 0.0);
+  std::vector<glm::dvec3> some;
+  for (std::size_t i = 0; i < pts.size(); i += 37) some.push_back(pts[i]);
+  EXPECT_EQ(uncovered(s, some, eps), 0u);
+}
+
+TEST(Extremes, CoordinatesOf1e300AreAClearError) {
+  const std::string far = write_points("far.xyz", 1000, [](std::size_t i) {
+    return std::tuple{1e300 * (1.0 + 1e-3 * double(i % 10)), 1e300 * (1.0 + 1e-3 * double(i / 10 % 10)), 1e300};
+  });
+  expect_clear_error(build(far, "--epsilon 1e297"), far, "coordinates");
+}
+
+TEST(Extremes, APlyPromisingMoreThanItHoldsIsAClearError) {
+  std::string ply = "ply\nformat ascii 1.0\nelement vertex 100\nproperty float x\nproperty float y\n"
+                    "property float z\nend_header\n0 0 0\n1 0 0\n";
+  const std::string path = write_text("short.ply", ply);
+  expect_clear_error(build(path, "--epsilon 0.1"), path, "ends after 2 of 100");
+}
+
+}  // namespace
+}  // namespace ps

@@ -1,6 +1,7 @@
 #include "preprocess/store_verify.h"
 
 #include "io/input_error.h"
+#include "io/json_io.h"
 #include "io/store_reader.h"
 #include "preprocess/vdb_grids.h"
 #include "splat/compact_splat.h"
@@ -16,6 +17,10 @@
 
 namespace ps {
 namespace {
+
+struct LevelCount {
+  std::uint64_t nodes = 0, leaves = 0, splats = 0;
+};
 
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -47,6 +52,55 @@ std::string check_splats(const NodeRecord& n, const std::vector<Splat>& splats, 
   return {};
 }
 
+// meta.json against the hierarchy: counts.nodes and counts.splats, the levels[] summary (nodes, leaves and
+// splats of every level, in order, none missing), and parameters.occupancy_level against the grid.
+void check_meta(const Store& store, VerifyReport& report) {
+  const JsonField meta = store.meta();
+  auto fail = [&](const std::string& what) { report.problems.push_back({"", meta.file() + ": " + what}); };
+  const auto& nodes = store.nodes();
+  std::map<int, LevelCount> levels;
+  std::uint64_t splats = 0;
+  for (const NodeRecord& n : nodes) {
+    LevelCount& l = levels[n.key.level];
+    ++l.nodes;
+    l.leaves += n.is_leaf();
+    l.splats += n.splat_count;
+    splats += n.splat_count;
+  }
+  try {
+    const std::uint64_t meta_nodes = meta["counts"]["nodes"].whole(0, ~0ull);
+    if (meta_nodes != nodes.size())
+      fail("counts.nodes " + std::to_string(meta_nodes) + " equal to the hierarchy's " + std::to_string(nodes.size()) +
+           " records");
+    const std::uint64_t meta_splats = meta["counts"]["splats"].whole(0, ~0ull);
+    if (meta_splats != splats)
+      fail("counts.splats " + std::to_string(meta_splats) + " equal to the hierarchy's " + std::to_string(splats));
+    const JsonField list = meta["levels"];
+    if (list.size() != levels.size())
+      fail("levels[] with one entry per level of the hierarchy (" + std::to_string(levels.size()) + ", found " +
+           std::to_string(list.size()) + ")");
+    std::size_t i = 0;
+    for (const auto& [level, count] : levels) {
+      if (i >= list.size()) break;
+      const JsonField entry = list[i++];
+      const std::string at = "levels[" + std::to_string(i - 1) + "]";
+      const std::uint64_t got_level = entry["level"].whole(0, 64);
+      if (got_level != std::uint64_t(level)) {
+        fail(at + ".level " + std::to_string(level) + " (found " + std::to_string(got_level) + ")");
+        continue;
+      }
+      const std::uint64_t got_nodes = entry["nodes"].whole(0, ~0ull), got_leaves = entry["leaves"].whole(0, ~0ull),
+                          got_splats = entry["splats"].whole(0, ~0ull);
+      if (got_nodes != count.nodes || got_leaves != count.leaves || got_splats != count.splats)
+        fail(at + " of level " + std::to_string(level) + " with the hierarchy's " + std::to_string(count.nodes) +
+             " nodes, " + std::to_string(count.leaves) + " leaves, " + std::to_string(count.splats) + " splats (found " +
+             std::to_string(got_nodes) + ", " + std::to_string(got_leaves) + ", " + std::to_string(got_splats) + ")");
+    }
+  } catch (const InputError& e) {  // a member missing or mistyped: named by the message
+    report.problems.push_back({"", e.what()});
+  }
+}
+
 // The occupancy grid: every active voxel names a leaf whose cell holds it; every leaf with splats has one.
 void check_occupancy(const Store& store, VerifyReport& report) {
   const std::string path = store.dir() + "/occupancy.vdb";
@@ -63,6 +117,14 @@ void check_occupancy(const Store& store, VerifyReport& report) {
   if (!(std::abs(levels - level) < 1e-9) || level < 0 || level > 21) {
     fail("a voxel size of the cube's size over a power of two (found " + std::to_string(grid.voxel_size()) + ")");
     return;
+  }
+  try {
+    const JsonField recorded = store.meta()["parameters"]["occupancy_level"];
+    if (recorded.exists() && recorded.whole(0, 64) != std::uint64_t(level))
+      fail("voxels of level " + std::to_string(recorded.whole(0, 64)) + ", as meta.json's parameters.occupancy_level "
+           "says (the grid's are of level " + std::to_string(level) + ")");
+  } catch (const InputError& e) {
+    report.problems.push_back({"", e.what()});
   }
   const auto& nodes = store.nodes();
   std::vector<bool> has_voxel(nodes.size(), false);
@@ -155,6 +217,7 @@ VerifyReport verify_store(const std::string& dir, const std::function<void(std::
   std::map<std::size_t, int> seen;
   for (const auto& [i, message] : store.structural_problems())
     if (seen[i]++ > 0) report.problems.push_back({nodes[i].key.name(), message});
+  check_meta(store, report);
   check_occupancy(store, report);
   return report;
 }

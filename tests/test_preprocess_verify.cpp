@@ -12,6 +12,9 @@
 #include "xyz_fixture.h"
 
 #include <gtest/gtest.h>
+#include <map>
+#include <functional>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <filesystem>
@@ -158,6 +161,42 @@ TEST(Verify, DamageOutsideThePayloadsIsAStoreProblem) {
     ASSERT_EQ(r.problems.size(), 1u);
     EXPECT_NE(r.problems[0].what.find("occupancy.vdb"), std::string::npos) << r.problems[0].what;
   }
+}
+
+// meta.json rewritten with one member changed; the hierarchy is intact, so exactly one store problem.
+void expect_meta_problem(const std::string& name, const std::function<void(nlohmann::json&)>& change,
+                         const std::string& words) {
+  const std::string dir = copy_of("meta_" + name);
+  nlohmann::json meta = nlohmann::json::parse(test::slurp(dir + "/meta.json"));
+  change(meta);
+  std::ofstream(dir + "/meta.json", std::ios::trunc) << meta.dump(1);
+  const VerifyReport r = verify_store(dir);
+  EXPECT_TRUE(r.opened) << name;
+  EXPECT_TRUE(r.damaged_nodes.empty()) << name;
+  ASSERT_EQ(r.problems.size(), 1u) << name << ": " << (r.problems.empty() ? "" : r.problems[1].what);
+  EXPECT_NE(r.problems[0].what.find("meta.json"), std::string::npos) << r.problems[0].what;
+  EXPECT_NE(r.problems[0].what.find(words), std::string::npos) << r.problems[0].what;
+}
+
+TEST(Verify, MetaJsonDisagreeingWithTheHierarchyIsFound) {
+  // The hierarchy's own totals, counted here from its records, are what meta.json must say.
+  const std::vector<NodeRecord> nodes = records(pristine());
+  std::uint64_t splats = 0;
+  std::map<int, std::uint64_t> per_level;
+  for (const NodeRecord& n : nodes) splats += n.splat_count, per_level[n.key.level] += n.splat_count;
+  ASSERT_GE(per_level.size(), 3u);
+  expect_meta_problem("nodes", [&](nlohmann::json& m) { m["counts"]["nodes"] = nodes.size() + 1; }, "counts.nodes");
+  expect_meta_problem("splats", [&](nlohmann::json& m) { m["counts"]["splats"] = splats - 1; }, "counts.splats");
+  expect_meta_problem("level_splats", [&](nlohmann::json& m) {
+    m["levels"][1]["splats"] = per_level[1] + 5;
+  }, "levels[1] of level 1");
+  expect_meta_problem("level_missing", [&](nlohmann::json& m) { m["levels"].erase(m["levels"].size() - 1); },
+                      "one entry per level");
+  expect_meta_problem("level_type", [&](nlohmann::json& m) { m["levels"][0]["nodes"] = "many"; },
+                      "\"levels\"[0].\"nodes\"");
+  expect_meta_problem("occupancy_level", [&](nlohmann::json& m) {
+    m["parameters"]["occupancy_level"] = m["parameters"]["occupancy_level"].get<int>() + 1;
+  }, "occupancy_level");
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include "preprocess/exterior_grid.h"
+#include "io/little_endian.h"
 
 #include "io/input_error.h"
 
@@ -105,16 +106,11 @@ int ExteriorGrid::side(const glm::dvec3& p, const glm::dvec3& n) const {
 
 std::vector<std::uint8_t> ExteriorGrid::encode() const {
   std::vector<std::uint8_t> out(kMagic, kMagic + 8);
-  auto put = [&](const void* v, std::size_t bytes) {
-    const auto* b = static_cast<const std::uint8_t*>(v);
-    out.insert(out.end(), b, b + bytes);
-  };
-  const std::int32_t level = level_;
-  put(&level, 4);
-  put(&enclosed_, 8);
-  put(&cube_.origin, 24);
-  put(&cube_.size, 8);
-  put(outside_.data(), outside_.size() * 8);
+  append_le(out, std::int32_t(level_));
+  append_le(out, enclosed_);
+  for (int k = 0; k < 3; ++k) append_le(out, double(cube_.origin[k]));
+  append_le(out, double(cube_.size));
+  for (const std::uint64_t w : outside_) append_le(out, w);
   return out;
 }
 
@@ -123,11 +119,10 @@ ExteriorGrid ExteriorGrid::decode(const std::vector<std::uint8_t>& bytes, const 
   constexpr std::size_t header = 8 + 4 + 8 + 24 + 8;
   if (bytes.size() < header || std::memcmp(bytes.data(), kMagic, 8) != 0)
     throw InputError(path, 0, 0, "an exterior grid (PSEXT001 header)");
-  std::int32_t level = 0;
-  std::memcpy(&level, bytes.data() + 8, 4);
-  std::memcpy(&g.enclosed_, bytes.data() + 12, 8);
-  std::memcpy(&g.cube_.origin, bytes.data() + 20, 24);
-  std::memcpy(&g.cube_.size, bytes.data() + 44, 8);
+  const std::int32_t level = load_le<std::int32_t>(bytes.data() + 8);
+  g.enclosed_ = load_le<decltype(g.enclosed_)>(bytes.data() + 12);
+  for (int k = 0; k < 3; ++k) g.cube_.origin[k] = load_le<double>(bytes.data() + 20 + 8 * k);
+  g.cube_.size = load_le<double>(bytes.data() + 44);
   if (level < 0) return ExteriorGrid{};
   if (level < OccupancyPyramid::kMinLevel || level > OccupancyPyramid::kMaxLevel)
     throw InputError(path, 8, 0, "a level between 3 and 7");
@@ -135,7 +130,7 @@ ExteriorGrid ExteriorGrid::decode(const std::vector<std::uint8_t>& bytes, const 
   if (bytes.size() != header + 8 * words) throw InputError(path, bytes.size(), 0, "the exterior grid's cells");
   g.level_ = level;
   g.outside_.resize(words);
-  std::memcpy(g.outside_.data(), bytes.data() + header, 8 * words);
+  for (std::size_t w = 0; w < words; ++w) g.outside_[w] = load_le<std::uint64_t>(bytes.data() + header + 8 * w);
   return g;
 }
 

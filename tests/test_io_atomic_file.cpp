@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -67,6 +69,25 @@ TEST(AtomicFile, AFullDiskThrowsAndKeepsThePreviousVersion) {
   EXPECT_EQ(WEXITSTATUS(status), 0) << "2: no error for a write past the limit; 3: the error does not name the file";
   EXPECT_EQ(contents(path), "previous");
   EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
+TEST(AtomicFile, APipeIsWrittenInPlaceNotReplaced) {
+  // A FIFO (as `gen_points -o /dev/stdout | ...` or a named pipe) cannot be renamed over: the bytes go
+  // through it and it stays a FIFO. Replacing it would leave a regular file where the pipe was.
+  const std::string fifo = ps::test::scratch_for_test("pipe");
+  fs::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  std::string got;
+  std::thread reader([&] { got = ps::test::slurp(fifo); });
+  {
+    ps::AtomicFile f(fifo);
+    f.write("through the pipe");
+    f.commit();
+  }
+  reader.join();
+  EXPECT_EQ(got, "through the pipe");
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_FALSE(fs::exists(fifo + ".partial"));
 }
 
 }  // namespace

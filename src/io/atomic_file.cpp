@@ -10,7 +10,13 @@
 
 namespace ps {
 
-AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), partial_(path_ + ".partial") {
+AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path_, ec);
+  if (fs::is_directory(st)) throw std::runtime_error("cannot write " + path_ + ": it is a directory");
+  direct_ = fs::exists(st) && !fs::is_regular_file(st);  // /dev/null, a pipe: written in place, no rename
+  partial_ = direct_ ? path_ : path_ + ".partial";
   file_ = std::fopen(partial_.c_str(), "wb");
   if (!file_) throw std::runtime_error("cannot create " + partial_ + ": " + std::strerror(errno));
 }
@@ -18,14 +24,14 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)), partial_(path
 AtomicFile::~AtomicFile() {
   if (!file_) return;
   std::fclose(file_);
-  std::remove(partial_.c_str());
+  if (!direct_) std::remove(partial_.c_str());
 }
 
 void AtomicFile::fail(const std::string& what) {
   const std::string why = std::strerror(errno);
   if (file_) std::fclose(file_);
   file_ = nullptr;
-  std::remove(partial_.c_str());
+  if (!direct_) std::remove(partial_.c_str());
   throw std::runtime_error("cannot " + what + " " + path_ + ": " + why);
 }
 
@@ -36,6 +42,13 @@ void AtomicFile::write(const void* data, std::size_t bytes) {
 
 void AtomicFile::commit() {
   if (!file_) throw std::logic_error("AtomicFile::commit twice: " + path_);
+  if (direct_) {
+    const bool ok = std::fflush(file_) == 0;
+    const bool closed = std::fclose(file_) == 0;
+    file_ = nullptr;
+    if (!ok || !closed) throw std::runtime_error("cannot write " + path_ + ": " + std::strerror(errno));
+    return;
+  }
   if (std::fflush(file_) != 0 || ::fsync(fileno(file_)) != 0) fail("write");
   const int closed = std::fclose(file_);
   file_ = nullptr;

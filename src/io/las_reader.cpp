@@ -5,6 +5,7 @@
 // 64-bit point count @247. Point records start with X, Y, Z as i32; RGB is 3 x u16 at byte 20 (format
 // 2), 28 (formats 3, 5) or 30 (formats 7, 8, 10). VLRs and EVLRs are skipped.
 #include "io/las_reader.h"
+#include "io/little_endian.h"
 
 #include "io/byte_stream.h"
 #include "io/point_emit.h"
@@ -19,12 +20,7 @@ namespace {
 
 template <class T>
 T le(const char* p) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), p, sizeof(T));
-  if constexpr (std::endian::native == std::endian::big) std::reverse(b.begin(), b.end());
-  T v;
-  std::memcpy(&v, b.data(), sizeof(T));
-  return v;
+  return load_le<T>(p);
 }
 
 constexpr std::array<std::uint16_t, 11> kMinRecordLength{20, 28, 26, 34, 57, 63, 30, 36, 38, 59, 67};

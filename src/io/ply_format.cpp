@@ -6,6 +6,7 @@
 // float32 float64. ASCII bodies hold one record per line (blank lines are tolerated); an ascii value of
 // a float property is rounded to float, so that ascii and binary files of the same data read alike.
 #include "io/ply_format.h"
+#include "io/little_endian.h"
 
 #include "io/point_emit.h"
 #include "io/text_scan.h"
@@ -40,25 +41,20 @@ bool parse_type(std::string_view s, PlyType& t) {
 }
 
 template <class T>
-T load(const char* p, bool swap) {
-  std::array<char, sizeof(T)> b;
-  std::memcpy(b.data(), p, sizeof(T));
-  if (swap) std::reverse(b.begin(), b.end());
-  T v;
-  std::memcpy(&v, b.data(), sizeof(T));
-  return v;
+T load(const char* p, std::endian order) {
+  return load_bytes<T>(p, order);
 }
 
-double decode(const char* p, PlyType t, bool swap) {
+double decode(const char* p, PlyType t, std::endian order) {
   switch (t) {
     case PlyType::Int8: return double(static_cast<std::int8_t>(*p));
     case PlyType::UInt8: return double(static_cast<std::uint8_t>(*p));
-    case PlyType::Int16: return double(load<std::int16_t>(p, swap));
-    case PlyType::UInt16: return double(load<std::uint16_t>(p, swap));
-    case PlyType::Int32: return double(load<std::int32_t>(p, swap));
-    case PlyType::UInt32: return double(load<std::uint32_t>(p, swap));
-    case PlyType::Float32: return double(load<float>(p, swap));
-    case PlyType::Float64: return load<double>(p, swap);
+    case PlyType::Int16: return double(load<std::int16_t>(p, order));
+    case PlyType::UInt16: return double(load<std::uint16_t>(p, order));
+    case PlyType::Int32: return double(load<std::int32_t>(p, order));
+    case PlyType::UInt32: return double(load<std::uint32_t>(p, order));
+    case PlyType::Float32: return double(load<float>(p, order));
+    case PlyType::Float64: return load<double>(p, order);
   }
   return 0.0;
 }
@@ -207,7 +203,7 @@ PlyElementReader::PlyElementReader(ByteStream& in, const PlyHeader& header, std:
                                    std::vector<int> slots, int list_property)
     : in_(in), element_(header.elements.at(element)), slots_(std::move(slots)), list_property_(list_property),
       ascii_(header.format == PlyFormat::Ascii),
-      swap_((header.format == PlyFormat::BinaryBigEndian) != (std::endian::native == std::endian::big)) {
+      order_(header.format == PlyFormat::BinaryBigEndian ? std::endian::big : std::endian::little) {
   slots_.resize(element_.properties.size(), -1);
   if (element_.record_size) {
     std::size_t offset = 0;
@@ -255,7 +251,7 @@ void PlyElementReader::read(double* out, std::vector<double>* list) {
     read_ascii(out, list);
   } else if (element_.record_size) {
     const char* rec = take_or_fail(element_.record_size);
-    for (const Field& f : fields_) out[f.slot] = decode(rec + f.offset, f.type, swap_);
+    for (const Field& f : fields_) out[f.slot] = decode(rec + f.offset, f.type, order_);
   } else {
     read_binary_variable(out, list);
   }
@@ -269,17 +265,17 @@ void PlyElementReader::read_binary_variable(double* out, std::vector<double>* li
     const std::size_t size = ply_type_size(p.type);
     if (!p.is_list) {
       const char* v = take_or_fail(size);
-      if (slots_[i] >= 0) out[slots_[i]] = decode(v, p.type, swap_);
+      if (slots_[i] >= 0) out[slots_[i]] = decode(v, p.type, order_);
       continue;
     }
     const std::uint64_t at = in_.offset();
-    const auto n = std::uint64_t(list_count(decode(take_or_fail(ply_type_size(p.count_type)), p.count_type, swap_), at));
+    const auto n = std::uint64_t(list_count(decode(take_or_fail(ply_type_size(p.count_type)), p.count_type, order_), at));
     if (list && int(i) == list_property_) {
       if (n > kMaxWantedListItems)
         in_.fail_at(at, 0, "expected at most " + std::to_string(kMaxWantedListItems) + " list items, found " +
                                std::to_string(n));
       const char* items = take_or_fail(std::size_t(n) * size);
-      for (std::size_t k = 0; k < n; ++k) list->push_back(decode(items + k * size, p.type, swap_));
+      for (std::size_t k = 0; k < n; ++k) list->push_back(decode(items + k * size, p.type, order_));
     } else if (!in_.skip(n * size)) {
       fail_truncated();
     }

@@ -5,6 +5,7 @@
 
 #include "io/byte_stream.h"
 
+#include <bit>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -107,7 +108,7 @@ class PlyElementReader {
   std::vector<int> slots_;
   int list_property_;
   bool ascii_;
-  bool swap_;
+  std::endian order_;  ///< of a binary body (io/little_endian.h)
   std::vector<Field> fields_;  // fixed-size binary records: the wanted scalars
   std::uint64_t done_ = 0;
   std::uint64_t record_offset_ = 0;

@@ -3,6 +3,7 @@
 // colour, two clip lines, and the float residual of the centre that restores double precision for scans
 // far from the origin (x = x + x_lo, evaluated in double).
 #include "io/splat_ply.h"
+#include "io/little_endian.h"
 
 #include "io/atomic_file.h"
 
@@ -36,11 +37,7 @@ void write_splat_ply(const std::string& path, const std::vector<Splat>& splats) 
 
   std::vector<unsigned char> buf;
   buf.reserve(kRecordBytes * 4096);
-  auto put = [&](float v) {
-    unsigned char b[4];
-    std::memcpy(b, &v, 4);  // the build is little-endian only (static_assert in the reader)
-    buf.insert(buf.end(), b, b + 4);
-  };
+  auto put = [&](float v) { append_le(buf, v); };
   for (std::size_t i = 0; i < splats.size(); ++i) {
     const Splat& s = splats[i];
     const glm::vec3 c(s.center);

@@ -1,5 +1,6 @@
 // The store's binary formats (docs/FORMAT.md): little-endian fixed records, CRC-32 checksums, atomic writes.
 #include "io/store_format.h"
+#include "io/little_endian.h"
 
 #include <zlib.h>
 
@@ -22,19 +23,15 @@
 namespace ps {
 namespace {
 
-static_assert(std::endian::native == std::endian::little, "store files are written in host order (little-endian)");
-
+// Fields in little-endian order whatever the host (io/little_endian.h).
 template <class T>
 void put(std::vector<std::uint8_t>& out, T v) {
-  const auto* p = reinterpret_cast<const std::uint8_t*>(&v);
-  out.insert(out.end(), p, p + sizeof v);
+  append_le(out, v);
 }
 
 template <class T>
 T get(const std::uint8_t* p) {
-  T v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
+  return load_le<T>(p);
 }
 
 constexpr char kMagic[8] = {'P', 'S', 'H', 'I', 'E', 'R', '0', '1'};

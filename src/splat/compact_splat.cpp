@@ -23,6 +23,7 @@
 // Decoding uses integers, + - * / sqrt and explicit std::fma only (every product that meets a sum is an
 // fma, so no compiler contraction can change a result): the same bytes give the same floats anywhere.
 #include "splat/compact_splat.h"
+#include "io/little_endian.h"
 
 #include <algorithm>
 #include <bit>
@@ -47,13 +48,8 @@ constexpr double kWarpB = 4.0 - 4.0 * kWarpA;
 constexpr double kHalfMax = 65504.0;
 constexpr double kSnap = 1e-4;  // rad; decoded clip line ends sit within 2e-5 of their codes
 
-void put16(std::uint8_t* p, std::uint32_t v) {
-  p[0] = std::uint8_t(v & 0xFFu);
-  p[1] = std::uint8_t((v >> 8) & 0xFFu);
-}
-std::uint32_t get16(const std::uint8_t* p) {
-  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8;
-}
+void put16(std::uint8_t* p, std::uint32_t v) { store_le<std::uint16_t>(p, std::uint16_t(v & 0xFFFFu)); }
+std::uint32_t get16(const std::uint8_t* p) { return load_le<std::uint16_t>(p); }
 
 // ---- exact-deterministic helpers (used by the decoder; the encoder calls them to agree with it) ----
 

@@ -5,7 +5,9 @@
 // 2 usage error.
 #include "geom/procedural.h"
 #include "io/input_error.h"
+#include "io/atomic_file.h"
 #include "io/json_io.h"
+#include "io/little_endian.h"
 #include "io/mesh.h"
 
 #include <nlohmann/json.hpp>
@@ -153,20 +155,14 @@ extern "C" void remove_partial_and_die(int sig) {
 // A binary little-endian PLY vertex file, written through a fixed buffer.
 class PlyWriter {
  public:
-  PlyWriter(const Options& o, const std::string& comment) : o_(o) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    const fs::file_status st = fs::status(o.output, ec);
-    if (fs::is_directory(st)) throw IoError("cannot write " + o.output + ": it is a directory");
-    direct_ = fs::exists(st) && !fs::is_regular_file(st);  // a device or pipe: no rename
-    target_ = direct_ ? o.output : o.output + ".partial";
-    if (!direct_ && target_.size() < sizeof g_partial) {
-      std::memcpy(g_partial, target_.c_str(), target_.size() + 1);
+  PlyWriter(const Options& o, const std::string& comment) : o_(o), file_(o.output) {
+    // Ctrl-C removes the partial file (AtomicFile's destructor does the same for an exception).
+    const std::string& target = file_.partial_path();
+    if (target != o.output && target.size() < sizeof g_partial) {
+      std::memcpy(g_partial, target.c_str(), target.size() + 1);
       g_partial_armed = 1;
       for (const int sig : {SIGINT, SIGTERM, SIGHUP}) std::signal(sig, remove_partial_and_die);
     }
-    file_ = std::fopen(target_.c_str(), "wb");
-    if (!file_) fail("cannot create");
     std::string h = "ply\nformat binary_little_endian 1.0\ncomment " + comment + "\nelement vertex " +
                     std::to_string(o.count) + "\n";
     const char* type = o.doubles ? "double" : "float";
@@ -178,25 +174,21 @@ class PlyWriter {
     buffer_.resize(kBufferBytes - kBufferBytes % record_);
     put(h.data(), h.size());
   }
-  ~PlyWriter() {
-    if (file_) std::fclose(file_);
-    if (!done_ && !direct_) std::remove(target_.c_str());
-    g_partial_armed = 0;
-  }
+  ~PlyWriter() { g_partial_armed = 0; }
 
   void write(const ps::PointSet& batch) {
     for (std::size_t i = 0; i < batch.size(); ++i) {
       if (used_ + record_ > buffer_.size()) flush();
       char* out = buffer_.data() + used_;
       const glm::dvec3 p = batch.positions[i] + o_.offset;
-      if (o_.doubles) {
-        std::memcpy(out, &p, 24), out += 24;
-      } else {
-        const glm::vec3 f(p);
-        std::memcpy(out, &f, 12), out += 12;
+      for (int k = 0; k < 3; ++k) {
+        if (o_.doubles) ps::store_le(out, p[k]), out += 8;
+        else ps::store_le(out, float(p[k])), out += 4;
       }
-      if (o_.normals) std::memcpy(out, &batch.normals[i], 12), out += 12;
-      if (o_.colors) std::memcpy(out, &batch.colors[i], 3);
+      if (o_.normals)
+        for (int k = 0; k < 3; ++k) ps::store_le(out, batch.normals[i][k]), out += 4;
+      if (o_.colors)
+        for (int k = 0; k < 3; ++k) *out++ = char(batch.colors[i][k]);
       used_ += record_;
     }
     points_ += batch.size();
@@ -207,33 +199,24 @@ class PlyWriter {
     if (points_ != o_.count)
       throw IoError("the source gave " + std::to_string(points_) + " samples instead of " + std::to_string(o_.count));
     flush();
-    const bool ok = std::fflush(file_) == 0;
-    const bool closed = std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (!ok || !closed) fail("cannot write");
-    if (!direct_ && std::rename(target_.c_str(), o_.output.c_str()) != 0) fail("cannot rename into place");
-    done_ = true;
+    file_.commit();
+    g_partial_armed = 0;
     return bytes_;
   }
 
  private:
-  static_assert(sizeof(glm::dvec3) == 24 && sizeof(glm::vec3) == 12 && sizeof(glm::u8vec3) == 3);
-
   void put(const char* data, std::size_t n) {
     std::memcpy(buffer_.data() + used_, data, n);
     used_ += n;
   }
   void flush() {
-    if (used_ && std::fwrite(buffer_.data(), 1, used_, file_) != used_) fail("cannot write");
+    file_.write(buffer_.data(), used_);
     bytes_ += used_;
     used_ = 0;
   }
-  [[noreturn]] void fail(const std::string& what) { throw IoError(what + " " + target_ + ": " + std::strerror(errno)); }
 
   const Options& o_;
-  std::string target_;
-  bool direct_ = false, done_ = false;
-  std::FILE* file_ = nullptr;
+  ps::AtomicFile file_;
   std::vector<char> buffer_;
   std::size_t record_ = 0, used_ = 0;
   std::uint64_t points_ = 0, bytes_ = 0;

@@ -22,12 +22,14 @@ run_one() {
   mkdir -p "$work/corpus" "$build/findings/$t"
   cp -n "$repo/tests/fuzz/corpus/$t"/* "$work/corpus/" 2>/dev/null || true
   local status=0
+  rm -f "$work/finding"
   "$build/tests/fuzz/fuzz_$t" "$work/corpus" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=2048 \
     -timeout=20 -artifact_prefix="$build/findings/$t/" -close_fd_mask=1 >"$work/log" 2>&1 || status=$?
   local execs cov units
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/log" | grep -o '[0-9]*$' || echo 0)
   cov=$(grep -o 'cov: [0-9]*' "$work/log" | tail -1 | grep -o '[0-9]*' || echo 0)
   units=$(ls "$work/corpus" | wc -l)
+  ((status == 0)) || echo "$status" >"$work/finding"
   printf '%-10s %10s executions  %6s edges  %5s corpus inputs  %s\n' "$t" "$execs" "$cov" "$units" \
     "$( ((status == 0)) && echo 'no finding' || echo "FINDING (exit $status): $(ls "$build/findings/$t" | head -3 | tr '\n' ' ')see $work/log")"
 }
@@ -38,3 +40,6 @@ for t in "${targets[@]}"; do
   if ((${#pids[@]} >= $(nproc))); then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
 done
 wait
+found=0
+for t in "${targets[@]}"; do [[ -e $build/fuzz-work/$t/finding ]] && found=1; done
+exit $found

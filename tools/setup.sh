@@ -8,6 +8,7 @@ packages=(
   libtbb-dev libnanoflann-dev libopenvdb-dev libboost-iostreams-dev zlib1g-dev libstb-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev
   xvfb xauth time python3-matplotlib
 )
 missing=()

@@ -7,6 +7,7 @@
 #include "io/splat_ply.h"
 #include "io/store_format.h"
 
+#include "splat_oracle.h"
 #include "test_tmp.h"
 #include "xyz_fixture.h"
 
@@ -47,8 +48,10 @@ double json_number(const std::string& json, const std::string& key) {
   return std::stod(json.substr(at + key.size() + 3));
 }
 
-// For every sample: some splat within eps of it (plane distance) whose clipped ellipse contains it.
-std::size_t uncovered(const PointSet& pts, const std::vector<Splat>& splats, double eps) {
+// For every sample: some splat within eps of it (plane distance) whose clipped ellipse contains it, by
+// Splat::covers and (`oracle`) by the independent judge of splat_oracle.h, which reads the splat's fields
+// only.
+std::size_t uncovered(const PointSet& pts, const std::vector<Splat>& splats, double eps, bool oracle = false) {
   std::vector<glm::dvec3> centers;
   double reach = 0.0;
   for (const Splat& s : splats) centers.push_back(s.center), reach = std::max({reach, s.radius_u(), s.radius_v()});
@@ -61,7 +64,8 @@ std::size_t uncovered(const PointSet& pts, const std::vector<Splat>& splats, dou
     for (const Neighbor& n : nb) {
       const Splat& s = splats[n.index];
       // float storage of the axes: allow 1e-6 of the splat's size on top of epsilon
-      if (std::abs(s.plane_distance(p)) <= eps + 1e-6 * s.radius_u() && s.covers(p, 1e-5)) {
+      const double tol = eps + 1e-6 * s.radius_u();
+      if (oracle ? test::oracle_covers(s, p, tol, 1e-5) : std::abs(s.plane_distance(p)) <= tol && s.covers(p, 1e-5)) {
         ok = true;
         break;
       }
@@ -86,6 +90,7 @@ TEST(FitCommand, FandiskEverySampleCoveredAndCreasesClipLined) {
   const PointSet pts = read_all(*source);
   ASSERT_EQ(pts.size(), 100000u);
   EXPECT_EQ(uncovered(pts, splats, eps), 0u);
+  EXPECT_EQ(uncovered(pts, splats, eps, true), 0u) << "by the oracle";
 
   // Sharp edges of the mesh (dihedral angle above the 40-degree crease angle): points along them.
   const Mesh mesh = read_mesh(in);
@@ -139,6 +144,7 @@ TEST(FitCommand, BuildingPointSetEverySampleCovered) {
   const PointSet pts = read_all(*source);
   ASSERT_EQ(pts.size(), 100000u);
   EXPECT_EQ(uncovered(pts, splats, eps), 0u);
+  EXPECT_EQ(uncovered(pts, splats, eps, true), 0u) << "by the oracle";
   EXPECT_LT(splats.size(), pts.size() / 2);  // clusters of more than two samples on average
 }
 
@@ -158,7 +164,12 @@ TEST(FitCommand, AutoEpsilonModelsTheSurfaceNotItsNoise) {
   const double eps = json_number(r.out, "epsilon");
   EXPECT_GE(eps, 3.0 * 0.02 * 0.75);
   auto source = open_point_source(in);
-  EXPECT_EQ(uncovered(read_all(*source), read_splat_ply(out), eps), 0u);
+  {
+    const PointSet samples = read_all(*source);
+    const std::vector<Splat> splats = read_splat_ply(out);
+    EXPECT_EQ(uncovered(samples, splats, eps), 0u);
+    EXPECT_EQ(uncovered(samples, splats, eps, true), 0u) << "by the oracle";
+  }
   // A tolerance of the noise itself (2 cm, the old default of 1e-3 of the diagonal): far more splats.
   const CommandResult d = run("fit " + in + " -o " + out + " --epsilon 0.02 --quiet");
   ASSERT_EQ(d.status, 0) << d.err;
@@ -267,7 +278,9 @@ TEST(FitCommand, AutoCreaseAngleTellsNoisyNormalsFromCreases) {
             << rms_angle_to_sphere(sf) << "\n";
   EXPECT_LE(rms_angle_to_sphere(sa), rms_angle_to_sphere(sf));
   auto source = open_point_source(in);
-  EXPECT_EQ(uncovered(read_all(*source), sa, json_number(a.out, "epsilon")), 0u);
+  const PointSet samples = read_all(*source);
+  EXPECT_EQ(uncovered(samples, sa, json_number(a.out, "epsilon")), 0u);
+  EXPECT_EQ(uncovered(samples, sa, json_number(a.out, "epsilon"), true), 0u) << "by the oracle";
 }
 
 TEST(FitCommand, AutoCreaseAngleKeepsTheCreasesOfCleanData) {

@@ -6,6 +6,7 @@
 #include "splat/cover.h"
 
 #include "compact_fixture.h"
+#include "splat_oracle.h"
 
 #include <gtest/gtest.h>
 
@@ -365,19 +366,24 @@ TEST(CompactSplat, CoversStayCompleteAfterTheRoundTrip) {
     const NodeFrame f{glm::dvec3(-1.4), glm::dvec3(1.4)};
     std::vector<Splat> decoded;
     for (const Splat& s : cover.splats) decoded.push_back(decode_splat(encode_splat(s, f, 0), f));
-    std::size_t uncovered = 0;
+    // Judged twice: by Splat::covers and by the independent oracle (splat_oracle.h), which reads the
+    // decoded fields only.
+    std::size_t uncovered = 0, uncovered_by_oracle = 0;
     for (const glm::dvec3& p : pts.positions) {
-      bool ok = false;
-      for (std::size_t i = 0; i < decoded.size() && !ok; ++i) {
+      bool ok = false, oracle = false;
+      for (std::size_t i = 0; i < decoded.size() && !(ok && oracle); ++i) {
         const Splat& s = decoded[i];
         const double r = std::max(s.radius_u(), s.radius_v());
         if (glm::length(p - s.center) > r + 2e-3) continue;
         const double tol = params.epsilon + glm::length(f.max - f.min) / 131070.0 + r * kPlaneBound;
-        ok = std::abs(s.plane_distance(p)) <= tol && s.covers(p);
+        ok = ok || (std::abs(s.plane_distance(p)) <= tol && s.covers(p));
+        oracle = oracle || test::oracle_covers(s, p, tol);
       }
       uncovered += !ok;
+      uncovered_by_oracle += !oracle;
     }
     EXPECT_EQ(uncovered, 0u) << (surface == AnalyticSurface::cube ? "cube" : "torus");
+    EXPECT_EQ(uncovered_by_oracle, 0u) << (surface == AnalyticSurface::cube ? "cube" : "torus") << ", by the oracle";
   }
 }
 

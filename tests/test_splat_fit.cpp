@@ -7,6 +7,8 @@
 #include "splat/normal_field.h"
 #include "splat/splat_fit.h"
 
+#include "splat_oracle.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -97,7 +99,10 @@ TEST(FitSplat, EnclosesItsSamplesAndLiesInTheirPlane) {
   EXPECT_NEAR(std::abs(f.splat.plane_normal().z), 1.0, 1e-12);
   EXPECT_GT(f.splat.plane_normal().z, 0.0);  // oriented like the samples
   EXPECT_LT(f.max_plane_distance, 1e-12);
-  for (const auto& q : p) EXPECT_TRUE(f.splat.covers(q, 1e-6));
+  for (const auto& q : p) {
+    EXPECT_TRUE(f.splat.covers(q, 1e-6));
+    EXPECT_TRUE(test::oracle_covers(f.splat, q, 1e-9, 1e-6)) << "by the oracle";
+  }
   EXPECT_NEAR(glm::dot(glm::dvec3(f.splat.axis_u), glm::dvec3(f.splat.axis_v)), 0.0, 1e-6);
   EXPECT_FALSE(f.curvature_frame);  // all normals equal: the plane's PCA axes, the long one first
   EXPECT_GT(f.splat.radius_u(), 3.0 * f.splat.radius_v());
@@ -187,7 +192,10 @@ TEST(FitSplat, TinyClustersAndDegenerateConfigurationsStayFinite) {
     ASSERT_TRUE(finite(f.splat)) << count;
     EXPECT_GE(f.splat.radius_v(), 0.01 * 0.999) << count;
     EXPECT_NEAR(std::abs(f.splat.plane_normal().z), 1.0, 1e-9) << count;  // normals choose the plane
-    for (const auto& q : p) EXPECT_TRUE(f.splat.covers(q, 1e-6)) << count;
+    for (const auto& q : p) {
+      EXPECT_TRUE(f.splat.covers(q, 1e-6)) << count;
+      EXPECT_TRUE(test::oracle_covers(f.splat, q, 1e-9, 1e-6)) << count << ": by the oracle";
+    }
   }
   // Coincident samples with differing normals.
   {
@@ -208,7 +216,10 @@ TEST(FitSplat, TinyClustersAndDegenerateConfigurationsStayFinite) {
     ASSERT_TRUE(finite(f.splat));
     EXPECT_NEAR(glm::dot(f.splat.plane_normal(), glm::normalize(glm::dvec3(0, 1, 1))), 1.0, 1e-9);
     EXPECT_LT(f.max_plane_distance, 1e-12);
-    for (const auto& q : p) EXPECT_TRUE(f.splat.covers(q, 1e-6));
+    for (const auto& q : p) {
+      EXPECT_TRUE(f.splat.covers(q, 1e-6));
+      EXPECT_TRUE(test::oracle_covers(f.splat, q, 1e-9, 1e-6)) << "by the oracle";
+    }
   }
   // No normals at all, and unknown (zero) normals.
   {

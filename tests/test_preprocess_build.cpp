@@ -13,6 +13,7 @@
 #include "io/store_reader.h"
 #include "splat/field_quality.h"
 
+#include "splat_oracle.h"
 #include "test_tmp.h"
 #include "xyz_fixture.h"
 
@@ -24,6 +25,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <memory>
 #include <numbers>
 #include <set>
 
@@ -73,29 +76,89 @@ const Fixture& torus_store() {
   return f;
 }
 
+// The samples that no splat covers within `epsilon`, judged by the independent oracle (splat_oracle.h:
+// the paper's ellipse and clip lines from the splat's fields, not Splat::covers, which cut_coverage and
+// the builder's covers use). Candidates come from k-d trees over the centres, one per power of two of the
+// splats' reach (a few huge coarse splats would otherwise make every query return thousands of small ones).
+std::size_t oracle_uncovered(const std::vector<Splat>& splats, const PointSet& samples, double epsilon) {
+  if (splats.empty()) return samples.size();
+  struct SizeClass {
+    std::vector<std::size_t> splat;
+    std::vector<glm::dvec3> centers;
+    double reach = 0.0;
+    std::unique_ptr<KdTree> tree;
+  };
+  std::map<int, SizeClass> classes;
+  for (std::size_t i = 0; i < splats.size(); ++i) {
+    const Splat& s = splats[i];
+    const double reach = std::max(glm::length(glm::dvec3(s.axis_u)), glm::length(glm::dvec3(s.axis_v)));
+    SizeClass& c = classes[std::ilogb(std::max(reach, 1e-300))];
+    c.splat.push_back(i);
+    c.centers.push_back(s.center);
+    c.reach = std::max(c.reach, reach);
+  }
+  for (auto& [k, c] : classes) c.tree = std::make_unique<KdTree>(c.centers);
+  std::vector<Neighbor> nb;
+  std::size_t missing = 0;
+  for (const glm::dvec3& p : samples.positions) {
+    bool covered = false;
+    for (auto it = classes.begin(); it != classes.end() && !covered; ++it) {
+      const SizeClass& c = it->second;
+      c.tree->radius(p, c.reach * (1.0 + 1e-6) + 2.0 * epsilon, nb);
+      covered = std::any_of(nb.begin(), nb.end(), [&](const Neighbor& x) {
+        return test::oracle_covers(splats[c.splat[x.index]], p, epsilon);
+      });
+    }
+    missing += !covered;
+  }
+  return missing;
+}
+
 TEST(Build, FinestLevelCoversEverySampleWithinEpsilon) {
   const Fixture& f = torus_store();
   const Store store(f.store);
   const std::vector<Splat> finest = store.read_cut(-1);
   const CutCoverage c = cut_coverage(finest, f.samples, f.epsilon);
-  std::cout << "finest level: " << finest.size() << " splats, " << c.uncovered << " samples uncovered\n";
+  const std::size_t oracle = oracle_uncovered(finest, f.samples, f.epsilon);
+  std::cout << "finest level: " << finest.size() << " splats, " << c.uncovered << " samples uncovered (oracle: "
+            << oracle << ")\n";
   EXPECT_EQ(c.uncovered, 0u);
+  EXPECT_EQ(oracle, 0u);
 }
 
+// Every level is a complete surface (docs/FORMAT.md, "Octree": each node is fitted with the tolerance its
+// record holds as geometric_error, never less than its children's): the samples are covered within the
+// level's own tolerance, the largest geometric error of its cut (5% over it for the float record and the
+// quantization). The finest level is fitted to every sample, so it misses none; a coarser node is fitted
+// over one representative per cell of size/128 of its children's, so a sample between representatives
+// near a splat's rim may miss: the suite's bound for that is 1 in 1000 samples (as
+// LevelsShrinkWhereCreasesBoundFlatFaces; 2 of 150k miss on levels 0 and 1 here). Broken contracts that
+// fail it (tried on lod_builder.cpp): inner nodes recording half the tolerance they were fitted with (469
+// and 560 samples uncovered on levels 0 and 1), or fitted over one representative per cell of size/16
+// instead of size/128 (7244 and 4953).
 TEST(Build, EachLevelHasAtMostTwoFifthsOfTheSplatsBelowAndBetterThanConstantNormals) {
   const Fixture& f = torus_store();
   const Store store(f.store);
   std::vector<std::size_t> counts;
+  ASSERT_GE(store.depth(), 2) << "the fixture should have coarse levels to judge";
   for (int level = 0; level <= store.depth(); ++level) {
     double err = 0.0;
     const std::vector<Splat> cut = store.read_cut(level, &err);
     counts.push_back(cut.size());
-    // Every level is a complete surface: the samples are covered within the level's own tolerance.
-    const CutCoverage c = cut_coverage(cut, f.samples, std::max(err, f.epsilon) * 1.05);
+    EXPECT_GE(err, f.epsilon) << "level " << level << ": no node is fitted finer than the leaves";
+    const double tolerance = std::max(err, f.epsilon) * 1.05;
+    const CutCoverage c = cut_coverage(cut, f.samples, tolerance);
+    const std::size_t oracle = oracle_uncovered(cut, f.samples, tolerance);
     const double deg = 180.0 / std::numbers::pi;
     std::cout << "level " << level << ": " << cut.size() << " splats, tolerance " << err << ", uncovered "
-              << c.uncovered << ", RMS normal error linear " << c.rms_linear * deg << " deg, constant "
-              << c.rms_constant * deg << " deg\n";
+              << c.uncovered << " (oracle: " << oracle << "), RMS normal error linear " << c.rms_linear * deg
+              << " deg, constant " << c.rms_constant * deg << " deg\n";
+    EXPECT_LE(double(oracle), 1e-3 * double(f.samples.size())) << "level " << level << ", by the oracle";
+    EXPECT_LE(double(c.uncovered), 1e-3 * double(f.samples.size())) << "level " << level << ", by cut_coverage";
+    if (level == store.depth()) {
+      EXPECT_EQ(oracle, 0u) << "the finest level, by the oracle";
+      EXPECT_EQ(c.uncovered, 0u) << "the finest level, by cut_coverage";
+    }
     if (cut.size() >= 50) {
       EXPECT_LT(3.0 * c.rms_linear, c.rms_constant) << "level " << level;
     }
@@ -129,20 +192,23 @@ void expect_levels_shrink(const std::string& name, const PointSet& samples) {
     const std::vector<Splat> cut = store.read_cut(level, &err);
     counts.push_back(cut.size());
     const CutCoverage c = cut_coverage(cut, samples, err * 1.05);
+    const std::size_t oracle = oracle_uncovered(cut, samples, err * 1.05);
     // The other side of the error: how much of the splats' area lies farther than it (plus the samples'
     // own gaps) from every sample. Crease-free coarse splats overhang roofs and the tile's edge unless
     // boundary clip lines cut them back (1M city, level 0: 3% of the area, 58 m at the 99th percentile
     // for a 31 m error, before them).
     const Overhang over = overhang.measure(cut, err * 1.05);
     std::cout << name << " level " << level << ": " << cut.size() << " splats, error " << err << ", uncovered "
-              << c.uncovered << ", area beyond the error " << 100.0 * over.area_beyond / over.area << "%\n";
+              << c.uncovered << " (oracle: " << oracle << "), area beyond the error " << 100.0 * over.area_beyond / over.area << "%\n";
     if (level < store.depth()) {
       EXPECT_LE(over.area_beyond, 0.01 * over.area) << name << " level " << level;
     }
     if (level == store.depth()) {
       EXPECT_EQ(c.uncovered, 0u) << name << ": the finest level";
+      EXPECT_EQ(oracle, 0u) << name << ": the finest level, by the oracle";
     }
     EXPECT_LE(double(c.uncovered), 1e-3 * double(samples.size())) << name << " level " << level;
+    EXPECT_LE(double(oracle), 1e-3 * double(samples.size())) << name << " level " << level << ", by the oracle";
   }
   for (std::size_t l = 1; l < counts.size(); ++l)
     if (counts[l] >= 50) {

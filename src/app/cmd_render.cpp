@@ -4,6 +4,7 @@
 #include "app/render_store.h"
 #include "app/scene.h"
 #include "app/stream_options.h"
+#include "io/atomic_file.h"
 #include "io/json_io.h"
 #include "render/gl_context.h"
 #include "render/image_io.h"
@@ -68,11 +69,8 @@ void write_stats(const std::string& path, const render::FrameStats& st, const st
   j["ms_normalize"] = json_rounded(st.ms_normalize, 3);
   j["ms_total"] = json_rounded(st.ms_total(), 3);
   j["gl_renderer"] = renderer;
-  std::ofstream f(path + ".partial");
-  f << json_text(j) << '\n';
-  f.close();
-  if (!f || std::rename((path + ".partial").c_str(), path.c_str()) != 0)
-    throw std::runtime_error("cannot write " + path);
+  const std::string text = json_text(j) + "\n";
+  write_file_atomic(path, text.data(), text.size());
 }
 
 }  // namespace

@@ -94,7 +94,7 @@ target_include_directories(ps_preprocess PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ps_preprocess PUBLIC ps_io PRIVATE OpenVDB::openvdb)
 
 phongsplat_module(ps_app src/app)
-target_link_libraries(ps_app PUBLIC ps_render ps_preprocess nlohmann_json::nlohmann_json)
+target_link_libraries(ps_app PUBLIC ps_render ps_preprocess nlohmann_json::nlohmann_json CLI11::CLI11)
 # `tradeoff` draws its plots with tools/plot_tradeoff.py (matplotlib); PHONGSPLAT_PLOT overrides the path.
 target_compile_definitions(ps_app PRIVATE PHONGSPLAT_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/tools/plot_tradeoff.py")
 add_executable(phongsplat ${CMAKE_SOURCE_DIR}/src/app/main.cpp)

@@ -45,27 +45,35 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-int cmd_fit(Args& args) {
-  if (args.help()) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
+int cmd_fit(const Arguments& args) {
   const auto t0 = std::chrono::steady_clock::now();
-  const auto output = args.value("output", "-o");
-  const std::optional<double> epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300);
-  CoverParams cover;
-  const std::optional<double> crease = args.number_or_word("crease-angle", "auto", 0.0, 180.0);
-  cover.max_radius = args.number("max-radius", 0.0, 1e300).value_or(0.0);
-  MeshSampling sampling;
-  sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(0));
-  sampling.density = args.number("density", 0.0, 1e300).value_or(0.0);
-  sampling.seed = std::uint64_t(args.integer("seed", 0, 1ll << 62).value_or(1));
-  const auto k = args.integer("neighbors", 3, 64);
-  if (k) cover.neighbors = int(*k);
-  const bool quiet = args.flag("quiet");
-  const auto inputs = args.finish();
+  CLI::App app("phongsplat fit", "fit");
+  setup_cli(app, kHelp);
+  std::optional<std::string> output;
+  std::optional<double> epsilon, crease, max_radius, density;
+  std::optional<long long> samples, seed, k;
+  bool quiet = false;
+  std::vector<std::string> inputs;
+  add_text(app, "-o,--output", output);
+  add_number_or_word(app, "--epsilon", epsilon, "auto", 0.0, 1e300);
+  add_number_or_word(app, "--crease-angle", crease, "auto", 0.0, 180.0);
+  add_number(app, "--max-radius", max_radius, 0.0, 1e300);
+  add_whole(app, "--samples", samples, 1, 1ll << 40);
+  add_number(app, "--density", density, 0.0, 1e300);
+  add_whole(app, "--seed", seed, 0, 1ll << 62);
+  add_whole(app, "--neighbors", k, 3, 64);
+  app.add_flag("--quiet", quiet);
+  add_positionals(app, inputs);
+  if (!parse_cli(app, args)) return 0;
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
   if (!output) throw UsageError("-o OUT.ply is required");
+  CoverParams cover;
+  cover.max_radius = max_radius.value_or(0.0);
+  if (k) cover.neighbors = int(*k);
+  MeshSampling sampling;
+  sampling.samples = std::uint64_t(samples.value_or(0));
+  sampling.density = density.value_or(0.0);
+  sampling.seed = std::uint64_t(seed.value_or(1));
   if (sampling.samples == 0 && sampling.density == 0.0) sampling.samples = 100000;
 
   const LoadedSamples in = load_samples(inputs[0], sampling, k ? int(*k) : 0, quiet);

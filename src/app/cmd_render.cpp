@@ -98,25 +98,29 @@ void write_surface_outputs(const render::RenderTarget& target, const std::option
   }
 }
 
-int cmd_render(Args& args) {
-  if (args.help()) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  const auto output = args.value("output", "-o");
-  RenderOptions view = parse_render_options(args);
-  const auto stats_path = args.value("stats");
-  const auto depth_path = args.value("depth");
-  const auto normals_path = args.value("normals");
+int cmd_render(const Arguments& args) {
+  CLI::App app("phongsplat render", "render");
+  setup_cli(app, kHelp);
+  std::optional<std::string> output, stats_path, depth_path, normals_path;
+  RenderOptions view;
   StoreRenderJob job;
-  bool stream_given = false;
-  job.stream = parse_stream_options(args, &stream_given);
-  job.camera_path = args.value("camera-path");
-  job.frames_dir = args.value("frames");
-  job.orbit_frames = args.integer("orbit-frames", 1, 1000000).value_or(0);
-  const auto max_frames = args.integer("max-frames", 1, 1ll << 40);
+  std::optional<long long> orbit_frames, max_frames;
+  std::vector<std::string> inputs;
+  add_text(app, "-o,--output", output, "FILE.png");
+  add_render_options(app, view);
+  add_text(app, "--stats", stats_path);
+  add_text(app, "--depth", depth_path, "FILE.pfm");
+  add_text(app, "--normals", normals_path, "FILE.png");
+  const std::vector<CLI::Option*> stream_options = add_stream_options(app, job.stream);
+  add_text(app, "--camera-path", job.camera_path, "FILE.json");
+  add_text(app, "--frames", job.frames_dir, "DIR");
+  add_whole(app, "--orbit-frames", orbit_frames, 1, 1000000);
+  add_whole(app, "--max-frames", max_frames, 1, 1ll << 40);
+  add_positionals(app, inputs);
+  if (!parse_cli(app, args)) return 0;
+  const bool stream_given = any_given(stream_options);
+  job.orbit_frames = orbit_frames.value_or(0);
   job.max_frames = max_frames.value_or(job.max_frames);
-  const auto inputs = args.finish();
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
   if (depth_path && depth_path->size() > 4 && depth_path->substr(depth_path->size() - 4) == ".exr")
     throw UsageError("--depth: EXR is not supported, write .pfm");

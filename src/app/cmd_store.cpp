@@ -9,10 +9,12 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <cstdio>
+#include <stdexcept>
 #include <unistd.h>
 
 namespace ps::app {
@@ -52,78 +54,84 @@ constexpr const char* kBuildHelp =
     "--exterior is the build's points/exterior.bin (docs/FORMAT.md): the outside of the whole input, which\n"
     "orients estimated normals the same way in every chunk (without it, each chunk guesses its own).\n";
 
-std::uint64_t parse_size(const std::string& s) {
-  std::size_t used = 0;
+/// --memory: a number with an optional unit K, M, G (or k, m, g, KiB, MiB, GiB: powers of 1024), 16M..1024T.
+std::uint64_t parse_memory(const std::string& s) {
   double v = 0.0;
-  try {
-    v = std::stod(s, &used);
-  } catch (...) {
-    throw UsageError("--memory: expected a size like 512M or 2G, got '" + s + "'");
-  }
-  const std::string unit = s.substr(used);
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (ec != std::errc() || end == s.data()) throw std::invalid_argument("expected a size like 512M or 2G, got '" + s + "'");
+  const std::string unit(end, s.data() + s.size());
   double mult = 1.0;
   if (unit == "K" || unit == "k" || unit == "KiB") mult = 1024.0;
   else if (unit == "M" || unit == "m" || unit == "MiB") mult = 1024.0 * 1024.0;
   else if (unit == "G" || unit == "g" || unit == "GiB") mult = 1024.0 * 1024.0 * 1024.0;
-  else if (!unit.empty()) throw UsageError("--memory: unknown unit '" + unit + "' (K, M or G)");
-  if (!(v > 0.0) || v * mult < 16.0 * 1024 * 1024) throw UsageError("--memory: at least 16M");
-  if (!(v * mult <= 1024.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0)) throw UsageError("--memory: at most 1024T");
+  else if (!unit.empty()) throw std::invalid_argument("unknown unit '" + unit + "' in '" + s + "' (K, M or G)");
+  if (!(v > 0.0) || v * mult < 16.0 * 1024 * 1024) throw std::invalid_argument("at least 16M, got '" + s + "'");
+  if (!(v * mult <= 1024.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0)) throw std::invalid_argument("at most 1024T, got '" + s + "'");
   return std::uint64_t(v * mult);
 }
 
-}  // namespace
-
-namespace {
-
-std::vector<double> csv_numbers(const std::string& name, const std::string& text, std::size_t count) {
-  std::vector<double> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t end = std::min(text.find(',', start), text.size());
-    try {
-      out.push_back(std::stod(text.substr(start, end - start)));
-    } catch (...) {
-      throw UsageError("--" + name + ": cannot read '" + text + "'");
-    }
-    start = end + 1;
+/// --key L,X,Y,Z: whole L in 0..max_level and 0 <= X,Y,Z < 2^L.
+NodeKey parse_key(const std::string& text) {
+  const int max_level = LodParams{}.max_level;
+  const std::string expected = "expected L,X,Y,Z with whole L in 0.." + std::to_string(max_level) +
+                               " and 0 <= X,Y,Z < 2^L, got '" + text + "'";
+  std::vector<double> k;
+  try {
+    k = parse_numbers(text, ',', 4);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument(expected);
   }
-  if (out.size() != count) throw UsageError("--" + name + ": expected " + std::to_string(count) + " numbers");
-  return out;
+  bool ok = k[0] == std::floor(k[0]) && k[0] >= 0 && k[0] <= max_level;
+  const double cells = std::ldexp(1.0, int(std::clamp(k[0], 0.0, 30.0)));
+  for (int i = 1; i < 4; ++i) ok = ok && k[i] == std::floor(k[i]) && k[i] >= 0 && k[i] < cells;
+  if (!ok) throw std::invalid_argument(expected);
+  return NodeKey{std::uint8_t(k[0]), std::uint32_t(k[1]), std::uint32_t(k[2]), std::uint32_t(k[3])};
 }
 
-int build_one_chunk(Args& args, const std::string& raw) {
-  const auto key = args.value("key"), cube = args.value("cube"), output = args.value("output", "-o");
-  const auto epsilon = args.number("epsilon", 0.0, 1e300);
-  const auto halo = args.value("halo");
-  const auto exterior_path = args.value("exterior");
-  const int leaf_level = int(args.integer("leaf-level", 0, LodParams{}.max_level).value_or(0));
-  const std::uint64_t memory = parse_size(args.value_or("memory", "1G"));
-  if (!key || !cube || !output || !epsilon) throw UsageError("--chunk needs --key, --cube, --epsilon and -o");
-  if (!(*epsilon > 0.0)) throw UsageError("--epsilon must be positive");
-  (void)args.finish();
-  const auto k = csv_numbers("key", *key, 4);
-  const auto c = csv_numbers("cube", *cube, 4);
-  const double cells = std::ldexp(1.0, int(std::clamp(k[0], 0.0, 30.0)));
-  bool key_ok = k[0] == std::floor(k[0]) && k[0] >= 0 && k[0] <= LodParams{}.max_level;
-  for (int i = 1; i < 4; ++i) key_ok = key_ok && k[i] == std::floor(k[i]) && k[i] >= 0 && k[i] < cells;
-  if (!key_ok) throw UsageError("--key: expected L,X,Y,Z with whole L in 0.." + std::to_string(LodParams{}.max_level) +
-                                " and 0 <= X,Y,Z < 2^L");
-  if (!(c[3] > 0.0) || !std::isfinite(c[0] + c[1] + c[2] + c[3])) throw UsageError("--cube: finite origin, size > 0");
-  const NodeKey node{std::uint8_t(k[0]), std::uint32_t(k[1]), std::uint32_t(k[2]), std::uint32_t(k[3])};
+/// --cube OX,OY,OZ,SIZE: finite, SIZE > 0.
+std::vector<double> parse_cube(const std::string& text) {
+  std::vector<double> c = parse_numbers(text, ',', 4);
+  if (!(c[3] > 0.0)) throw std::invalid_argument("expected a finite origin and SIZE > 0, got '" + text + "'");
+  return c;
+}
+
+/// The options of `build` and of `build --chunk`; which apply depends on --chunk.
+struct BuildArgs {
+  std::optional<std::string> chunk, output, halo, exterior;
+  std::optional<std::uint64_t> memory;
+  std::optional<long long> threads, samples, leaf_level;
+  std::optional<double> epsilon, crease;
+  std::optional<NodeKey> key;
+  std::optional<std::vector<double>> cube;
+  bool resume = false, force = false, quiet = false;
+  std::vector<std::string> inputs;
+  std::vector<CLI::Option*> build_only, chunk_only;  ///< for "does not apply" errors
+};
+
+int build_one_chunk(const BuildArgs& a) {
+  for (const CLI::Option* o : a.build_only)
+    if (o->count()) throw UsageError(o->get_name() + " does not apply to --chunk");
+  if (!a.inputs.empty()) throw UsageError("--chunk takes no INPUT, got '" + a.inputs[0] + "'");
+  if (!a.key || !a.cube || !a.output || !a.epsilon) throw UsageError("--chunk needs --key, --cube, --epsilon and -o");
+  if (!(*a.epsilon > 0.0)) throw UsageError("--epsilon must be positive");
+  const std::uint64_t memory = a.memory.value_or(1ull << 30);
+  const NodeKey node = *a.key;
+  const std::vector<double>& c = *a.cube;
   // The raw records are in the cube's own frame (positions minus OX,OY,OZ), as the full build writes them.
   const StoreCube store_cube{glm::dvec3(0.0), c[3]};
   LodParams lod;
-  lod.epsilon = *epsilon;
+  lod.epsilon = *a.epsilon;
   lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_capacity(memory));  // as build_store does
-  lod.leaf_level = leaf_level;
+  lod.leaf_level = int(a.leaf_level.value_or(0));
   auto load = [](const std::string& path) {
     const std::vector<std::uint8_t> bytes = read_file_bytes(path);
     return decode_raw_points(bytes.data(), bytes.size());
   };
   const ExteriorGrid exterior =
-      exterior_path ? ExteriorGrid::decode(read_file_bytes(*exterior_path), *exterior_path) : ExteriorGrid{};
-  const ChunkResult r = build_chunk(load(raw), halo ? load(*halo) : PointSet{}, node, store_cube, lod, 1, exterior);
-  const std::filesystem::path out(*output);
+      a.exterior ? ExteriorGrid::decode(read_file_bytes(*a.exterior), *a.exterior) : ExteriorGrid{};
+  const ChunkResult r =
+      build_chunk(load(*a.chunk), a.halo ? load(*a.halo) : PointSet{}, node, store_cube, lod, 1, exterior);
+  const std::filesystem::path out(*a.output);
   write_chunk_result(out.parent_path().empty() ? "." : out.parent_path().string(), out.filename().string(), r);
   nlohmann::ordered_json line;
   line["chunk"] = node.name();
@@ -135,27 +143,41 @@ int build_one_chunk(Args& args, const std::string& raw) {
 
 }  // namespace
 
-int cmd_build(Args& args) {
-  if (args.help()) {
-    std::fputs(kBuildHelp, stdout);
-    return 0;
-  }
-  if (const auto raw = args.value("chunk")) return build_one_chunk(args, *raw);
+int cmd_build(const Arguments& args) {
+  CLI::App app("phongsplat build", "build");
+  setup_cli(app, kBuildHelp);
+  BuildArgs a;
+  add_text(app, "--chunk", a.chunk, "RAW");
+  add_text(app, "-o,--output", a.output, "STORE");
+  add_parsed(app, "--memory", a.memory, parse_memory, "SIZE");
+  add_number_or_word(app, "--epsilon", a.epsilon, "auto", 0.0, 1e300);
+  a.build_only = {add_whole(app, "--threads", a.threads, 1, 1024),
+                  add_number_or_word(app, "--crease-angle", a.crease, "auto", 0.0, 180.0),
+                  app.add_flag("--resume", a.resume), app.add_flag("--force", a.force),
+                  add_whole(app, "--samples", a.samples, 1, 1ll << 40), app.add_flag("--quiet", a.quiet)};
+  a.chunk_only = {add_parsed(app, "--key", a.key, parse_key, "L,X,Y,Z"),
+                  add_parsed(app, "--cube", a.cube, parse_cube, "OX,OY,OZ,SIZE"),
+                  add_text(app, "--halo", a.halo, "RAW"), add_text(app, "--exterior", a.exterior),
+                  add_whole(app, "--leaf-level", a.leaf_level, 0, LodParams{}.max_level)};
+  add_positionals(app, a.inputs);
+  if (!parse_cli(app, args)) return 0;
+  if (a.chunk) return build_one_chunk(a);
+  for (const CLI::Option* o : a.chunk_only)
+    if (o->count()) throw UsageError(o->get_name() + " goes with --chunk");
   BuildOptions o;
-  const auto output = args.value("output", "-o");
-  if (const auto m = args.value("memory")) o.memory_bytes = parse_size(*m);
-  o.threads = int(args.integer("threads", 1, 1024).value_or(0));
-  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300);
+  if (a.memory) o.memory_bytes = *a.memory;
+  o.threads = int(a.threads.value_or(0));
+  o.epsilon = a.epsilon;
   if (o.epsilon && !(*o.epsilon > 0.0)) throw UsageError("--epsilon must be positive");
-  o.crease_angle_deg = args.number_or_word("crease-angle", "auto", 0.0, 180.0);
-  o.resume = args.flag("resume");
-  o.force = args.flag("force");
-  o.sampling.samples = std::uint64_t(args.integer("samples", 1, 1ll << 40).value_or(100000));
-  const bool quiet = args.flag("quiet");
-  o.inputs = args.finish();
+  o.crease_angle_deg = a.crease;
+  o.resume = a.resume;
+  o.force = a.force;
+  o.sampling.samples = std::uint64_t(a.samples.value_or(100000));
+  const bool quiet = a.quiet;
+  o.inputs = a.inputs;
   if (o.inputs.empty()) throw UsageError("expected at least one INPUT");
-  if (!output) throw UsageError("-o STORE is required");
-  o.output = *output;
+  if (!a.output) throw UsageError("-o STORE is required");
+  o.output = *a.output;
 
   const bool tty = !quiet && isatty(STDERR_FILENO);
   auto start = std::chrono::steady_clock::now();
@@ -210,13 +232,13 @@ int cmd_build(Args& args) {
   return 0;
 }
 
-int cmd_info(Args& args) {
-  if (args.help()) {
-    std::fputs("usage: phongsplat info STORE\n\nPrints levels, nodes and splats per level, bytes per splat, bounds "
-               "and build parameters of a store (JSON).\n", stdout);
-    return 0;
-  }
-  const auto in = args.finish();
+int cmd_info(const Arguments& args) {
+  CLI::App app("phongsplat info", "info");
+  setup_cli(app, "usage: phongsplat info STORE\n\nPrints levels, nodes and splats per level, bytes per splat, bounds "
+                 "and build parameters of a store (JSON).\n");
+  std::vector<std::string> in;
+  add_positionals(app, in, "STORE");
+  if (!parse_cli(app, args)) return 0;
   if (in.size() != 1) throw UsageError("expected exactly one STORE");
   const Store store(in[0]);
   std::vector<LevelSummary> levels(std::size_t(store.depth()) + 1);
@@ -255,28 +277,31 @@ int cmd_info(Args& args) {
   return 0;
 }
 
-int cmd_export(Args& args) {
-  if (args.help()) {
-    std::fputs("usage: phongsplat export STORE --level L -o OUT.ply\n\nWrites the cut at depth L (the nodes at "
-               "depth L plus the leaves above it, a complete surface) as a splat PLY; --level finest writes all "
-               "leaves.\n", stdout);
-    return 0;
-  }
-  const auto output = args.value("output", "-o");
-  const std::string level = args.value_or("level", "finest");
-  const auto in = args.finish();
+int cmd_export(const Arguments& args) {
+  CLI::App app("phongsplat export", "export");
+  setup_cli(app, "usage: phongsplat export STORE --level L -o OUT.ply\n\nWrites the cut at depth L (the nodes at "
+                 "depth L plus the leaves above it, a complete surface) as a splat PLY; --level finest writes all "
+                 "leaves.\n");
+  std::optional<std::string> output;
+  std::string level = "finest";
+  int l = -1;  // finest
+  std::vector<std::string> in;
+  add_text(app, "-o,--output", output, "OUT.ply");
+  add_value(app, "--level", [](const std::string& t) {
+    if (t == "finest") return -1;
+    try {
+      return int(parse_whole(t, 0, 1 << 20));
+    } catch (const std::invalid_argument&) {
+      throw std::invalid_argument("expected a depth or 'finest', got '" + t + "'");
+    }
+  }, [&](int v) { l = v; }, "L|finest");
+  add_positionals(app, in, "STORE");
+  if (!parse_cli(app, args)) return 0;
   if (in.size() != 1) throw UsageError("expected exactly one STORE");
   if (!output) throw UsageError("-o OUT.ply is required");
+  if (l >= 0) level = std::to_string(l);
   const Store store(in[0]);
-  int l = -1;
-  if (level != "finest") {
-    try {
-      l = std::stoi(level);
-    } catch (...) {
-      throw UsageError("--level: expected a depth or 'finest', got '" + level + "'");
-    }
-    if (l < 0 || l > store.depth()) throw UsageError("--level: the store's depths are 0.." + std::to_string(store.depth()));
-  }
+  if (l > store.depth()) throw UsageError("--level: the store's depths are 0.." + std::to_string(store.depth()));
   const std::vector<Splat> splats = store.read_cut(l);
   write_splat_ply(*output, splats);
   nlohmann::ordered_json line;

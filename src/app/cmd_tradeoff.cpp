@@ -100,62 +100,103 @@ struct Summary {  // one (mode, setting), averaged over the views
 
 using tradeoff_detail::number;
 
+std::vector<render::ShadingMode> parse_modes(const std::string& text) {
+  std::vector<render::ShadingMode> out;
+  for (const std::string& m : split(text, ',')) out.push_back(render::parse_shading_mode(m));
+  return out;
+}
+
+/// --epsilons: fractions of the diagonal in (0, 1), and auto, auto/N, auto*F (relative to the data-driven
+/// tolerance): the fractions and the factors.
+std::pair<std::vector<double>, std::vector<double>> parse_epsilons(const std::string& text) {
+  std::pair<std::vector<double>, std::vector<double>> out;
+  for (const std::string& e : split(text, ',')) {
+    if (e.rfind("auto", 0) == 0) {
+      double f = 1.0;
+      if (e.size() > 4) {
+        if (e[4] != '/' && e[4] != '*') throw std::invalid_argument("expected auto, auto/N or auto*F, got '" + e + "'");
+        try {
+          f = parse_number(e.substr(5), 1e-300, 1e300);
+        } catch (const std::invalid_argument&) {
+          throw std::invalid_argument("expected auto, auto/N or auto*F, got '" + e + "'");
+        }
+        if (e[4] == '/') f = 1.0 / f;
+      }
+      out.second.push_back(f);
+      continue;
+    }
+    double v = 0.0;
+    try {
+      v = parse_number(e, 0.0, 1.0);
+    } catch (const std::invalid_argument&) {
+      v = 0.0;
+    }
+    if (!(v > 0.0) || !(v < 1.0))
+      throw std::invalid_argument("expected fractions of the diagonal in (0, 1), got '" + e + "'");
+    out.first.push_back(v);
+  }
+  return out;
+}
+
+std::vector<double> parse_sse_list(const std::string& text) {
+  std::vector<double> out;
+  for (const std::string& v : split(text, ',')) {
+    double x = 0.0;
+    try {
+      x = parse_number(v, 0.0, 1e300);
+    } catch (const std::invalid_argument&) {
+    }
+    if (!(x > 0.0)) throw std::invalid_argument("expected pixels > 0, got '" + v + "'");
+    out.push_back(x);
+  }
+  return out;
+}
+
+std::vector<std::uint64_t> parse_budget_list(const std::string& text) {
+  std::vector<std::uint64_t> out;
+  for (const std::string& v : split(text, ',')) out.push_back(v == "none" ? 0 : parse_count(v));
+  return out;
+}
+
 }  // namespace
 
-int cmd_tradeoff(Args& args) {
-  if (args.help()) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
+int cmd_tradeoff(const Arguments& args) {
+  CLI::App app("phongsplat tradeoff", "tradeoff");
+  setup_cli(app, kHelp);
   TradeoffOptions o;
-  const auto output = args.value("output", "-o");
-  o.render = parse_render_options(args);
-  if (o.render.mesh_mode) throw UsageError("--mode is not an option of tradeoff: use --modes");
+  std::optional<std::string> output;
+  std::optional<std::vector<double>> sse_list;
+  std::optional<std::vector<std::uint64_t>> budget_list;
+  std::optional<long long> views, inset, repeat;
+  std::optional<double> reference_sse;
+  std::vector<std::string> inputs;
+  add_text(app, "-o,--output", output, "DIR");
+  add_render_options(app, o.render);
+  add_parsed(app, "--modes", o.modes, parse_modes, "LIST");
+  add_value(app, "--epsilons", parse_epsilons, [&o](const std::pair<std::vector<double>, std::vector<double>>& e) {
+    o.epsilons = e.first, o.auto_factors = e.second;
+  }, "LIST");
+  add_value(app, "--reference", [](const std::string& t) {
+    if (t != "mesh" && t != "finest") throw std::invalid_argument("expected mesh or finest, got '" + t + "'");
+    return t == "mesh";
+  }, [&o](bool mesh) { o.mesh_reference = mesh; }, "R");
+  add_whole(app, "--views", views, 1, 64);
+  add_whole(app, "--inset", inset, 0, 32);
+  add_whole(app, "--repeat", repeat, 1, 100);
+  add_number_or_word(app, "--crease-angle", o.crease_angle_deg, "auto", 0.0, 180.0);
+  add_parsed(app, "--reference-input", o.reference_input, [](const std::string& t) { return t; }, "FILE");
+  add_parsed(app, "--sse", sse_list, parse_sse_list, "LIST");
+  add_parsed(app, "--budgets", budget_list, parse_budget_list, "LIST");
+  add_number(app, "--reference-sse", reference_sse, 0.01, 100.0);
+  add_positionals(app, inputs);
+  if (!parse_cli(app, args)) return 0;
+  if (app.get_option("--mode")->count()) throw UsageError("--mode is not an option of tradeoff: use --modes");
   if (!o.render.size_given) o.render.width = o.render.height = 400;
   if (!o.render.samples_given) o.render.sampling.samples = 400000;
-  if (const auto modes = args.value("modes")) {
-    o.modes.clear();
-    for (const std::string& m : split(*modes, ',')) {
-      try {
-        o.modes.push_back(render::parse_shading_mode(m));
-      } catch (const std::invalid_argument& e) {
-        throw UsageError(std::string("--modes: ") + e.what());
-      }
-    }
-  }
-  if (const auto eps = args.value("epsilons")) {
-    o.epsilons.clear();
-    for (const std::string& e : split(*eps, ',')) {
-      char* end = nullptr;
-      if (e.rfind("auto", 0) == 0) {  // auto, auto/N, auto*F: relative to the data-driven tolerance
-        double f = 1.0;
-        if (e.size() > 4) {
-          f = std::strtod(e.c_str() + 5, &end);
-          if ((e[4] != '/' && e[4] != '*') || *end || !(f > 0.0) || !std::isfinite(f))
-            throw UsageError("--epsilons: expected auto, auto/N or auto*F, got '" + e + "'");
-          if (e[4] == '/') f = 1.0 / f;
-        }
-        o.auto_factors.push_back(f);
-        continue;
-      }
-      const double v = std::strtod(e.c_str(), &end);
-      if (e.empty() || *end || !(v > 0.0) || !(v < 1.0))
-        throw UsageError("--epsilons: expected fractions of the diagonal in (0, 1), got '" + e + "'");
-      o.epsilons.push_back(v);
-    }
-  }
-  const std::string reference = args.value_or("reference", "mesh");
-  if (reference != "mesh" && reference != "finest") throw UsageError("--reference: mesh or finest");
-  o.mesh_reference = reference == "mesh";
-  o.views = int(args.integer("views", 1, 64).value_or(o.views));
-  o.inset = int(args.integer("inset", 0, 32).value_or(o.inset));
-  o.repeat = int(args.integer("repeat", 1, 100).value_or(o.repeat));
-  o.crease_angle_deg = args.number_or_word("crease-angle", "auto", 0.0, 180.0);
+  o.views = int(views.value_or(o.views));
+  o.inset = int(inset.value_or(o.inset));
+  o.repeat = int(repeat.value_or(o.repeat));
   o.quiet = o.render.quiet;
-  o.reference_input = args.value_or("reference-input", "");
-  const auto sse_list = args.value("sse"), budget_list = args.value("budgets");
-  const double reference_sse = args.number("reference-sse", 0.01, 100.0).value_or(0.1);
-  const auto inputs = args.finish();
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
   if (!output) throw UsageError("-o REPORT_DIR is required");
   const bool store = is_store(inputs[0]);
@@ -168,25 +209,12 @@ int cmd_tradeoff(Args& args) {
   auto say = [&](const std::string& line) {
     if (!o.quiet) std::fprintf(stderr, "tradeoff: %s\n", line.c_str());
   };
-  std::vector<double> sse = {4.0, 2.0, 1.0, 0.5};
-  std::vector<std::uint64_t> budgets = {0};
-  if (sse_list) {
-    sse.clear();
-    for (const std::string& v : split(*sse_list, ',')) {
-      char* end = nullptr;
-      const double x = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end || !(x > 0.0) || !std::isfinite(x)) throw UsageError("--sse: expected pixels > 0, got '" + v + "'");
-      sse.push_back(x);
-    }
-    std::sort(sse.rbegin(), sse.rend());
-  }
-  if (budget_list) {
-    budgets.clear();
-    for (const std::string& v : split(*budget_list, ',')) budgets.push_back(v == "none" ? 0 : parse_count("budgets", v));
-  }
+  std::vector<double> sse = sse_list.value_or(std::vector<double>{4.0, 2.0, 1.0, 0.5});
+  std::sort(sse.rbegin(), sse.rend());
+  const std::vector<std::uint64_t> budgets = budget_list.value_or(std::vector<std::uint64_t>{0});
   namespace fs = std::filesystem;
   fs::create_directories(*output);  // first: a folder that cannot be made fails before the sweep, not after
-  const TradeoffResult r = store ? run_store_tradeoff(inputs[0], o, sse, budgets, reference_sse, say)
+  const TradeoffResult r = store ? run_store_tradeoff(inputs[0], o, sse, budgets, reference_sse.value_or(0.1), say)
                                  : run_tradeoff(inputs[0], o, say);
   const std::string dir = *output;
 

@@ -11,26 +11,26 @@
 
 namespace ps::app {
 
-int cmd_verify(Args& args) {
-  if (args.help()) {
-    std::fputs(
-        "usage: phongsplat verify STORE [--json] [--quiet]\n"
-        "\n"
-        "Checks a store without trusting it: meta.json and the hierarchy (order, parents, child masks, finite\n"
-        "errors and bounds, octant counts, payload files and extents), every payload's CRC-32 and decoded\n"
-        "splats (finite, sorted by octant as the record counts them, ellipses inside the record's bounds), and\n"
-        "the occupancy grid (each active voxel names a leaf whose cell holds it). Lists every damaged node.\n"
-        "\n"
-        "  --json   print the report as one JSON object on stdout\n"
-        "  --quiet  no progress on stderr\n"
-        "\n"
-        "Exit status: 0 intact, 1 damaged or unreadable, 2 usage error.\n",
-        stdout);
-    return 0;
-  }
-  const bool json = args.flag("json");
-  const bool quiet = args.flag("quiet");
-  const auto in = args.finish();
+int cmd_verify(const Arguments& args) {
+  CLI::App app("phongsplat verify", "verify");
+  setup_cli(app,
+            "usage: phongsplat verify STORE [--json] [--quiet]\n"
+            "\n"
+            "Checks a store without trusting it: meta.json and the hierarchy (order, parents, child masks, finite\n"
+            "errors and bounds, octant counts, payload files and extents), every payload's CRC-32 and decoded\n"
+            "splats (finite, sorted by octant as the record counts them, ellipses inside the record's bounds), and\n"
+            "the occupancy grid (each active voxel names a leaf whose cell holds it). Lists every damaged node.\n"
+            "\n"
+            "  --json   print the report as one JSON object on stdout\n"
+            "  --quiet  no progress on stderr\n"
+            "\n"
+            "Exit status: 0 intact, 1 damaged or unreadable, 2 usage error.\n");
+  bool json = false, quiet = false;
+  std::vector<std::string> in;
+  app.add_flag("--json", json);
+  app.add_flag("--quiet", quiet);
+  add_positionals(app, in, "STORE");
+  if (!parse_cli(app, args)) return 0;
   if (in.size() != 1) throw UsageError("expected exactly one STORE");
   std::mutex mutex;
   const VerifyReport r = verify_store(in[0], [&](std::size_t done, std::size_t total) {

@@ -247,21 +247,26 @@ void save_png(const std::string& path, const render::RenderTarget& target, bool 
 
 }  // namespace
 
-int cmd_view(Args& args) {
-  if (args.help()) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
-  RenderOptions options = parse_render_options(args);
-  bool stream_given = false;
-  const stream::StreamConfig stream_config = parse_stream_options(args, &stream_given);
-  const auto screenshot_path = args.value("screenshot");
-  const auto screenshot_dir = args.value("screenshot-dir");
-  const auto camera_path = args.value("camera-path");
-  const auto frames = args.integer("frames", 1, 1ll << 40);
-  const bool no_hud = args.flag("no-hud");
-  const auto stats_path = args.value("stats");
-  const auto inputs = args.finish();
+int cmd_view(const Arguments& args) {
+  CLI::App app("phongsplat view", "view");
+  setup_cli(app, kHelp);
+  RenderOptions options;
+  stream::StreamConfig stream_config;
+  std::optional<std::string> screenshot_path, screenshot_dir, camera_path, stats_path;
+  std::optional<long long> frames;
+  bool no_hud = false;
+  std::vector<std::string> inputs;
+  add_render_options(app, options);
+  const std::vector<CLI::Option*> stream_options = add_stream_options(app, stream_config);
+  add_text(app, "--screenshot", screenshot_path, "FILE.png");
+  add_text(app, "--screenshot-dir", screenshot_dir, "DIR");
+  add_text(app, "--camera-path", camera_path, "PATH.json");
+  add_whole(app, "--frames", frames, 1, 1ll << 40);
+  app.add_flag("--no-hud", no_hud);
+  add_text(app, "--stats", stats_path, "FILE.csv");
+  add_positionals(app, inputs);
+  if (!parse_cli(app, args)) return 0;
+  const bool stream_given = any_given(stream_options);
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
   if (screenshot_dir && !camera_path) throw UsageError("--screenshot-dir DIR goes with --camera-path");
   if (camera_path && frames) throw UsageError("--camera-path replays the whole path; --frames does not apply");

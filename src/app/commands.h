@@ -1,18 +1,25 @@
-// The phongsplat subcommands. Each takes its arguments (without the program and command names), returns
-// the process exit status, and may throw UsageError (status 2) or any std::exception (status 1).
+// The phongsplat subcommands. Each takes its arguments (without the program and command names), parses
+// them with its own CLI::App (app/cli.h: --help prints the command's text on stdout and returns 0;
+// unknown, repeated and malformed options are UsageErrors), returns the process exit status, and may
+// throw UsageError (status 2) or any std::exception (status 1).
 #pragma once
 
-#include "app/args.h"
+#include "app/cli.h"
+
+#include <string>
+#include <vector>
 
 namespace ps::app {
 
-int cmd_fit(Args& args);
-int cmd_render(Args& args);
-int cmd_build(Args& args);
-int cmd_info(Args& args);
-int cmd_export(Args& args);
-int cmd_view(Args& args);
-int cmd_tradeoff(Args& args);
-int cmd_verify(Args& args);
+using Arguments = std::vector<std::string>;
+
+int cmd_fit(const Arguments& args);
+int cmd_render(const Arguments& args);
+int cmd_build(const Arguments& args);
+int cmd_info(const Arguments& args);
+int cmd_export(const Arguments& args);
+int cmd_view(const Arguments& args);
+int cmd_tradeoff(const Arguments& args);
+int cmd_verify(const Arguments& args);
 
 }  // namespace ps::app

@@ -27,16 +27,13 @@ constexpr const char* kUsage =
     "\n"
     "Every command takes --help. Exit status: 0 success, 1 failure (bad input, I/O), 2 usage error.\n";
 
-using Command = int (*)(ps::app::Args&);
+using Command = int (*)(const ps::app::Arguments&);
 
 const std::map<std::string, Command>& commands() {
   static const std::map<std::string, Command> table = {
-      {"fit", ps::app::cmd_fit}, {"render", ps::app::cmd_render},
-                                                               {"build", ps::app::cmd_build},
-                                                               {"info", ps::app::cmd_info},
-                                                               {"export", ps::app::cmd_export}, {"view", ps::app::cmd_view},
-                                                               {"tradeoff", ps::app::cmd_tradeoff},
-                                                               {"verify", ps::app::cmd_verify}};
+      {"fit", ps::app::cmd_fit},         {"render", ps::app::cmd_render},     {"build", ps::app::cmd_build},
+      {"info", ps::app::cmd_info},       {"export", ps::app::cmd_export},     {"view", ps::app::cmd_view},
+      {"tradeoff", ps::app::cmd_tradeoff}, {"verify", ps::app::cmd_verify}};
   return table;
 }
 
@@ -60,8 +57,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    ps::app::Args args(rest);
-    return it->second(args);
+    return it->second(rest);
   } catch (const ps::app::UsageError& e) {
     std::fprintf(stderr, "phongsplat %s: %s (see phongsplat %s --help)\n", name.c_str(), e.what(), name.c_str());
     return 2;

@@ -1,80 +1,73 @@
 #include "app/render_options.h"
 
-#include <charconv>
+#include "app/cli.h"
+
 #include <cmath>
-#include <sstream>
+#include <optional>
+#include <tuple>
 #include <stdexcept>
 #include <vector>
 
 namespace ps::app {
-namespace {
 
-std::vector<double> numbers(const std::string& name, const std::string& text, char sep, std::size_t count) {
-  std::vector<double> out;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t end = std::min(text.find(sep, start), text.size());
-    double v = 0.0;
-    const auto [p, ec] = std::from_chars(text.data() + start, text.data() + end, v);
-    if (ec != std::errc() || p != text.data() + end || !std::isfinite(v))
-      throw UsageError("--" + name + ": cannot read '" + text + "'");
-    out.push_back(v);
-    start = end + 1;
+std::pair<int, int> parse_image_size(const std::string& text) {
+  const std::string what = "expected WxH with whole numbers in 1..16384, got '" + text + "'";
+  std::vector<double> v;
+  try {
+    v = parse_numbers(text, 'x', 2);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument(what);
   }
-  if (out.size() != count) throw UsageError("--" + name + ": expected " + std::to_string(count) + " values, got '" + text + "'");
-  return out;
+  if (v[0] < 1 || v[1] < 1 || v[0] > 16384 || v[1] > 16384 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
+    throw std::invalid_argument(what);
+  return {int(v[0]), int(v[1])};
 }
 
-}  // namespace
-
-RenderOptions parse_render_options(Args& args) {
-  RenderOptions o;
-  if (const auto size = args.value("size")) {
-    const auto v = numbers("size", *size, 'x', 2);
-    if (v[0] < 1 || v[1] < 1 || v[0] > 16384 || v[1] > 16384 || v[0] != std::floor(v[0]) || v[1] != std::floor(v[1]))
-      throw UsageError("--size: expected WxH with whole numbers in 1..16384, got '" + *size + "'");
-    o.width = int(v[0]), o.height = int(v[1]);
+void add_render_options(CLI::App& app, RenderOptions& o) {
+  add_value(app, "--size", parse_image_size, [&o](std::pair<int, int> size) {
+    std::tie(o.width, o.height) = size;
     o.size_given = true;
-  }
-  if (const auto view = args.value("view")) {
-    const auto v = numbers("view", *view, ',', 2);
-    o.azimuth = v[0], o.elevation = v[1];
-  }
-  if (const auto up = args.value("up")) {
+  }, "WxH");
+  add_value(app, "--view", [](const std::string& t) { return parse_numbers(t, ',', 2); },
+            [&o](const std::vector<double>& v) { o.azimuth = v[0], o.elevation = v[1]; }, "AZ,EL");
+  add_parsed(app, "--up", o.up, [](const std::string& t) {
     static const std::pair<const char*, glm::dvec3> axes[] = {{"x", {1, 0, 0}},  {"y", {0, 1, 0}},  {"z", {0, 0, 1}},
                                                               {"-x", {-1, 0, 0}}, {"-y", {0, -1, 0}}, {"-z", {0, 0, -1}}};
-    bool found = false;
     for (const auto& [name, axis] : axes)
-      if (*up == name) o.up = axis, found = true;
-    if (!found) throw UsageError("--up: expected x, y, z, -x, -y or -z, got '" + *up + "'");
-  }
-  o.fov = args.number("fov", 1.0, 170.0).value_or(o.fov);
-  if (const auto cam = args.value("camera")) o.camera = render::read_camera_json(*cam);
-  if (const auto bg = args.value("background")) {
-    const auto v = numbers("background", *bg, ',', 3);
+      if (t == name) return axis;
+    throw std::invalid_argument("expected x, y, z, -x, -y or -z, got '" + t + "'");
+  }, "AXIS");
+  add_parsed(app, "--fov", o.fov, [](const std::string& t) { return parse_number(t, 1.0, 170.0); }, "DEG");
+  // Read while parsing, as before: a camera file that cannot be read is bad input (status 1).
+  add_value(app, "--camera", [](const std::string& t) { return t; },
+            [&o](const std::string& path) { o.camera = render::read_camera_json(path); }, "FILE.json");
+  add_value(app, "--background", [](const std::string& t) {
+    const std::vector<double> v = parse_numbers(t, ',', 3);
     for (double c : v)
-      if (c < 0.0 || c > 1.0) throw UsageError("--background: components must lie in [0, 1]");
-    o.settings.background = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
-  }
-  const std::string mode = args.value_or("mode", "phong");
-  o.mesh_mode = mode == "mesh";
-  if (!o.mesh_mode) {
+      if (c < 0.0 || c > 1.0) throw std::invalid_argument("components must lie in [0, 1], got '" + t + "'");
+    return glm::vec3(float(v[0]), float(v[1]), float(v[2]));
+  }, [&o](glm::vec3 c) { o.settings.background = c; }, "R,G,B");
+  add_value(app, "--mode", [](const std::string& t) -> std::optional<render::ShadingMode> {
+    if (t == "mesh") return std::nullopt;
     try {
-      o.settings.mode = render::parse_shading_mode(mode);
+      return render::parse_shading_mode(t);
     } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--mode: ") + e.what() + " or mesh");
+      throw std::invalid_argument(std::string(e.what()) + " or mesh");
     }
-  }
-  o.epsilon = args.number_or_word("epsilon", "auto", 0.0, 1e300);
-  const auto samples = args.integer("samples", 1, 1ll << 40);
-  o.samples_given = samples.has_value();
-  o.sampling.samples = std::uint64_t(samples.value_or(100000));
-  o.quiet = args.flag("quiet");
-  o.settings.cull_backfaces = args.flag("cull");
-  o.settings.visibility_offset = float(args.number("blend-depth", 0.0, 10.0).value_or(o.settings.visibility_offset));
-  o.settings.early_depth_test = !args.flag("late-depth-test");
-  o.settings.gaussian_sigma = float(args.number("sigma", 0.05, 10.0).value_or(o.settings.gaussian_sigma));
-  return o;
+  }, [&o](std::optional<render::ShadingMode> m) {
+    o.mesh_mode = !m;
+    if (m) o.settings.mode = *m;
+  }, "M");
+  add_number_or_word(app, "--epsilon", o.epsilon, "auto", 0.0, 1e300);
+  add_value(app, "--samples", [](const std::string& t) { return std::uint64_t(parse_whole(t, 1, 1ll << 40)); },
+            [&o](std::uint64_t n) { o.sampling.samples = n, o.samples_given = true; }, "N");
+  app.add_flag("--quiet", o.quiet);
+  app.add_flag("--cull", o.settings.cull_backfaces);
+  add_parsed(app, "--blend-depth", o.settings.visibility_offset,
+             [](const std::string& t) { return float(parse_number(t, 0.0, 10.0)); }, "F");
+  app.add_flag_callback("--late-depth-test", [&o] { o.settings.early_depth_test = false; });
+  add_parsed(app, "--sigma", o.settings.gaussian_sigma,
+             [](const std::string& t) { return float(parse_number(t, 0.05, 10.0)); }, "S");
 }
 
 render::Camera make_camera(const RenderOptions& o, const Bounds& bounds) {

@@ -1,13 +1,19 @@
 // Camera, size and look options shared by `render` and `view`.
 #pragma once
 
-#include "app/args.h"
+#include "app/usage_error.h"
 #include "render/camera.h"
 #include "io/point_source.h"
 #include "render/frame.h"
 
 #include <optional>
 #include <string>
+#include <utility>
+
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
 
 namespace ps::app {
 
@@ -27,7 +33,7 @@ namespace ps::app {
 struct RenderOptions {
   bool mesh_mode = false;                ///< --mode mesh: the ground-truth renderer
   std::optional<double> epsilon;         ///< --epsilon, fitting point/mesh input on the fly; none = auto
-  MeshSampling sampling;                 ///< --samples, for mesh input
+  MeshSampling sampling{.samples = 100000};  ///< --samples, for mesh input
   bool quiet = false;
   int width = 800, height = 600;
   bool size_given = false, samples_given = false;  ///< --size, --samples were on the command line
@@ -37,9 +43,13 @@ struct RenderOptions {
   render::RenderSettings settings;
 };
 
-/// Consumes the options above and --mode, --epsilon, --samples, --quiet from `args` (UsageError on bad
-/// values; InputError for a bad camera file).
-RenderOptions parse_render_options(Args& args);
+/// Registers the options above and --mode, --epsilon, --samples, --quiet on `app`; each writes into
+/// `options` while parsing (bad values are usage errors; a bad camera file is an InputError, thrown by
+/// parse_cli). `options` must outlive the parse.
+void add_render_options(CLI::App& app, RenderOptions& options);
+
+/// WxH with whole numbers in 1..16384 (std::invalid_argument otherwise).
+std::pair<int, int> parse_image_size(const std::string& text);
 
 /// The camera file's camera, or the orbit camera around `bounds`.
 render::Camera make_camera(const RenderOptions& options, const Bounds& bounds);

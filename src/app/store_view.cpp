@@ -1,6 +1,6 @@
 #include "app/store_view.h"
 
-#include "app/args.h"
+#include "app/usage_error.h"
 #include "app/render_store.h"
 #include "io/input_error.h"
 #include "io/json_io.h"

@@ -2,10 +2,16 @@
 // screen-space error threshold, deterministic I/O, loader threads.
 #pragma once
 
-#include "app/args.h"
+#include "app/usage_error.h"
 #include "stream/streamer.h"
 
 #include <string>
+#include <vector>
+
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
 
 namespace ps::app {
 
@@ -21,12 +27,14 @@ namespace ps::app {
   "  --fade FRAMES           cross-fade newly loaded children over their parents for FRAMES frames\n"        \
   "                          (default 4; 0 = switch at once). One converged image never fades.\n"
 
-/// Sizes: a number with an optional K, M, G or T suffix (powers of 1024); `name` for messages.
-std::uint64_t parse_byte_size(const std::string& name, const std::string& text);
-/// Counts: a number with an optional k, M or G suffix (powers of 1000).
-std::uint64_t parse_count(const std::string& name, const std::string& text);
+/// Sizes: a number with an optional K, M, G or T suffix (powers of 1024), e.g. 64M; std::invalid_argument
+/// saying what was expected otherwise.
+std::uint64_t parse_byte_size(const std::string& text);
+/// Counts: a number with an optional k, M or G suffix (powers of 1000), e.g. 500k.
+std::uint64_t parse_count(const std::string& text);
 
-/// Consumes the options above (UsageError on bad values). `given` is set when any was present.
-stream::StreamConfig parse_stream_options(Args& args, bool* given = nullptr);
+/// Registers the options above on `app`; each writes into `config` when given (what `config` holds
+/// stays the default). Returns them, for any_given() ("stream options need a STORE").
+std::vector<CLI::Option*> add_stream_options(CLI::App& app, stream::StreamConfig& config);
 
 }  // namespace ps::app

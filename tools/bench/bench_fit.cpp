@@ -3,6 +3,7 @@
 // Prints one JSON line per run. usage: bench_fit [--samples N] [--input FILE] [--threads N]
 //   default input: N samples of the analytic torus (exact normals); --input: any file phongsplat reads
 //   (meshes sampled to N samples).
+#include "app/cli.h"
 #include "geom/analytic_surfaces.h"
 #include "io/json_io.h"
 #include "io/point_source.h"
@@ -23,15 +24,15 @@ int main(int argc, char** argv) {
   std::size_t samples = 1000000;
   std::string input;
   std::size_t threads = std::thread::hardware_concurrency();
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--samples")) samples = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--input")) input = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--threads")) threads = std::strtoull(argv[i + 1], nullptr, 10);
-    else {
-      std::fprintf(stderr, "usage: bench_fit [--samples N] [--input FILE] [--threads N]\n");
-      return 2;
-    }
-  }
+  CLI::App cli("bench_fit", "bench_fit");
+  ps::app::setup_cli(cli, "usage: bench_fit [--samples N] [--input FILE] [--threads N]\n");
+  cli.add_option("--samples", samples)->transform(ps::app::whole_in(1, 1ll << 40));
+  cli.add_option("--input", input)->check(CLI::ExistingFile);
+  cli.add_option("--threads", threads)->transform(ps::app::whole_in(1, 1024));
+  const int status = ps::app::tool_main("bench_fit", [&] {
+    return ps::app::parse_cli(cli, std::vector<std::string>(argv + 1, argv + argc)) ? -1 : 0;
+  });
+  if (status >= 0) return status;
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
   ps::PointSet points;
   std::string name = "torus";

@@ -1,5 +1,6 @@
 // Normal estimation throughput (k-NN PCA, crease sharpening, MST orientation) on N sphere samples.
 // usage: bench_normals [--samples N]   prints one JSON line.
+#include "app/cli.h"
 #include "geom/analytic_surfaces.h"
 #include "geom/normal_estimation.h"
 #include "io/json_io.h"
@@ -13,8 +14,13 @@
 
 int main(int argc, char** argv) {
   std::size_t n = 1000000;
-  for (int i = 1; i + 1 < argc; i += 2)
-    if (!std::strcmp(argv[i], "--samples")) n = std::strtoull(argv[i + 1], nullptr, 10);
+  CLI::App cli("bench_normals", "bench_normals");
+  ps::app::setup_cli(cli, "usage: bench_normals [--samples N]   prints one JSON line\n");
+  cli.add_option("--samples", n)->transform(ps::app::whole_in(1, 1ll << 40));
+  const int status = ps::app::tool_main("bench_normals", [&] {
+    return ps::app::parse_cli(cli, std::vector<std::string>(argv + 1, argv + argc)) ? -1 : 0;
+  });
+  if (status >= 0) return status;
   ps::PointSet pts = ps::sample_analytic(ps::AnalyticSurface::sphere, n, 3);
   pts.normals.clear();
   const auto t0 = std::chrono::steady_clock::now();

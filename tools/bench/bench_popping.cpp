@@ -4,7 +4,7 @@
 // usage: bench_popping STORE [render options: --size --view --up --fov --camera ...] [stream options]
 //        [--max-frames N]
 // Prints one JSON line per run and one with the ratio.
-#include "app/args.h"
+#include "app/cli.h"
 #include "app/popping.h"
 #include "app/render_options.h"
 #include "app/store_view.h"
@@ -17,24 +17,31 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 int main(int argc, char** argv) {
   using namespace ps;
   try {
-    app::Args args(std::vector<std::string>(argv + 1, argv + argc));
-    if (args.help()) {
-      std::puts("usage: bench_popping STORE [--size WxH] [--view AZ,EL] [--up AXIS] [--camera CAM.json]\n"
-                "       [--budget-upload SIZE] [--budget-gpu SIZE] [--sse PX] [--fade N (default 4)] [--max-frames N]\n"
-                "       [--frames DIR: every frame as DIR/fade0/frame_00000.png, DIR/fadeN/...]");
-      return 0;
-    }
-    app::RenderOptions view = app::parse_render_options(args);
-    const stream::StreamConfig config = app::parse_stream_options(args);
-    const int max_frames = int(args.integer("max-frames", 2, 100000).value_or(2000));
-    const std::string frames_dir = args.value("frames").value_or("");
-    const auto inputs = args.finish();
+    CLI::App cli("bench_popping", "bench_popping");
+    app::setup_cli(cli, "usage: bench_popping STORE [--size WxH] [--view AZ,EL] [--up AXIS] [--camera CAM.json]\n"
+                        "       [--budget-upload SIZE] [--budget-gpu SIZE] [--sse PX] [--fade N (default 4)] [--max-frames N]\n"
+                        "       [--frames DIR: every frame as DIR/fade0/frame_00000.png, DIR/fadeN/...]\n"
+                        "(and the other render and stream options of `phongsplat render --help`)\n");
+    app::RenderOptions view;
+    stream::StreamConfig config;
+    std::optional<long long> max_frames_given;
+    std::optional<std::string> frames_given;
+    std::vector<std::string> inputs;
+    app::add_render_options(cli, view);
+    app::add_stream_options(cli, config);
+    app::add_whole(cli, "--max-frames", max_frames_given, 2, 100000);
+    app::add_text(cli, "--frames", frames_given, "DIR");
+    app::add_positionals(cli, inputs, "STORE");
+    if (!app::parse_cli(cli, std::vector<std::string>(argv + 1, argv + argc))) return 0;
+    const int max_frames = int(max_frames_given.value_or(2000));
+    const std::string frames_dir = frames_given.value_or("");
     if (inputs.size() != 1) throw app::UsageError("expected one STORE");
     const Store store(inputs[0]);
     const Bounds bounds = app::store_data_bounds(store, stream::Hierarchy(store)[0].bounds);
@@ -73,6 +80,9 @@ int main(int argc, char** argv) {
     ratio["ratio_1_minus_ssim"] = json_rounded(dssim[0] > 0.0 ? dssim[1] / dssim[0] : 0.0, 4);
     std::puts(json_text(ratio).c_str());
     return 0;
+  } catch (const app::UsageError& e) {
+    std::fprintf(stderr, "bench_popping: %s (see bench_popping --help)\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_popping: %s\n", e.what());
     return 1;

@@ -5,6 +5,7 @@
 // so every splat lands on screen; the camera orbits a little between frames. Modes "gouraud-late" and
 // "phong-late" switch off the accumulation pass's early depth test (RenderSettings::early_depth_test), the
 // A/B of that optimization in the same run: the torus hides about half of itself.
+#include "app/cli.h"
 #include "geom/analytic_surfaces.h"
 #include "io/json_io.h"
 #include "render/gl_context.h"
@@ -52,20 +53,22 @@ std::vector<ps::Splat> torus_splats(std::size_t n) {
 int main(int argc, char** argv) {
   int frames = 5;
   std::vector<std::size_t> counts = {100000, 1000000};
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--frames")) {
-      frames = std::max(1, std::atoi(argv[i + 1]));
-    } else if (!std::strcmp(argv[i], "--counts")) {
-      counts.clear();
-      for (char* p = argv[i + 1]; *p;) {
-        counts.push_back(std::strtoull(p, &p, 10));
-        if (*p == ',') ++p;
-      }
-    } else {
-      std::fprintf(stderr, "usage: bench_render [--frames N] [--counts 100000,1000000]\n");
-      return 2;
+  CLI::App cli("bench_render", "bench_render");
+  ps::app::setup_cli(cli, "usage: bench_render [--frames N] [--counts 100000,1000000]\n");
+  cli.add_option("--frames", frames)->transform(ps::app::whole_in(1, 1000000));
+  ps::app::add_parsed(cli, "--counts", counts, [](const std::string& t) {
+    std::vector<std::size_t> out;
+    for (std::size_t a = 0; a <= t.size();) {
+      const std::size_t b = std::min(t.find(',', a), t.size());
+      out.push_back(std::size_t(ps::app::parse_whole(t.substr(a, b - a), 1, 1ll << 32)));
+      a = b + 1;
     }
-  }
+    return out;
+  }, "N,N,...");
+  const int status = ps::app::tool_main("bench_render", [&] {
+    return ps::app::parse_cli(cli, std::vector<std::string>(argv + 1, argv + argc)) ? -1 : 0;
+  });
+  if (status >= 0) return status;
   auto context = ps::render::create_headless_context();
   const std::string gl = context->description();
   ps::render::SplatRenderer renderer;

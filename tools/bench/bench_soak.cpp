@@ -4,7 +4,8 @@
 // budgeted quantity, resident memory (VmRSS) after frame 1,000 and after the last frame and their ratio,
 // operator-new calls per frame over the last 1,000 frames, and frame time median / p99.
 // usage: bench_soak STORE [--frames N (10000)] [--size WxH (160x120)] [--seed S] [--no-gl] [stream options]
-#include "app/args.h"
+#include "app/cli.h"
+#include "app/render_options.h"
 #include "app/stream_options.h"
 #include "io/json_io.h"
 #include "render/gl_context.h"
@@ -63,27 +64,30 @@ double percentile(std::vector<double> v, double p) {
 int main(int argc, char** argv) {
   using namespace ps;
   try {
-    std::vector<std::string> argv_list(argv + 1, argv + argc);
-    // Small budgets unless told otherwise (each default applies only when its option is absent).
-    for (const auto& [name, value] : {std::pair{"--budget-splats", "200k"}, std::pair{"--budget-gpu", "8M"},
-                                      std::pair{"--budget-upload", "256K"}, std::pair{"--budget-cache", "4M"}})
-      if (std::find(argv_list.begin(), argv_list.end(), name) == argv_list.end())
-        argv_list.insert(argv_list.end(), {name, value});
-    app::Args args(argv_list);
-    if (args.help()) {
-      std::puts("usage: bench_soak STORE [--frames N] [--size WxH] [--seed S] [--no-gl] [--trace-rss] [stream options]\n"
-                "(budgets default to 200k splats, 8M GPU, 256K upload, 4M cache)");
-      return 0;
-    }
-    const stream::StreamConfig config = app::parse_stream_options(args);
-    const long long frames = args.integer("frames", 1, 100000000).value_or(10000);
-    const std::string size = args.value("size").value_or("160x120");
-    const std::uint64_t seed = std::uint64_t(args.integer("seed", 0, 1ll << 62).value_or(1));
-    const bool gl = !args.flag("no-gl");
-    const bool trace_rss = args.flag("trace-rss");
-    const auto inputs = args.finish();
+    CLI::App cli("bench_soak", "bench_soak");
+    app::setup_cli(cli, "usage: bench_soak STORE [--frames N] [--size WxH] [--seed S] [--no-gl] [--trace-rss] [stream options]\n"
+                        "(budgets default to 200k splats, 8M GPU, 256K upload, 4M cache)\n");
+    stream::StreamConfig config;
+    // Small budgets unless told otherwise.
+    config.budgets.splats = 200000, config.budgets.gpu_bytes = 8u << 20;
+    config.budgets.upload_bytes = 256u << 10, config.budgets.cache_bytes = 4u << 20;
+    std::optional<long long> frames_given, seed_given;
+    std::pair<int, int> size{160, 120};
+    bool no_gl = false, trace_rss = false;
+    std::vector<std::string> inputs;
+    app::add_stream_options(cli, config);
+    app::add_whole(cli, "--frames", frames_given, 1, 100000000);
+    app::add_parsed(cli, "--size", size, app::parse_image_size, "WxH");
+    app::add_whole(cli, "--seed", seed_given, 0, 1ll << 62);
+    cli.add_flag("--no-gl", no_gl);
+    cli.add_flag("--trace-rss", trace_rss);
+    app::add_positionals(cli, inputs, "STORE");
+    if (!app::parse_cli(cli, std::vector<std::string>(argv + 1, argv + argc))) return 0;
+    const long long frames = frames_given.value_or(10000);
+    const std::uint64_t seed = std::uint64_t(seed_given.value_or(1));
+    const bool gl = !no_gl;
     if (inputs.size() != 1) throw app::UsageError("expected one STORE");
-    const int w = std::stoi(size.substr(0, size.find('x'))), h = std::stoi(size.substr(size.find('x') + 1));
+    const auto [w, h] = size;
 
     const Store store(inputs[0]);
     stream::Streamer streamer(store, config);
@@ -143,7 +147,7 @@ int main(int argc, char** argv) {
     line["store"] = inputs[0];
     line["frames"] = frames;
     line["gl"] = gl;
-    line["size"] = size;
+    line["size"] = std::to_string(w) + "x" + std::to_string(h);
     line["violations"] = violations;
     line["budget_splats"] = b.splats;
     line["max_splats"] = max_splats;
@@ -163,6 +167,9 @@ int main(int argc, char** argv) {
     line["renderer"] = context ? context->description() : std::string("none");
     std::puts(json_text(line).c_str());
     return violations ? 1 : 0;
+  } catch (const app::UsageError& e) {
+    std::fprintf(stderr, "bench_soak: %s (see bench_soak --help)\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_soak: %s\n", e.what());
     return 1;

@@ -13,6 +13,8 @@
 //                                                       T, default 0.5): splats drawn, frame time and RMS
 //                                                       colour error against the unlimited render, as the
 //                                                       splat budget and --sse loosen
+#include "app/cli.h"
+#include "app/render_options.h"
 #include "app/stream_options.h"
 #include "io/json_io.h"
 #include "io/store_format.h"
@@ -349,37 +351,64 @@ int curve_bench(const std::string& path, int w, int h, double at) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  using namespace ps;
   try {
-    std::vector<std::string> args(argv + 1, argv + argc);
-    if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-      std::puts(
-          "usage: bench_stream --synthetic [--levels L] | bench_stream STORE [--budgets 1M,5M] [--frames N] "
-          "[--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE] [--sse PX] | bench_stream STORE --curve [--size WxH] [--at T]");
-      return args.empty() ? 2 : 0;
+    const std::vector<std::string> args(argv + 1, argv + argc);
+    constexpr const char* kUsage =
+        "usage: bench_stream --synthetic [--levels L] | bench_stream --synthetic-store DIR [--levels L] [--splats N]\n"
+        "     | bench_stream STORE [--budgets 1M,5M] [--frames N] [--size WxH] [--budget-gpu SIZE] [--budget-cache SIZE]\n"
+        "                    [--sse PX] | bench_stream STORE --curve [--size WxH] [--at T]\n";
+    if (args.empty()) {
+      std::fputs(kUsage, stderr);
+      return 2;
     }
-    auto opt = [&](const std::string& name, const std::string& fallback) {
-      for (std::size_t i = 0; i + 1 < args.size(); ++i)
-        if (args[i] == name) return args[i + 1];
-      return fallback;
+    CLI::App cli("bench_stream", "bench_stream");
+    app::setup_cli(cli, kUsage);
+    bool synthetic = false, curve = false;
+    std::optional<std::string> synthetic_store;
+    int levels = 9, frames = 30;
+    std::uint32_t splats = 40;
+    std::vector<std::uint64_t> budgets = {1000000, 5000000};
+    std::pair<int, int> size{1280, 720};
+    std::uint64_t gpu = 1ull << 30, cache = 1ull << 30;
+    double sse = 1.0, at = 0.5;
+    std::vector<std::string> inputs;
+    auto whole = [](long long lo, long long hi) {
+      return [lo, hi](const std::string& t) { return int(app::parse_whole(t, lo, hi)); };
     };
-    if (args[0] == "--synthetic") return synthetic_bench(std::stoi(opt("--levels", "9")));
-    if (args[0] == "--synthetic-store")
-      return synthetic_store_bench(args.at(1), std::stoi(opt("--levels", "9")), std::uint32_t(std::stoi(opt("--splats", "40"))));
-    const bool curve = std::find(args.begin(), args.end(), "--curve") != args.end();
-    std::vector<std::uint64_t> budgets;
-    const std::string list = opt("--budgets", "1M,5M");
-    for (std::size_t a = 0; a <= list.size();) {
-      const std::size_t b = std::min(list.find(',', a), list.size());
-      budgets.push_back(ps::app::parse_count("budgets", list.substr(a, b - a)));
-      a = b + 1;
-    }
-    const std::string size = opt("--size", "1280x720");
-    const int w = std::stoi(size.substr(0, size.find('x'))), h = std::stoi(size.substr(size.find('x') + 1));
-    if (curve) return curve_bench(args[0], w, h, std::stod(opt("--at", "0.5")));
-    return store_bench(args[0], budgets, std::stoi(opt("--frames", "30")), w, h,
-                       ps::app::parse_byte_size("budget-gpu", opt("--budget-gpu", "1G")),
-                       ps::app::parse_byte_size("budget-cache", opt("--budget-cache", "1G")),
-                       std::stod(opt("--sse", "1")));
+    cli.add_flag("--synthetic", synthetic);
+    app::add_text(cli, "--synthetic-store", synthetic_store, "DIR");
+    app::add_parsed(cli, "--levels", levels, whole(1, 20), "L");
+    app::add_parsed(cli, "--splats", splats, [](const std::string& t) { return std::uint32_t(app::parse_whole(t, 1, 1 << 24)); }, "N");
+    cli.add_flag("--curve", curve);
+    app::add_parsed(cli, "--budgets", budgets, [](const std::string& t) {
+      std::vector<std::uint64_t> out;
+      for (std::size_t a = 0; a <= t.size();) {
+        const std::size_t b = std::min(t.find(',', a), t.size());
+        out.push_back(app::parse_count(t.substr(a, b - a)));
+        a = b + 1;
+      }
+      return out;
+    }, "LIST");
+    app::add_parsed(cli, "--frames", frames, whole(1, 1000000), "N");
+    app::add_parsed(cli, "--size", size, app::parse_image_size, "WxH");
+    app::add_parsed(cli, "--budget-gpu", gpu, app::parse_byte_size, "SIZE");
+    app::add_parsed(cli, "--budget-cache", cache, app::parse_byte_size, "SIZE");
+    app::add_parsed(cli, "--sse", sse, [](const std::string& t) { return app::parse_number(t, 1e-6, 1e9); }, "PX");
+    app::add_parsed(cli, "--at", at, [](const std::string& t) { return app::parse_number(t, 0.0, 1.0); }, "T");
+    app::add_positionals(cli, inputs, "STORE");
+    if (!app::parse_cli(cli, args)) return 0;
+    if (synthetic + synthetic_store.has_value() + !inputs.empty() != 1)
+      throw app::UsageError("expected one of --synthetic, --synthetic-store DIR and STORE");
+    if (inputs.size() > 1) throw app::UsageError("expected one STORE");
+    if (synthetic) return synthetic_bench(levels);
+    if (synthetic_store) return synthetic_store_bench(*synthetic_store, levels, splats);
+    const auto [w, h] = size;
+    if (curve) return curve_bench(inputs[0], w, h, at);
+    return store_bench(inputs[0], budgets, frames, w, h, gpu, cache, sse);
+  } catch (const ps::app::UsageError& e) {
+    std::fprintf(stderr, "bench_stream: %s (see bench_stream --help)\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_stream: %s\n", e.what());
     return 1;

@@ -4,6 +4,7 @@
 // derived in tests/test_splat_compact.cpp. Errors relative to the node do not depend on its depth; the
 // centre error relative to the splat's radius (sqrt(r_u r_v)) does.
 // usage: report_compact [--samples N] [--synthetic N] [--data DIR (default: data)]
+#include "app/cli.h"
 #include "geom/analytic_surfaces.h"
 #include "geom/random.h"
 #include "io/json_io.h"
@@ -206,14 +207,15 @@ void print(const char* dataset, double epsilon, int depth, const std::vector<Pla
 int main(int argc, char** argv) {
   std::size_t samples = 20000, synthetic_count = 100000;
   std::string data = "data";  // tools/fetch-data.sh output, from the repository root
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--samples"))
-      samples = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--synthetic"))
-      synthetic_count = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--data"))
-      data = argv[i + 1];
-  }
+  CLI::App cli("report_compact", "report_compact");
+  ps::app::setup_cli(cli, "usage: report_compact [--samples N] [--synthetic N] [--data DIR]\n");
+  cli.add_option("--samples", samples)->transform(ps::app::whole_in(1, 1ll << 40));
+  cli.add_option("--synthetic", synthetic_count)->transform(ps::app::whole_in(1, 1ll << 40));
+  cli.add_option("--data", data);
+  const int status = ps::app::tool_main("report_compact", [&] {
+    return ps::app::parse_cli(cli, std::vector<std::string>(argv + 1, argv + argc)) ? -1 : 0;
+  });
+  if (status >= 0) return status;
   const struct {
     AnalyticSurface surface;
     double epsilon;

@@ -7,6 +7,7 @@
 // representatives at that level's spacing (one per cell, the cell's mean normal), as the builder makes them.
 // usage: report_levels STORE [--samples INPUT] [--max-samples N] [--against samples|representatives]
 //        one JSON line per level, then a summary.
+#include "app/cli.h"
 #include "io/input_error.h"
 #include "io/json_io.h"
 #include "io/point_source.h"
@@ -47,34 +48,37 @@ ps::PointSet read_every_kth(const std::string& path, std::uint64_t expected, std
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || !std::strcmp(argv[1], "--help")) {
-    std::puts(
-        "usage: report_levels STORE [--samples INPUT] [--max-samples N] [--against samples|representatives]\n"
-        "Per level of STORE: splats, ratio to the level below, shared leaf splats, largest geometric error;\n"
-        "with --samples (a file with normals): uncovered samples and RMS normal error, linear vs constant.\n"
-        "--max-samples N: compare every k-th sample so that at most N are used (default: all).\n"
-        "--against representatives: compare the levels above the finest with the representatives they were\n"
-        "fitted to (one per cell of the level's spacing, with the cell's mean normal) instead of the samples.");
-    return argc < 2 ? 2 : 0;
-  }
+  constexpr const char* kUsage =
+      "usage: report_levels STORE [--samples INPUT] [--max-samples N] [--against samples|representatives]\n"
+      "Per level of STORE: splats, ratio to the level below, shared leaf splats, largest geometric error;\n"
+      "with --samples (a file with normals): uncovered samples and RMS normal error, linear vs constant.\n"
+      "--max-samples N: compare every k-th sample so that at most N are used (default: all).\n"
+      "--against representatives: compare the levels above the finest with the representatives they were\n"
+      "fitted to (one per cell of the level's spacing, with the cell's mean normal) instead of the samples.\n";
+  if (argc < 2) return std::fputs(kUsage, stderr), 2;
   std::string samples_path;
   std::uint64_t max_samples = ~0ull;
   bool against_reps = false;
-  for (int i = 2; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--samples"))
-      samples_path = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--against") &&
-             (!std::strcmp(argv[i + 1], "samples") || !std::strcmp(argv[i + 1], "representatives")))
-      against_reps = !std::strcmp(argv[i + 1], "representatives");
-    else if (!std::strcmp(argv[i], "--max-samples"))
-      max_samples = std::strtoull(argv[i + 1], nullptr, 10);
-    else {
-      std::fprintf(stderr, "report_levels: unknown option %s\n", argv[i]);
-      return 2;
-    }
-  }
+  std::vector<std::string> inputs;
+  CLI::App cli("report_levels", "report_levels");
+  ps::app::setup_cli(cli, kUsage);
+  cli.add_option("--samples", samples_path);
+  cli.add_option("--max-samples", max_samples)->transform(ps::app::whole_in(1, 1ll << 62));
+  ps::app::add_parsed(cli, "--against", against_reps, [](const std::string& t) {
+    if (t != "samples" && t != "representatives")
+      throw std::invalid_argument("expected samples or representatives, got '" + t + "'");
+    return t == "representatives";
+  }, "WHAT");
+  ps::app::add_positionals(cli, inputs, "STORE");
+  const int status = ps::app::tool_main("report_levels", [&] {
+    if (!ps::app::parse_cli(cli, std::vector<std::string>(argv + 1, argv + argc))) return 0;
+    if (inputs.size() != 1) throw ps::app::UsageError("expected one STORE");
+    return -1;
+  });
+  if (status >= 0) return status;
+  const std::string store_path = inputs[0];
   try {
-    const ps::Store store(argv[1]);
+    const ps::Store store(store_path);
     const std::uint64_t points = store.meta()["counts"]["points"].whole(0, ~0ull);
     const ps::PointSet samples =
         samples_path.empty() ? ps::PointSet{} : read_every_kth(samples_path, points, max_samples);
@@ -127,7 +131,7 @@ int main(int argc, char** argv) {
     }
     nlohmann::ordered_json summary;
     summary["report"] = "levels_summary";
-    summary["store"] = argv[1];
+    summary["store"] = store_path;
     summary["levels"] = counts.size();
     summary["finest_splats"] = counts.back();
     summary["worst_ratio"] = ps::json_rounded(worst_ratio, 4);

@@ -5,6 +5,7 @@
 // the splat's, neither model follows them.
 // usage: report_normal_field [--samples N] [--cluster K[,K...]] [--input FILE] [--clusters-per-size C]
 //        one JSON line per surface and cluster size.
+#include "app/cli.h"
 #include "geom/analytic_surfaces.h"
 #include "io/json_io.h"
 #include "io/point_source.h"
@@ -45,29 +46,29 @@ int main(int argc, char** argv) {
   std::size_t samples = 20000, per_size = 0;
   std::vector<std::size_t> clusters;
   std::string input;
-  for (int i = 1; i < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--help") || i + 1 >= argc) {
-      std::puts(
-          "usage: report_normal_field [--samples N] [--cluster K[,K...]] [--input FILE] [--clusters-per-size C]\n"
-          "RMS normal error of linear (Eq. 2-4) versus constant normals on clusters of the K nearest samples:\n"
-          "analytic surfaces (N samples each; default 20000, K 64, every 97th sample a cluster seed) or, with\n"
-          "--input, the samples of FILE (which must have normals; C clusters per size, default 2000).");
-      return std::strcmp(argv[i], "--help") ? 2 : 0;
+  CLI::App cli("report_normal_field", "report_normal_field");
+  ps::app::setup_cli(
+      cli,
+      "usage: report_normal_field [--samples N] [--cluster K[,K...]] [--input FILE] [--clusters-per-size C]\n"
+      "RMS normal error of linear (Eq. 2-4) versus constant normals on clusters of the K nearest samples:\n"
+      "analytic surfaces (N samples each; default 20000, K 64, every 97th sample a cluster seed) or, with\n"
+      "--input, the samples of FILE (which must have normals; C clusters per size, default 2000).\n");
+  cli.add_option("--samples", samples)->transform(ps::app::whole_in(1, 1ll << 40));
+  ps::app::add_parsed(cli, "--cluster", clusters, [](const std::string& t) {
+    std::vector<std::size_t> out;
+    for (std::size_t a = 0; a <= t.size();) {
+      const std::size_t b = std::min(t.find(',', a), t.size());
+      out.push_back(std::size_t(ps::app::parse_whole(t.substr(a, b - a), 1, 1 << 20)));
+      a = b + 1;
     }
-    if (!std::strcmp(argv[i], "--samples")) {
-      samples = std::strtoull(argv[i + 1], nullptr, 10);
-    } else if (!std::strcmp(argv[i], "--cluster")) {
-      std::stringstream list(argv[i + 1]);
-      for (std::string k; std::getline(list, k, ',');) clusters.push_back(std::strtoull(k.c_str(), nullptr, 10));
-    } else if (!std::strcmp(argv[i], "--input")) {
-      input = argv[i + 1];
-    } else if (!std::strcmp(argv[i], "--clusters-per-size")) {
-      per_size = std::strtoull(argv[i + 1], nullptr, 10);
-    } else {
-      std::fprintf(stderr, "report_normal_field: unknown option %s\n", argv[i]);
-      return 2;
-    }
-  }
+    return out;
+  }, "K[,K...]");
+  cli.add_option("--input", input)->check(CLI::ExistingFile);
+  cli.add_option("--clusters-per-size", per_size)->transform(ps::app::whole_in(1, 1ll << 40));
+  const int status = ps::app::tool_main("report_normal_field", [&] {
+    return ps::app::parse_cli(cli, std::vector<std::string>(argv + 1, argv + argc)) ? -1 : 0;
+  });
+  if (status >= 0) return status;
   if (clusters.empty()) clusters.push_back(64);
   try {
     if (!input.empty()) {

@@ -10,6 +10,8 @@
 // deterministic, converged at --sse 0.5), Phong mode; for 1e7 m and the near plane against the store at
 // the origin in the plain setting. One JSON line per case and mode, then a Markdown table.
 // usage: report_stability [--size WxH]
+#include "app/cli.h"
+#include "app/render_options.h"
 #include "app/fit_pipeline.h"
 #include "app/shading_metrics.h"
 #include "io/json_io.h"
@@ -110,9 +112,15 @@ struct Case {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int w = 320, h = 240;
-  for (int i = 1; i + 1 < argc; i += 2)
-    if (!std::strcmp(argv[i], "--size")) std::sscanf(argv[i + 1], "%dx%d", &w, &h);
+  std::pair<int, int> size{320, 240};
+  CLI::App cli("report_stability", "report_stability");
+  app::setup_cli(cli, "usage: report_stability [--size WxH]\n");
+  app::add_parsed(cli, "--size", size, app::parse_image_size, "WxH");
+  const int status = app::tool_main("report_stability", [&] {
+    return app::parse_cli(cli, std::vector<std::string>(argv + 1, argv + argc)) ? -1 : 0;
+  });
+  if (status >= 0) return status;
+  const auto [w, h] = size;
   auto context = render::create_headless_context();
   render::SplatRenderer splat_renderer;
   render::MeshRenderer mesh_renderer;

@@ -3,6 +3,7 @@
 // packed into a 1 MiB buffer, so memory stays a few MB whatever N; the file is written as OUT.partial and
 // renamed into place. Prints one JSON line on stdout. Exit status: 0 success, 1 I/O or bad input,
 // 2 usage error.
+#include "app/cli.h"
 #include "geom/procedural.h"
 #include "io/input_error.h"
 #include "io/json_io.h"
@@ -49,9 +50,7 @@ constexpr const char* kUsage =
 constexpr std::size_t kBatch = std::size_t(1) << 15;
 constexpr std::size_t kBufferBytes = std::size_t(1) << 20;
 
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using ps::app::UsageError;
 struct IoError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -64,80 +63,70 @@ struct Options {
   glm::dvec3 offset{0.0};
 };
 
-double parse_real(const std::string& name, std::string_view s) {
-  double v = 0.0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v))
-    throw UsageError("--" + name + ": expected a finite number, found '" + std::string(s) + "'");
-  return v;
-}
-
+/// --count: a whole number from 1 to 1e12, with an optional suffix k, K, M, G (powers of 1000).
 std::uint64_t parse_count(const std::string& s) {
   static const std::map<char, double> kSuffix = {{'k', 1e3}, {'K', 1e3}, {'M', 1e6}, {'G', 1e9}};
-  std::string_view digits = s;
+  std::string digits = s;
   double scale = 1.0;
-  if (!s.empty() && kSuffix.count(s.back())) scale = kSuffix.at(s.back()), digits.remove_suffix(1);
-  const double v = parse_real("count", digits) * scale;
+  if (!s.empty() && kSuffix.count(s.back())) scale = kSuffix.at(s.back()), digits.pop_back();
+  double v = 0.0;
+  try {
+    v = ps::app::parse_number(digits, -1e300, 1e300) * scale;
+  } catch (const std::invalid_argument&) {
+  }
   if (!(v >= 1.0 && v <= 1e12) || v != std::floor(v))
-    throw UsageError("--count: expected a whole number from 1 to 1e12, found '" + s + "'");
+    throw std::invalid_argument("expected a whole number from 1 to 1e12, found '" + s + "'");
   return std::uint64_t(v);
 }
 
-Options parse(const std::vector<std::string>& args) {
-  Options o;
-  std::map<std::string, std::string> values;
-  const std::vector<std::string> valued = {"surface", "count", "output", "seed", "noise", "offset"};
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string a = args[i], value;
-    bool has_value = false;
-    if (a == "-o") a = "--output";
-    if (a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "'");
-    a = a.substr(2);
-    if (const auto eq = a.find('='); eq != std::string::npos) value = a.substr(eq + 1), a.resize(eq), has_value = true;
-    const bool wants = std::find(valued.begin(), valued.end(), a) != valued.end();
-    if (!wants && a != "colors" && a != "double" && a != "no-normals") throw UsageError("unknown option --" + a);
-    if (values.count(a)) throw UsageError("--" + a + " given twice");
-    if (wants && !has_value) {
-      if (i + 1 >= args.size()) throw UsageError("--" + a + " needs a value");
-      value = args[++i];
-    } else if (!wants && has_value) {
-      throw UsageError("--" + a + " takes no value");
+/// The options; false when --help was printed.
+bool parse(const std::vector<std::string>& args, Options& o) {
+  CLI::App app("gen_points", "gen_points");
+  ps::app::setup_cli(app, kUsage);
+  std::optional<std::string> surface, output;
+  std::optional<std::uint64_t> count;
+  bool no_normals = false;
+  ps::app::add_parsed(app, "--surface", surface, [](const std::string& t) {
+    static const std::vector<std::string> kSurfaces = {"sphere", "torus", "terrain", "city"};
+    if (std::find(kSurfaces.begin(), kSurfaces.end(), t) == kSurfaces.end() && !(t.rfind("mesh:", 0) == 0 && t.size() > 5))
+      throw std::invalid_argument("expected city, torus, sphere, terrain or mesh:PATH, found '" + t + "'");
+    return t;
+  }, "S");
+  ps::app::add_parsed(app, "--count", count, parse_count, "N");
+  ps::app::add_parsed(app, "-o,--output", output, [](const std::string& t) {
+    if (t.empty()) throw std::invalid_argument("expected a file name");
+    return t;
+  }, "OUT");
+  ps::app::add_parsed(app, "--seed", o.seed, [](const std::string& t) {
+    std::uint64_t v = 0;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc() || end != t.data() + t.size())
+      throw std::invalid_argument("expected an unsigned 64-bit integer, found '" + t + "'");
+    return v;
+  }, "S");
+  app.add_flag("--colors", o.colors);
+  app.add_flag("--double", o.doubles);
+  ps::app::add_parsed(app, "--noise", o.noise, [](const std::string& t) {
+    try {
+      return ps::app::parse_number(t, 0.0, 1e300);
+    } catch (const std::invalid_argument&) {
+      throw std::invalid_argument("expected a standard deviation >= 0, found '" + t + "'");
     }
-    values[a] = value;
-  }
-  for (const char* required : {"surface", "count", "output"})
-    if (!values.count(required)) throw UsageError(std::string("--") + required + " is required");
-  o.surface = values["surface"];
-  static const std::vector<std::string> kSurfaces = {"sphere", "torus", "terrain", "city"};
-  if (std::find(kSurfaces.begin(), kSurfaces.end(), o.surface) == kSurfaces.end() &&
-      !(o.surface.rfind("mesh:", 0) == 0 && o.surface.size() > 5))
-    throw UsageError("--surface: expected city, torus, sphere, terrain or mesh:PATH, found '" + o.surface + "'");
-  o.count = parse_count(values["count"]);
-  o.output = values["output"];
-  if (o.output.empty()) throw UsageError("--output: expected a file name");
-  if (values.count("seed")) {
-    const std::string& s = values["seed"];
-    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), o.seed);
-    if (ec != std::errc() || end != s.data() + s.size())
-      throw UsageError("--seed: expected an unsigned 64-bit integer, found '" + s + "'");
-  }
-  if (values.count("noise")) {
-    o.noise = parse_real("noise", values["noise"]);
-    if (o.noise < 0.0) throw UsageError("--noise: expected a standard deviation >= 0");
-  }
-  if (values.count("offset")) {
-    const std::string& s = values["offset"];
-    const auto c1 = s.find(','), c2 = c1 == std::string::npos ? c1 : s.find(',', c1 + 1);
-    if (c2 == std::string::npos || s.find(',', c2 + 1) != std::string::npos)
-      throw UsageError("--offset: expected X,Y,Z, found '" + s + "'");
-    const std::string_view v(s);
-    o.offset = {parse_real("offset", v.substr(0, c1)), parse_real("offset", v.substr(c1 + 1, c2 - c1 - 1)),
-                parse_real("offset", v.substr(c2 + 1))};
-  }
-  o.colors = values.count("colors") > 0;
-  o.doubles = values.count("double") > 0;
-  o.normals = values.count("no-normals") == 0;
-  return o;
+  }, "SIGMA");
+  ps::app::add_parsed(app, "--offset", o.offset, [](const std::string& t) {
+    const std::vector<double> v = ps::app::parse_numbers(t, ',', 3);
+    return glm::dvec3(v[0], v[1], v[2]);
+  }, "X,Y,Z");
+  app.add_flag("--no-normals", no_normals);
+  if (!ps::app::parse_cli(app, args)) return false;
+  for (const auto& [name, value] : {std::pair{"--surface", surface.has_value()}, std::pair{"--count", count.has_value()},
+                                    std::pair{"--output", output.has_value()}})
+    if (!value) throw UsageError(std::string(name) + " is required");
+  o.surface = *surface;
+  o.count = *count;
+  o.output = *output;
+  o.normals = !no_normals;
+  return true;
 }
 
 // The .partial being written, removed by the signal handler so that an interrupted run leaves nothing.
@@ -336,11 +325,10 @@ int run(const Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  for (const std::string& a : args)
-    if (a == "--help" || a == "-h") return std::fputs(kUsage, stdout), 0;
   try {
-    return run(parse(args));
+    Options o;
+    if (!parse(std::vector<std::string>(argv + 1, argv + argc), o)) return 0;
+    return run(o);
   } catch (const UsageError& e) {
     std::fprintf(stderr, "gen_points: %s (see gen_points --help)\n", e.what());
     return 2;

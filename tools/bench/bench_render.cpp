@@ -18,7 +18,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <epoxy/gl.h>
 #include <numbers>
 #include <string>

@@ -42,15 +42,7 @@ int run(const std::string& args) {
   return test::run_command(std::string(PHONGSPLAT_BINARY) + " " + args, "app_build").status;
 }
 
-std::map<std::string, std::string> files_of(const std::string& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file() && e.path().filename() != "meta.json") {
-      std::ifstream in(e.path(), std::ios::binary);
-      out[fs::relative(e.path(), dir).string()] = std::string(std::istreambuf_iterator<char>(in), {});
-    }
-  return out;
-}
+std::map<std::string, std::string> files_of(const std::string& dir) { return test::store_files(dir); }
 
 const std::string& input() {
   static const std::string path = [] {
@@ -72,12 +64,7 @@ TEST(BuildCommand, ThreadsDoNotChangeTheStore) {
   EXPECT_TRUE(fa == files_of(b)) << "--threads 1 and --threads 2 stores differ";
 }
 
-std::size_t count_files(const std::string& dir, const std::string& ext) {
-  std::size_t n = 0;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) n += e.path().extension() == ext;
-  return n;
-}
+using test::count_files;
 
 // Runs `cmd` and sends it SIGKILL once `reached()` holds; false when it exited before that.
 bool killed_when(const std::string& cmd, const std::function<bool()>& reached) {

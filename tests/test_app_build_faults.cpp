@@ -33,21 +33,8 @@ int run(const std::string& args) {
   return test::run_command(std::string(PHONGSPLAT_BINARY) + " " + args, "build_faults").status;
 }
 
-// Every file of a store but meta.json (which records timings), by relative path.
-std::map<std::string, std::string> files_of(const std::string& dir) {
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file() && e.path().filename() != "meta.json")
-      out[fs::relative(e.path(), dir).string()] = test::slurp(e.path().string());
-  return out;
-}
-
-std::size_t count_files(const std::string& dir, const std::string& ext) {
-  std::size_t n = 0;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) n += e.path().extension() == ext;
-  return n;
-}
+using test::count_files;
+std::map<std::string, std::string> files_of(const std::string& dir) { return test::store_files(dir); }
 
 std::vector<std::string> partial_files(const std::string& dir) {
   std::vector<std::string> out;

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <string>
 
 namespace ps::test {
@@ -41,6 +42,24 @@ inline std::string write_scratch_file(const std::string& name, const std::string
 inline std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+/// Every regular file under `dir` but meta.json (which records timings), by path relative to `dir`:
+/// what two builds of the same input must agree on byte for byte.
+inline std::map<std::string, std::string> store_files(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != "meta.json")
+      out[std::filesystem::relative(e.path(), dir).string()] = slurp(e.path().string());
+  return out;
+}
+
+/// Files directly in `dir` whose extension is `ext` (".raw"); 0 when `dir` does not exist.
+inline std::size_t count_files(const std::string& dir, const std::string& ext) {
+  std::size_t n = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) n += e.path().extension() == ext;
+  return n;
 }
 
 struct CommandResult {

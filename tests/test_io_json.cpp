@@ -52,6 +52,20 @@ TEST(JsonRead, SyntaxErrorsNameTheFileOffsetAndLine) {
   }
 }
 
+TEST(JsonRead, ANumberBeyondDoubleIsAnInputErrorNotAnOutOfRange) {
+  // Found by fuzz_camera: nlohmann throws out_of_range (406, no position) for a number that overflows a
+  // double, which escaped the readers' InputError contract.
+  for (const std::string text : {"{\"fov\": 99E999999}", "[1, -1e400]"}) {
+    try {
+      (void)json_from_text(text, "camera.json");
+      ADD_FAILURE() << text << " parsed";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "camera.json");
+      EXPECT_NE(std::string(e.what()).find("number overflow"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(JsonRead, FilesAreReadWhole) {
   const std::string good = test::write_scratch_file("good.json", "{\"a\": [1, 2.5, \"x\"], \"a\": true}\n");
   const json doc = read_json_file(good);

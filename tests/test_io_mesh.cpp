@@ -225,6 +225,9 @@ TEST(ReadMesh, MalformedRejected) {
       {"zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "expected a vertex index"},
       {"range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "vertex index 4 out of range (3 vertices)"},
       {"negrange.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\n", "out of range"},
+      // Found by fuzz_mesh: a face naming vertex 1 before any vertex (and none after) was accepted, and
+      // sampling the mesh threw std::invalid_argument.
+      {"novertex.obj", "f 1 1 1\n", "vertex index 1 out of range (0 vertices)"},
       {"word.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", "found 'x'"},
       {"vert.obj", "v 0 0\n", "expected 3 vertex coordinates"},
       {"twoface.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n", "at least 3 vertices"},

@@ -63,6 +63,13 @@ json json_from_text(std::string_view text, const std::string& source) {
     const std::size_t colon = column == std::string::npos ? std::string::npos : what.find(": ", column);
     if (colon != std::string::npos) what = what.substr(colon + 2);
     throw InputError(source, offset, line, "expected valid JSON: " + what);
+  } catch (const json::exception& e) {
+    // Raised while parsing without a position: out_of_range.406, a number too large for a double
+    // ("99E999999"; found by fuzz_camera). "[json.exception.out_of_range.406] number overflow ...".
+    std::string what = e.what();
+    if (const std::size_t close = what.find("] "); what.rfind("[json.exception.", 0) == 0 && close != std::string::npos)
+      what = what.substr(close + 2);
+    throw InputError(source, "expected valid JSON: " + what);
   }
 }
 

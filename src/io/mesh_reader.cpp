@@ -198,7 +198,8 @@ Mesh read_obj(const std::string& path) {
         if (resolved < 0 || resolved >= std::int64_t(kMaxVertices))
           in.fail_at(in.line_offset() + col, in.line(),
                      "vertex index " + std::to_string(idx) + " out of range (" + std::to_string(nv) + " vertices so far)");
-        if (resolved >= nv && std::uint64_t(resolved) > forward_max) {
+        // The first forward reference counts even when it is vertex 1 (forward_max 0 is "none yet" too).
+        if (resolved >= nv && (forward_line == 0 || std::uint64_t(resolved) > forward_max)) {
           forward_max = std::uint64_t(resolved);
           forward_line = in.line();
           forward_offset = in.line_offset() + col;

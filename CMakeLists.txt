@@ -31,11 +31,14 @@ find_package(CLI11 2.1 REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 
-# A sanitizer build of everything (tools/test.sh runs the suite in one: address,undefined,float-cast-overflow).
+# A sanitizer build of everything (tools/test-sanitized.sh runs the suite in one: address,undefined,float-cast-overflow).
 # Any finding stops the process (no recovery), so a test that triggers one fails.
 set(PHONGSPLAT_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for the whole build (empty: none)")
 if(PHONGSPLAT_SANITIZE)
   add_compile_options(-fsanitize=${PHONGSPLAT_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")  # third-party header code the checks misreport (see the file)
+    add_compile_options(-fsanitize-ignorelist=${CMAKE_SOURCE_DIR}/tests/sanitizer/ignorelist.txt)
+  endif()
   add_link_options(-fsanitize=${PHONGSPLAT_SANITIZE})
 endif()
 

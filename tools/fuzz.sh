@@ -5,6 +5,7 @@
 # left in build-fuzz/findings/<target>/; fix the reader, then keep the input as
 # tests/fuzz/corpus/<target>/crash-<what> so the regular suite replays it.
 # usage: tools/fuzz.sh [SECONDS per target, default 60] [TARGET...]
+#   FUZZ_SEED=N: libFuzzer's random seed (CI fixes it, so that a short run explores the same inputs each time)
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 seconds=${1:-60}
@@ -12,9 +13,13 @@ shift || true
 targets=("$@")
 ((${#targets[@]})) || targets=(ply xyz las mesh splat_ply camera store)
 build=$repo/build-fuzz
-CC=clang CXX=clang++ cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPHONGSPLAT_FUZZ=ON \
+# FUZZ_NO_BUILD=1: run the targets already built (while another build uses the tree).
+if [[ ${FUZZ_NO_BUILD:-} != 1 ]]; then
+CC=clang CXX=clang++ cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" -DPHONGSPLAT_FUZZ=ON \
   -DPHONGSPLAT_SANITIZE=address,undefined,float-cast-overflow -DPHONGSPLAT_BUILD_BENCH=OFF -DPHONGSPLAT_BUILD_TESTS=ON >/dev/null
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
+fi
 export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 run_one() {
@@ -23,7 +28,7 @@ run_one() {
   cp -n "$repo/tests/fuzz/corpus/$t"/* "$work/corpus/" 2>/dev/null || true
   local status=0
   rm -f "$work/finding"
-  "$build/tests/fuzz/fuzz_$t" "$work/corpus" -max_total_time="$seconds" -print_final_stats=1 -rss_limit_mb=2048 \
+  "$build/tests/fuzz/fuzz_$t" "$work/corpus" -max_total_time="$seconds" ${FUZZ_SEED:+-seed=$FUZZ_SEED} -print_final_stats=1 -rss_limit_mb=2048 \
     -timeout=20 -artifact_prefix="$build/findings/$t/" -close_fd_mask=1 >"$work/log" 2>&1 || status=$?
   local execs cov units
   execs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$work/log" | grep -o '[0-9]*$' || echo 0)

@@ -1,7 +1,6 @@
 #!/bin/bash
 # The whole test suite from nothing: installs the Debian packages, fetches the real datasets, builds,
-# runs every test, then all of it again under ASan + UBSan with a short run of each fuzz target
-# (tools/test-sanitized.sh). usage: tools/test.sh [BUILD_DIR]   (default build-test; as root on a fresh machine)
+# runs every test. usage: tools/test.sh [BUILD_DIR]   (default build-test; as root on a fresh machine)
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$repo/build-test}
@@ -11,5 +10,3 @@ cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/nu
 cmake --build "$build" -j "$(nproc)"
 cd "$build"
 ctest --output-on-failure -j "$(nproc)" --timeout 900
-# Again under AddressSanitizer + UndefinedBehaviorSanitizer (clang), with a short run of each fuzz target.
-bash "$repo/tools/test-sanitized.sh"

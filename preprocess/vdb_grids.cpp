@@ -145,6 +145,13 @@ SparseIntGrid SparseIntGrid::read(const std::string& path, const std::string& na
     return out;
   } catch (const openvdb::Exception& e) {
     throw InputError(path, 0, 0, std::string("an OpenVDB file with grid '") + name + "' (" + e.what() + ")");
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // OpenVDB sizes some buffers from the file before checking them (io::bloscFromStream: a damaged size
+    // asks for terabytes, std::bad_alloc; found by fuzz_store): the file is what is wrong.
+    throw InputError(path, 0, 0, std::string("an OpenVDB file with grid '") + name + "' (reading it failed: " +
+                                     e.what() + ")");
   }
 }
 

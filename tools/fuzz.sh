@@ -20,8 +20,11 @@ CC=clang CXX=clang++ cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Re
   -DPHONGSPLAT_SANITIZE=address,undefined,float-cast-overflow -DPHONGSPLAT_BUILD_BENCH=OFF -DPHONGSPLAT_BUILD_TESTS=ON >/dev/null
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
 fi
-export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0:abort_on_error=1
+# allocator_may_return_null: an allocation too big to make throws std::bad_alloc, as in a normal build,
+# which the harness reports unless a reader turns it into an InputError.
+export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$repo/tests/sanitizer/lsan.supp:print_suppressions=0  # third-party leaks, named there
 run_one() {
   local t=$1 work=$build/fuzz-work/$1
   mkdir -p "$work/corpus" "$build/findings/$t"

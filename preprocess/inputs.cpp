@@ -59,12 +59,12 @@ InputScan stream_inputs(const InputSet& inputs, const std::function<void(const P
     std::uint64_t from_file = 0;
     while (source->read(batch, 1 << 16)) {
       from_file += batch.size();
-      for (const auto& p : batch.positions) scan.bounds.extend(p);
-      if (check) {
-        if (from_file > inputs.expected_counts[f])
-          changed(std::to_string(inputs.expected_counts[f]) + " samples, now more");
-        for (const auto& p : batch.positions)
-          if (!inputs.expected_bounds.contains(p)) changed("all samples inside the scanned bounds, now one outside");
+      if (check && from_file > inputs.expected_counts[f])
+        changed(std::to_string(inputs.expected_counts[f]) + " samples, now more");
+      for (const auto& p : batch.positions) {
+        scan.bounds.extend(p);
+        if (check && !inputs.expected_bounds.contains(p))
+          changed("all samples inside the scanned bounds, now one outside");
       }
       if (frame_origin != glm::dvec3(0.0))
         for (auto& p : batch.positions) p -= frame_origin;

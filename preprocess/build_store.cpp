@@ -422,6 +422,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   // Phase 7: the occupancy grid at 4 voxels per side of the deepest leaf, each voxel naming its leaf. Its
   // memory grows with the surface area over the voxel size squared, so it stays coarse.
   const int voxel_level = std::min(deepest + 2, 21);
+  FileDigest occupancy_digest;
   {
     Phase phase(progress, report, "occupancy", stop);
     SparseIntGrid occupancy(-1);
@@ -451,7 +452,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
       }
       phase.update(done += pts.size(), scan.points);
     }
-    occupancy.write(work + "/occupancy.vdb", "occupancy", plan.cube.size / double(1ull << voxel_level),
+    occupancy_digest = occupancy.write(work + "/occupancy.vdb", "occupancy", plan.cube.size / double(1ull << voxel_level),
                     plan.cube.origin);
     phase.finish(done);
   }
@@ -472,6 +473,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     counts["nodes"] = report.nodes;
     counts["splats"] = report.splats;
     m["bytes_per_splat"] = 32;
+    m["occupancy"]["bytes"] = occupancy_digest.bytes;
+    m["occupancy"]["crc32"] = occupancy_digest.crc32;
     nlohmann::ordered_json& p = m["parameters"];
     p["epsilon"] = lod.epsilon;
     p["epsilon_source"] = report.epsilon_source;

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <mutex>
 #include <optional>
 
@@ -67,6 +68,16 @@ void check_meta(const Store& store, VerifyReport& report) {
     l.splats += n.splat_count;
     splats += n.splat_count;
   }
+  // counts.chunks names the payload files; a build writes a chunk file only for a chunk with nodes, so a
+  // chunk file that no record points into means counts.chunks is wrong (or the hierarchy lost nodes).
+  std::set<std::uint32_t> used;
+  for (const NodeRecord& n : nodes) used.insert(n.file);
+  for (std::uint32_t f = 1; f < store.payload_file_count(); ++f)
+    if (!used.count(f)) {  // found within used.size() + 1 steps whatever counts.chunks says
+      fail("counts.chunks " + std::to_string(store.payload_file_count() - 1) + " chunk files each holding nodes (" +
+           store.payload_path(f) + " holds no node of the hierarchy)");
+      break;
+    }
   try {
     const std::uint64_t meta_nodes = meta["counts"]["nodes"].whole(0, ~0ull);
     if (meta_nodes != nodes.size())
@@ -107,7 +118,7 @@ void check_occupancy(const Store& store, VerifyReport& report) {
   auto fail = [&](const std::string& what) { report.problems.push_back({"", path + ": " + what}); };
   SparseIntGrid grid;
   try {
-    grid = SparseIntGrid::read(path, "occupancy");
+    grid = SparseIntGrid::read(path, "occupancy", store.occupancy_digest());
   } catch (const std::exception& e) {
     fail(std::string("an OpenVDB file with the Int32 grid \"occupancy\" (") + e.what() + ")");
     return;

@@ -79,8 +79,8 @@ void SparseIntGrid::for_each_active(const std::function<void(const glm::ivec3&, 
   }
 }
 
-void SparseIntGrid::write(const std::string& path, const std::string& name, double voxel_size,
-                          const glm::dvec3& origin) const {
+FileDigest SparseIntGrid::write(const std::string& path, const std::string& name, double voxel_size,
+                                const glm::dvec3& origin) const {
   openvdb::Int32Grid::Ptr g = impl_->grid->deepCopy();
   g->setName(name);
   if (!(voxel_size > 0.0) || !std::isfinite(voxel_size) || !std::isfinite(origin.x) || !std::isfinite(origin.y) ||
@@ -113,17 +113,31 @@ void SparseIntGrid::write(const std::string& path, const std::string& name, doub
     bytes.replace(kUuidAt, kUuidLen, uuid, kUuidLen);
   }
   write_file_atomic(path, bytes.data(), bytes.size());
+  return {bytes.size(), crc32(bytes.data(), bytes.size())};
 }
 
-SparseIntGrid SparseIntGrid::read(const std::string& path, const std::string& name) {
+SparseIntGrid SparseIntGrid::read(const std::string& path, const std::string& name,
+                                  const std::optional<FileDigest>& expected) {
   init_vdb();
   try {
-    openvdb::io::File file(path);
-    file.open(false);
-    openvdb::GridBase::Ptr base = file.readGrid(name);
-    file.close();
+    // The bytes checked are the bytes parsed: read once, parsed from memory.
+    const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+    if (expected && bytes.size() != expected->bytes)
+      throw InputError(path, 0, 0, std::to_string(expected->bytes) + " bytes, as meta.json records (found " +
+                                       std::to_string(bytes.size()) + "; the file is damaged)");
+    if (expected && crc32(bytes.data(), bytes.size()) != expected->crc32)
+      throw InputError(path, 0, 0, "the CRC-32 meta.json records (the file is damaged)");
+    std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
+    openvdb::io::Stream stream(in, /*delayLoad=*/false);  // true would copy the bytes to a temporary file
+    openvdb::GridBase::Ptr base;
+    for (const openvdb::GridBase::Ptr& grid : *stream.getGrids())
+      if (grid && grid->getName() == name) base = grid;
+    if (!base) throw InputError(path, 0, 0, "an OpenVDB file with a grid named '" + name + "'");
     openvdb::Int32Grid::Ptr g = openvdb::gridPtrCast<openvdb::Int32Grid>(base);
     if (!g) throw InputError(path, 0, 0, "grid '" + name + "' of type Int32");
+    if (g->tree().activeTileCount() > 0)
+      throw InputError(path, 0, 0, "grid '" + name + "' holding active voxels only, no active tiles (found " +
+                                       std::to_string(g->tree().activeTileCount()) + " tiles)");
     SparseIntGrid out(g->background());
     out.impl_ = std::make_unique<Impl>(g);
     const auto voxel = g->getMetadata<openvdb::DoubleMetadata>(kVoxelMeta);

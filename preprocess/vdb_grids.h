@@ -2,11 +2,14 @@
 // OpenVDB's headers: sparse counting, the cell -> chunk lookup, and the store's occupancy grid.
 #pragma once
 
+#include "io/store_format.h"
+
 #include <glm/glm.hpp>
 
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace ps {
@@ -35,12 +38,19 @@ class SparseIntGrid {
   /// grids: the file's random UUID is replaced by one derived from the content. Atomic (.partial + rename).
   /// The frame is also stored as grid metadata (phongsplat_voxel_size, phongsplat_origin), which read()
   /// trusts first: a voxel below 1e-4 cannot be held by an OpenVDB transform (ScaleMap refuses it), and
-  /// such a grid's transform is left at index space.
-  void write(const std::string& path, const std::string& name, double voxel_size, const glm::dvec3& origin) const;
-  /// Reads grid `name` of a .vdb file. Throws InputError.
+  /// such a grid's transform is left at index space. Returns the file's size and CRC-32 (meta.json
+  /// records them for occupancy.vdb).
+  FileDigest write(const std::string& path, const std::string& name, double voxel_size,
+                   const glm::dvec3& origin) const;
+  /// Reads grid `name` of a .vdb file. Throws InputError. With `expected`, the file's size and CRC-32 must
+  /// match before OpenVDB parses a byte of it: OpenVDB's reader trusts the sizes it reads (a damaged
+  /// compressed-block size makes it allocate terabytes), so a store hands it only the bytes it wrote. A
+  /// grid holding active tiles is refused (write() never makes them; a tile of a top node stands for
+  /// 4096^3 voxels that for_each_active would visit one by one).
   ///
   /// A grid read from a file keeps its transform; trace() works in its world coordinates.
-  static SparseIntGrid read(const std::string& path, const std::string& name);
+  static SparseIntGrid read(const std::string& path, const std::string& name,
+                            const std::optional<FileDigest>& expected = std::nullopt);
 
   /// The active voxels that the ray origin + t * dir (world coordinates through the grid's transform, as
   /// write() sets it; index space for a grid never written or read) crosses for t in [t0, t1], in order

@@ -29,3 +29,6 @@ endforeach()
 # The kept fuzz inputs (seeds and every input that once crashed) replayed through the fuzz targets' bodies.
 target_link_libraries(test_app_fuzz_regressions PRIVATE ps_fuzz_harness)
 target_compile_definitions(test_app_fuzz_regressions PRIVATE PHONGSPLAT_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
+
+# Writes .vdb files OpenVDB's way (a grid with active tiles) that phongsplat's own writer never makes.
+target_link_libraries(test_preprocess_vdb_grids PRIVATE OpenVDB::openvdb)

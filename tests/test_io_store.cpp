@@ -110,7 +110,7 @@ T field(const std::vector<std::uint8_t>& bytes, std::size_t offset) {
 
 // The byte layout of docs/FORMAT.md, field by field.
 TEST(StoreFormat, NodeRecordBytesAreTheDocumentedLayout) {
-  EXPECT_EQ(kStoreFormatVersion, 2u);
+  EXPECT_EQ(kStoreFormatVersion, 3u);
   EXPECT_EQ(kNodeRecordBytes, 104u);
   const StoreCube cube{{10.0, 20.0, 30.0}, 16.0};
   NodeRecord n;
@@ -200,7 +200,7 @@ struct MiniStore {
   explicit MiniStore(const std::string& name) : dir(test::scratch_for_test(name)) {
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir + "/chunks");
-    std::ofstream(dir + "/meta.json") << R"({"format": "phongsplat-store", "format_version": 2,
+    std::ofstream(dir + "/meta.json") << R"({"format": "phongsplat-store", "format_version": 3,
       "cube": {"origin": [-2.0, 1.0, 6400000.0], "size": 8.0}, "counts": {"chunks": 1, "nodes": 3}})";
     SplitMix64 rng(5);
     auto add = [&](NodeKey key, std::uint8_t mask, std::uint32_t file, std::array<std::uint32_t, 8> counts) {
@@ -310,7 +310,7 @@ TEST(StoreReader, StructuralDamageIsRejectedOnOpen) {
 
 TEST(StoreReader, MetaWithoutAChunkCountIsRejected) {
   const MiniStore m("nochunks");
-  std::ofstream(m.dir + "/meta.json", std::ios::trunc) << R"({"format": "phongsplat-store", "format_version": 2,
+  std::ofstream(m.dir + "/meta.json", std::ios::trunc) << R"({"format": "phongsplat-store", "format_version": 3,
     "cube": {"origin": [-2.0, 1.0, 6400000.0], "size": 8.0}, "counts": {"nodes": 3}})";
   EXPECT_THROW(Store s(m.dir), InputError);
 }
@@ -321,7 +321,7 @@ TEST(StoreReader, MetaWithoutAChunkCountIsRejected) {
 TEST(StoreReader, DamagedMetaFailsNamingTheMember) {
   const MiniStore m("badmeta");
   const std::string meta = m.dir + "/meta.json";
-  const std::string head = R"("format": "phongsplat-store", "format_version": 2)";
+  const std::string head = R"("format": "phongsplat-store", "format_version": 3)";
   const std::string cube = R"("cube": {"origin": [-2.0, 1.0, 6400000.0], "size": 8.0})";
   const std::string counts = R"("counts": {"chunks": 1, "nodes": 3})";
   struct Case {
@@ -346,11 +346,11 @@ TEST(StoreReader, DamagedMetaFailsNamingTheMember) {
       {"{" + head + ", " + cube + R"(, "counts": {"chunks": "1"}})", R"(key "counts"."chunks")",
        R"(found the string "1")"},
       {"{" + head + ", " + cube + R"(, "counts": 3})", R"(key "counts")", "found the number 3"},
-      {R"({"format": "phongsplat-store", "format_version": "2", )" + cube + ", " + counts + "}",
-       R"(key "format_version")", R"(found the string "2")"},
+      {R"({"format": "phongsplat-store", "format_version": "3", )" + cube + ", " + counts + "}",
+       R"(key "format_version")", R"(found the string "3")"},
       {R"({"format": "phongsplat-store", "format_version": 1, )" + cube + ", " + counts + "}",
        R"(key "format_version")", "found the number 1"},
-      {R"({"format": 7, "format_version": 2, )" + cube + ", " + counts + "}", R"(key "format")", "found the number 7"},
+      {R"({"format": 7, "format_version": 3, )" + cube + ", " + counts + "}", R"(key "format")", "found the number 7"},
       {"[1, 2]", "the top level", "found an array of 2 elements"},
   };
   for (const Case& c : cases) {

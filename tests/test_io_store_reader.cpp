@@ -157,7 +157,7 @@ struct WrittenStore {
   void write_meta(std::uint32_t chunks) const {
     std::ofstream f(meta(), std::ios::trunc);
     f.precision(17);
-    f << R"({"format": "phongsplat-store", "format_version": 2, "cube": {"origin": [)" << cube.origin.x << ", "
+    f << R"({"format": "phongsplat-store", "format_version": 3, "cube": {"origin": [)" << cube.origin.x << ", "
       << cube.origin.y << ", " << cube.origin.z << R"(], "size": )" << cube.size << R"(}, "counts": {"chunks": )"
       << chunks << R"(, "nodes": )" << nodes.size() << R"(, "splats": )" << splats
       << R"(}, "parameters": {"epsilon": 0.125, "leaf_max": 4096}})";
@@ -383,6 +383,24 @@ TEST(StoreReaderOpen, ChunkCountsDisagreeingWithTheFiles) {
   }
   EXPECT_EQ(missing.damaged_nodes(), expected);
   EXPECT_GT(expected, 0u);
+}
+
+// counts.chunks above the node count cannot be (every chunk file holds a node): the open fails naming the
+// member instead of sizing per-file tables by it (4e9 chunks asked for 16 GB of file descriptors before).
+TEST(StoreReaderOpen, MoreChunkFilesThanNodesFailTheOpen) {
+  WrittenStore w("toomanychunks");
+  for (const std::uint64_t claimed : {std::uint64_t(w.nodes.size()) + 1, std::uint64_t(4000000000u)}) {
+    w.write_meta(std::uint32_t(claimed));
+    try {
+      const Store s(w.dir);
+      ADD_FAILURE() << "opened with counts.chunks " << claimed;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), w.meta());
+      EXPECT_NE(std::string(e.what()).find("\"counts\".\"chunks\": expected at most"), std::string::npos) << e.what();
+    }
+  }
+  w.write_meta(std::uint32_t(w.nodes.size()));
+  EXPECT_NO_THROW(const Store s(w.dir));
 }
 
 // A flipped byte in a payload: read_splats of that node throws an InputError naming the payload file, the

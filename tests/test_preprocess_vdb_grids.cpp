@@ -2,10 +2,13 @@
 // ~1.4e-5 (a store of an object a few millimetres across, in metres), so the frame travels as metadata.
 #include "preprocess/vdb_grids.h"
 
+#include "input_error_expect.h"
 #include "test_tmp.h"
 
 #include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
 
+#include <fstream>
 #include <vector>
 
 namespace ps {
@@ -50,6 +53,44 @@ TEST(VdbGrids, OccupancyRoundTripsBelowWhatAnOpenVdbTransformHolds) {
 }
 
 TEST(VdbGrids, OccupancyRoundTripsAtHugeScale) { round_trip(1e15, {-1e17, 0.0, 3e16}); }
+
+// write() reports the size and CRC-32 of the file it wrote, and read() with them refuses any other bytes
+// with its own message, before OpenVDB parses them (an OpenVDB message would mean it had parsed them).
+TEST(VdbGrids, ADigestThatDisagreesIsRefusedBeforeOpenVdbParses) {
+  SparseIntGrid g(-1);
+  g.set({1, 2, 3}, 4);
+  const std::string path = test::scratch_for_test("digest.vdb");
+  const FileDigest d = g.write(path, "occupancy", 0.5, {0.0, 0.0, 0.0});
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  in.close();
+  EXPECT_EQ(d.bytes, bytes.size());
+  EXPECT_EQ(SparseIntGrid::read(path, "occupancy", d).get({1, 2, 3}), 4);
+  // One bit flipped in the middle: same size, another CRC.
+  bytes[bytes.size() / 2] ^= 0x10;
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  test::expect_input_error([&] { SparseIntGrid::read(path, "occupancy", d); }, path, "CRC-32 meta.json records");
+  // Cut short: the size says so first.
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes.substr(0, bytes.size() - 9);
+  test::expect_input_error([&] { SparseIntGrid::read(path, "occupancy", d); }, path,
+                           std::to_string(d.bytes) + " bytes, as meta.json records (found " +
+                               std::to_string(d.bytes - 9) + ";");
+}
+
+// A grid with an active tile (a 4096^3 box at the top node, 8^3 one level down) is refused: phongsplat writes
+// voxels only, and visiting a top tile's voxels one by one would take hours.
+TEST(VdbGrids, AGridWithActiveTilesIsRefused) {
+  openvdb::initialize();
+  for (const openvdb::Index level : {1u, 3u}) {
+    openvdb::Int32Grid::Ptr grid = openvdb::Int32Grid::create(-1);
+    grid->setName("occupancy");
+    grid->tree().addTile(level, openvdb::Coord(0, 0, 0), 7, true);
+    ASSERT_EQ(grid->tree().activeTileCount(), 1u);
+    const std::string path = test::scratch_for_test("tile" + std::to_string(level) + ".vdb");
+    openvdb::io::File(path).write({grid});
+    test::expect_input_error([&] { SparseIntGrid::read(path, "occupancy"); }, path, "no active tiles (found 1 tiles)");
+  }
+}
 
 }  // namespace
 }  // namespace ps

@@ -161,6 +161,21 @@ TEST(Verify, DamageOutsideThePayloadsIsAStoreProblem) {
     ASSERT_EQ(r.problems.size(), 1u);
     EXPECT_NE(r.problems[0].what.find("occupancy.vdb"), std::string::npos) << r.problems[0].what;
   }
+  {  // one bit of the occupancy grid: its size is right, the CRC-32 meta.json records is not
+    const std::string dir = copy_of("occupancy_bit");
+    std::fstream f(dir + "/occupancy.vdb", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(std::streamoff(fs::file_size(dir + "/occupancy.vdb") / 2));
+    const int c = f.get();
+    f.seekp(std::streamoff(fs::file_size(dir + "/occupancy.vdb") / 2));
+    f.put(char(c ^ 0x04));
+    f.close();
+    const VerifyReport r = verify_store(dir);
+    EXPECT_TRUE(r.opened);
+    EXPECT_TRUE(r.damaged_nodes.empty());
+    ASSERT_EQ(r.problems.size(), 1u);
+    EXPECT_NE(r.problems[0].what.find("occupancy.vdb"), std::string::npos) << r.problems[0].what;
+    EXPECT_NE(r.problems[0].what.find("CRC-32"), std::string::npos) << r.problems[0].what;
+  }
 }
 
 // meta.json rewritten with one member changed; the hierarchy is intact, so exactly one store problem.
@@ -194,6 +209,13 @@ TEST(Verify, MetaJsonDisagreeingWithTheHierarchyIsFound) {
                       "one entry per level");
   expect_meta_problem("level_type", [&](nlohmann::json& m) { m["levels"][0]["nodes"] = "many"; },
                       "\"levels\"[0].\"nodes\"");
+  // One chunk file more than the build wrote: chunks/<n>.bin would hold no node.
+  expect_meta_problem("chunks", [&](nlohmann::json& m) {
+    m["counts"]["chunks"] = m["counts"]["chunks"].get<int>() + 1;
+  }, "holds no node of the hierarchy");
+  expect_meta_problem("occupancy_digest", [&](nlohmann::json& m) {
+    m["occupancy"]["crc32"] = m["occupancy"]["crc32"].get<std::uint32_t>() ^ 1u;
+  }, "CRC-32");
   expect_meta_problem("occupancy_level", [&](nlohmann::json& m) {
     m["parameters"]["occupancy_level"] = m["parameters"]["occupancy_level"].get<int>() + 1;
   }, "occupancy_level");

@@ -43,7 +43,7 @@ SplatHit hit_splat(const Splat& s, const glm::dvec3& origin, const glm::dvec3& d
 }  // namespace
 
 StorePicker::StorePicker(const Store& store)
-    : store_(store), grid_(SparseIntGrid::read(store.dir() + "/occupancy.vdb", "occupancy")) {}
+    : store_(store), grid_(SparseIntGrid::read(store.dir() + "/occupancy.vdb", "occupancy", store.occupancy_digest())) {}
 
 const std::vector<Splat>* StorePicker::leaf_splats(std::int32_t leaf) const {
   if (leaf < 0 || std::size_t(leaf) >= store_.nodes().size() || !store_.damage(std::size_t(leaf)).empty())

@@ -14,7 +14,7 @@
 
 namespace ps {
 
-inline constexpr std::uint32_t kStoreFormatVersion = 2;
+inline constexpr std::uint32_t kStoreFormatVersion = 3;
 
 /// An octree cell: `level` 0 is the root cube, level l has 2^l cells per axis, (x, y, z) index them.
 struct NodeKey {
@@ -100,6 +100,13 @@ inline constexpr std::size_t kRawPointBytes = 40;
 void append_raw_points(std::vector<std::uint8_t>& out, const PointSet& points, std::size_t begin, std::size_t end);
 /// Decodes raw records; normals are kept (zero = unknown), colours only if any record has them.
 PointSet decode_raw_points(const std::uint8_t* data, std::size_t bytes);
+
+/// Size and CRC-32 of a whole file, as meta.json records them for occupancy.vdb: a reader checks them
+/// before handing the bytes to a parser it does not own (OpenVDB sizes buffers from the file).
+struct FileDigest {
+  std::uint64_t bytes = 0;
+  std::uint32_t crc32 = 0;
+};
 
 /// Whole-file helpers (throw std::runtime_error / InputError with the path).
 std::vector<std::uint8_t> read_file_bytes(const std::string& path);

@@ -17,6 +17,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 
 namespace ps {
 namespace {
@@ -88,8 +89,20 @@ Store::Store(std::string dir, StoreOpen mode) : dir_(std::move(dir)), meta_path_
   payload_files_ = std::uint32_t(meta["counts"]["chunks"].whole(0, std::numeric_limits<std::uint32_t>::max() - 1)) + 1;
   const std::string hierarchy_path = dir_ + "/hierarchy.bin";
   nodes_ = read_hierarchy(hierarchy_path, cube_);
+  // Every chunk file holds at least one node: a larger count is damage, and would size per-file tables.
+  if (payload_files_ - 1 > nodes_.size())
+    meta["counts"]["chunks"].fail("at most the hierarchy's " + std::to_string(nodes_.size()) +
+                                  " nodes (every chunk file holds one)");
   validate(hierarchy_path, mode);
   locate_payloads();
+}
+
+FileDigest Store::occupancy_digest() const {
+  const JsonField occupancy = meta()["occupancy"];
+  FileDigest d;
+  d.bytes = occupancy["bytes"].whole(0, std::numeric_limits<std::uint64_t>::max());
+  d.crc32 = std::uint32_t(occupancy["crc32"].whole(0, std::numeric_limits<std::uint32_t>::max()));
+  return d;
 }
 
 void Store::validate(const std::string& path, StoreOpen mode) {
@@ -139,17 +152,20 @@ void Store::validate(const std::string& path, StoreOpen mode) {
 
 void Store::locate_payloads() {
   constexpr std::uint64_t kMissing = std::numeric_limits<std::uint64_t>::max();
-  std::vector<std::uint64_t> sizes(payload_files_);
-  for (std::uint32_t f = 0; f < payload_files_; ++f) {
-    std::error_code ec;
-    const std::uint64_t size = std::filesystem::file_size(payload_path(f), ec);
-    sizes[f] = ec ? kMissing : size;
-  }
+  // Only the files some record points into: counts.chunks is read from meta.json, the work stays bounded
+  // by the records.
+  std::map<std::uint32_t, std::uint64_t> sizes;
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     const NodeRecord& n = nodes_[i];
     const std::uint64_t bytes = payload_bytes(n);
     if (bytes == 0 || damage_.count(i)) continue;  // nothing to read, or already damaged (StoreOpen::collect)
-    const std::uint64_t size = sizes[n.file];
+    auto [at, added] = sizes.try_emplace(n.file, kMissing);
+    if (added) {
+      std::error_code ec;
+      const std::uint64_t size = std::filesystem::file_size(payload_path(n.file), ec);
+      at->second = ec ? kMissing : size;
+    }
+    const std::uint64_t size = at->second;
     if (size == kMissing)
       damage_[i] = payload_message(n, payload_path(n.file), "the payload file is missing");
     else if (n.offset > size || bytes > size - n.offset)

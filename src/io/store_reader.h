@@ -42,6 +42,10 @@ class Store {
   /// it uses (format, format_version, cube, counts.chunks); a hand-made store may lack the others.
   JsonField meta() const { return JsonField(*meta_, meta_path_); }
   const StoreCube& cube() const { return cube_; }
+  /// Size and CRC-32 of occupancy.vdb as meta.json records them (`occupancy` {bytes, crc32}), for whoever
+  /// reads that file to check it against (SparseIntGrid::read). Throws InputError naming the member when
+  /// meta.json lacks it or holds something else (the open does not need it).
+  FileDigest occupancy_digest() const;
   /// Sorted by NodeKey; every node but the level-0 root has its parent; bounds absolute (object space).
   const std::vector<NodeRecord>& nodes() const { return nodes_; }
   /// Index of the node with `key`, or -1.

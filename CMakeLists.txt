@@ -42,13 +42,11 @@ if(PHONGSPLAT_SANITIZE)
   add_link_options(-fsanitize=${PHONGSPLAT_SANITIZE})
 endif()
 
-# libFuzzer targets (tests/fuzz, tools/fuzz.sh): a clang build whose code is instrumented for coverage.
+# libFuzzer targets (tests/fuzz, tools/fuzz.sh): a clang build whose parsing code is instrumented for
+# coverage (the source files listed after the modules below).
 option(PHONGSPLAT_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
-if(PHONGSPLAT_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "PHONGSPLAT_FUZZ needs clang (CXX=clang++)")
-  endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+if(PHONGSPLAT_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "PHONGSPLAT_FUZZ needs clang (CXX=clang++)")
 endif()
 
 set(PHONGSPLAT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
@@ -97,12 +95,22 @@ target_include_directories(ps_preprocess PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ps_preprocess PUBLIC ps_io PRIVATE OpenVDB::openvdb)
 
 phongsplat_module(ps_app src/app)
+
 target_link_libraries(ps_app PUBLIC ps_render ps_preprocess nlohmann_json::nlohmann_json CLI11::CLI11)
 # `tradeoff` draws its plots with tools/plot_tradeoff.py (matplotlib); PHONGSPLAT_PLOT overrides the path.
 target_compile_definitions(ps_app PRIVATE PHONGSPLAT_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/tools/plot_tradeoff.py")
 add_executable(phongsplat ${CMAKE_SOURCE_DIR}/src/app/main.cpp)
 target_compile_options(phongsplat PRIVATE ${PHONGSPLAT_WARNINGS})
 target_link_libraries(phongsplat PRIVATE ps_app)
+
+# Coverage for the fuzzer only where the fuzz targets parse (every reader, the store's checks, cameras):
+# -fsanitize=fuzzer-no-link traces every comparison; with every file instrumented the sanitizer suite's
+# tests (fitting, building, rendering) ran 1.7x as long, for coverage nothing fuzzes.
+if(PHONGSPLAT_FUZZ)
+  file(GLOB fuzzed_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/io/*.cpp ${CMAKE_SOURCE_DIR}/src/render/camera*.cpp)
+  list(APPEND fuzzed_sources ${CMAKE_SOURCE_DIR}/preprocess/store_verify.cpp ${CMAKE_SOURCE_DIR}/preprocess/vdb_grids.cpp)
+  set_source_files_properties(${fuzzed_sources} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+endif()
 
 set(PHONGSPLAT_DATA_DIR "${CMAKE_SOURCE_DIR}/data" CACHE PATH "Where tools/fetch-data.sh put the real datasets")
 

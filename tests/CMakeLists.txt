@@ -5,6 +5,9 @@ include(GoogleTest)
 # One executable per test file, tests/test_<module>_<topic>.cpp, linked to its module only
 # (test_app_* drive the phongsplat binary and may use everything below it).
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The hostile-input tests (readers, store checks, options, extremes, the kept fuzz inputs): labelled
+# hostile_input, the part of the suite CI also runs in the sanitizer build (tools/test-sanitized.sh --ci).
+set(hostile_input_tests test_io_readers test_io_mesh test_io_json test_io_store test_io_store_reader test_io_atomic_file test_preprocess_vdb_grids test_preprocess_verify test_preprocess_chunking test_app_options test_app_extremes test_app_fuzz_regressions)
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)
   string(REGEX MATCH "^test_([a-z]+)_" _ ${name})
@@ -23,7 +26,11 @@ foreach(src ${test_sources})
     PHONGSPLAT_BINARY="$<TARGET_FILE:phongsplat>"
     PHONGSPLAT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
     PHONGSPLAT_ARTIFACTS="${CMAKE_BINARY_DIR}/artifacts")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  if(name IN_LIST hostile_input_tests)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS hostile_input)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  endif()
 endforeach()
 
 # The kept fuzz inputs (seeds and every input that once crashed) replayed through the fuzz targets' bodies.

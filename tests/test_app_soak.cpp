@@ -40,6 +40,22 @@ void operator delete(void* p) noexcept {
   std::free(block);
 }
 void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
+// Every other form that shares these blocks goes through the two above. libstdc++'s own nothrow and
+// array forms call them anyway; a sanitizer runtime replaces those forms itself, and its nothrow new
+// (std::stable_sort's temporary buffer) handed our delete a block it had not made (found by ASan).
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  try {
+    return operator new(n);
+  } catch (...) {
+    return nullptr;
+  }
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void* operator new[](std::size_t n, const std::nothrow_t& tag) noexcept { return operator new(n, tag); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { operator delete(p); }
+void operator delete[](void* p) noexcept { operator delete(p); }
+void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { operator delete(p); }
 #pragma GCC diagnostic pop
 
 namespace ps {

@@ -7,6 +7,7 @@ target_compile_options(ps_fuzz_harness PRIVATE ${PHONGSPLAT_WARNINGS})
 target_link_libraries(ps_fuzz_harness PUBLIC ps_app)
 
 if(PHONGSPLAT_FUZZ)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/harness.cpp PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
   foreach(target ply xyz las mesh splat_ply camera store)
     add_executable(fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_main.cpp)
     target_compile_definitions(fuzz_${target} PRIVATE PHONGSPLAT_FUZZ_TARGET="${target}")

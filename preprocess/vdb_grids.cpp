@@ -120,14 +120,18 @@ SparseIntGrid SparseIntGrid::read(const std::string& path, const std::string& na
                                   const std::optional<FileDigest>& expected) {
   init_vdb();
   try {
-    // The bytes checked are the bytes parsed: read once, parsed from memory.
-    const std::vector<std::uint8_t> bytes = read_file_bytes(path);
-    if (expected && bytes.size() != expected->bytes)
-      throw InputError(path, 0, 0, std::to_string(expected->bytes) + " bytes, as meta.json records (found " +
-                                       std::to_string(bytes.size()) + "; the file is damaged)");
-    if (expected && crc32(bytes.data(), bytes.size()) != expected->crc32)
-      throw InputError(path, 0, 0, "the CRC-32 meta.json records (the file is damaged)");
-    std::istringstream in(std::string(bytes.begin(), bytes.end()), std::ios::binary);
+    // The bytes checked are the bytes parsed: read once, checked, then moved into the stream OpenVDB
+    // parses (no second copy of the file is kept).
+    std::istringstream in(std::ios::binary);
+    {
+      const std::vector<std::uint8_t> bytes = read_file_bytes(path);
+      if (expected && bytes.size() != expected->bytes)
+        throw InputError(path, 0, 0, std::to_string(expected->bytes) + " bytes, as meta.json records (found " +
+                                         std::to_string(bytes.size()) + "; the file is damaged)");
+      if (expected && crc32(bytes.data(), bytes.size()) != expected->crc32)
+        throw InputError(path, 0, 0, "the CRC-32 meta.json records (the file is damaged)");
+      in.str(std::string(bytes.begin(), bytes.end()));  // C++20: the string is moved in, not copied
+    }
     openvdb::io::Stream stream(in, /*delayLoad=*/false);  // true would copy the bytes to a temporary file
     openvdb::GridBase::Ptr base;
     for (const openvdb::GridBase::Ptr& grid : *stream.getGrids())

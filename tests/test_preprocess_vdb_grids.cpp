@@ -9,6 +9,7 @@
 #include <openvdb/openvdb.h>
 
 #include <fstream>
+#include <string>
 #include <vector>
 
 namespace ps {
@@ -61,9 +62,7 @@ TEST(VdbGrids, ADigestThatDisagreesIsRefusedBeforeOpenVdbParses) {
   g.set({1, 2, 3}, 4);
   const std::string path = test::scratch_for_test("digest.vdb");
   const FileDigest d = g.write(path, "occupancy", 0.5, {0.0, 0.0, 0.0});
-  std::ifstream in(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), {});
-  in.close();
+  std::string bytes = test::slurp(path);
   EXPECT_EQ(d.bytes, bytes.size());
   EXPECT_EQ(SparseIntGrid::read(path, "occupancy", d).get({1, 2, 3}), 4);
   // One bit flipped in the middle: same size, another CRC.

@@ -70,6 +70,9 @@ phongsplat_module(ps_splat src/splat)
 target_link_libraries(ps_splat PUBLIC ps_geom)
 
 phongsplat_module(ps_io src/io)
+# The LAZ decoder helper of this source tree (io/laz_process.h; PHONGSPLAT_LAZ_HELPER overrides at run time).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/io/laz_process.cpp PROPERTIES
+  COMPILE_DEFINITIONS PHONGSPLAT_LAZ_HELPER="${CMAKE_SOURCE_DIR}/tools/laz/laz-decode.js")
 target_link_libraries(ps_io PUBLIC ps_splat nlohmann_json::nlohmann_json PRIVATE ZLIB::ZLIB)
 
 # The streaming runtime: selection, loaders, caches. No GL, so that it is testable alone.

@@ -8,12 +8,15 @@
 #include "io/little_endian.h"
 
 #include "io/byte_stream.h"
+#include "io/laz_process.h"
 #include "io/point_emit.h"
 
 #include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
+#include <memory>
+#include <vector>
 
 namespace ps::detail {
 namespace {
@@ -44,7 +47,7 @@ class LasReader final : public PointSource {
       in_.fail_at(24, 0, "expected LAS version 1.0 to 1.4, found " + std::to_string(major) + "." + std::to_string(minor));
     const std::uint16_t header_size = le<std::uint16_t>(h + 94);
     const std::uint32_t data_offset = le<std::uint32_t>(h + 96);
-    const unsigned format_byte = static_cast<unsigned char>(h[104]);
+    unsigned format_byte = static_cast<unsigned char>(h[104]);
     record_length_ = le<std::uint16_t>(h + 105);
     count_ = le<std::uint32_t>(h + 107);
     for (int k = 0; k < 3; ++k) {
@@ -61,9 +64,12 @@ class LasReader final : public PointSource {
       const std::uint64_t count64 = le<std::uint64_t>(h + 247);
       if (count64 != 0) count_ = count64;
     }
-    if (format_byte & 0xC0)
-      in_.fail_at(104, 0, "LAZ (compressed LAS, point format byte " + std::to_string(format_byte) +
-                              ") is not supported; decompress it first, e.g. with laszip");
+    // LAZ: LASzip sets bit 7 (some writers bit 6) of the format byte; the records are the helper's.
+    compressed_ = (format_byte & 0xC0) != 0;
+    format_byte &= 0x3F;
+    if (compressed_ && !(format_byte <= 3 || (format_byte >= 6 && format_byte <= 8)))
+      in_.fail_at(104, 0, "a LAZ point format 0-3 or 6-8 (the formats laz-perf decodes), found " +
+                              std::to_string(format_byte));
     if (format_byte > 10)
       in_.fail_at(104, 0, "expected a point data record format 0 to 10, found " + std::to_string(format_byte));
     if (record_length_ < kMinRecordLength[format_byte])
@@ -80,12 +86,18 @@ class LasReader final : public PointSource {
     data_offset_ = data_offset;
 
     info_.path = path;
-    info_.format = "las";
+    info_.format = compressed_ ? "laz" : "las";
     info_.declared_count = count_;
-    info_.plausible_count = std::min<std::uint64_t>(
-        count_, in_.file_size() > data_offset ? (in_.file_size() - data_offset) / record_length_ : 0);
+    // A compressed record takes at least a byte in practice (LASzip's smallest are a few): what the file
+    // can hold, for reservations.
+    const std::uint64_t data_bytes = in_.file_size() > data_offset ? in_.file_size() - data_offset : 0;
+    info_.plausible_count = std::min<std::uint64_t>(count_, compressed_ ? data_bytes : data_bytes / record_length_);
     info_.has_colors = rgb_offset_ >= 0;
-    if (info_.has_colors) color_shift_ = probe_color_depth() ? 0 : 8;
+    if (info_.has_colors) color_shift_ = (compressed_ ? probe_color_depth_laz() : probe_color_depth()) ? 0 : 8;
+    if (compressed_) {
+      laz_ = std::make_unique<LazProcess>(path, 0, count_);
+      return;
+    }
     if (!in_.skip(data_offset))
       in_.fail_at(in_.offset(), 0, "file ends before the point data, which starts at byte " + std::to_string(data_offset));
   }
@@ -99,7 +111,7 @@ class LasReader final : public PointSource {
     batch.positions.reserve(expect);
     if (info_.has_colors) batch.colors.reserve(expect);
     while (batch.size() < max_points && done_ < count_) {
-      const char* r = in_.take(record_length_);
+      const char* r = compressed_ ? next_laz_record() : in_.take(record_length_);
       if (!r)
         in_.fail_at(in_.offset() + in_.available(), 0,
                     "file ends after " + std::to_string(done_) + " of " + std::to_string(count_) + " points");
@@ -113,10 +125,36 @@ class LasReader final : public PointSource {
           c[k] = static_cast<std::uint8_t>(std::min(le<std::uint16_t>(r + rgb_offset_ + 2 * k) >> color_shift_, 255));
       emit_point(batch, stats_, false, info_.has_colors, p, glm::dvec3(0.0), c);
     }
+    if (compressed_ && done_ == count_ && laz_) {
+      char extra;
+      if (laz_->read(&extra, 1))  // the helper must end exactly here, and exit 0
+        throw InputError(info_.path, 0, 0, "LAZ with the " + std::to_string(count_) +
+                                               " points its header declares (the helper gave more)");
+      laz_.reset();
+    }
     return batch.size();
   }
 
  private:
+  // The next record from the helper, through a buffer of whole records (about 1 MiB).
+  const char* next_laz_record() {
+    if (laz_at_ == laz_buf_.size()) {
+      const std::uint64_t records = std::min<std::uint64_t>(count_ - done_, std::max<std::size_t>(1, (1u << 20) / record_length_));
+      laz_buf_.resize(std::size_t(records) * record_length_);
+      laz_at_ = 0;
+      if (!laz_->read(laz_buf_.data(), laz_buf_.size()))
+        throw InputError(info_.path, 0, 0, "LAZ records for all " + std::to_string(count_) +
+                                               " points its header declares (the helper stopped after " +
+                                               std::to_string(done_) + ")");
+    }
+    const char* r = laz_buf_.data() + laz_at_;
+    laz_at_ += record_length_;
+    return r;
+  }
+
+  // The colour probe of probe_color_depth over the same records, decoded by the helper.
+  bool probe_color_depth_laz();
+
   // True when every probed colour channel fits in 8 bits (see las_reader.h).
   bool probe_color_depth() {
     // Only the records the file holds: the count is the header's word (up to 2^64 - 1 in LAS 1.4), and
@@ -136,6 +174,10 @@ class LasReader final : public PointSource {
   }
 
   ByteStream in_;
+  bool compressed_ = false;
+  std::unique_ptr<LazProcess> laz_;
+  std::vector<char> laz_buf_;
+  std::size_t laz_at_ = 0;
   std::uint64_t count_ = 0;
   std::uint64_t done_ = 0;
   std::uint16_t record_length_ = 0;

@@ -22,9 +22,7 @@ std::unique_ptr<PointSource> open_point_source(const std::string& path, const Me
     return detail::open_ply_points(std::move(in), std::move(header));
   }
   if (ext == ".xyz" || ext == ".pwn" || ext == ".xyzn") return detail::open_xyz(path);
-  if (ext == ".las") return detail::open_las(path);
-  if (ext == ".laz")
-    throw InputError(path, 0, 0, "LAZ (compressed LAS) is not supported; decompress it first, e.g. with laszip");
+  if (ext == ".las" || ext == ".laz") return detail::open_las(path);  // LAZ (and COPC): the header says
   if (ext == ".off" || ext == ".obj") return sample_mesh(read_mesh(path), mesh, path);
   throw InputError(path, 0, 0,
                    "unknown input format '" + ext + "' (expected .ply, .xyz, .pwn, .xyzn, .las, .off or .obj)");

@@ -3,6 +3,9 @@
 //
 // Protocol (spawned by phongsplat's LAS reader; runs on Node 18+):
 //   node tools/laz/laz-decode.js FILE [FIRST_POINT [COUNT]]
+//   node tools/laz/laz-decode.js FILE --pick STEP PICKS
+//     only the records of points i * STEP for i < PICKS, in order (the LAS reader's colour-depth probe
+//     reads these records of an uncompressed file); each chunk holding one is decoded up to its last.
 // stdout: exactly the point records an uncompressed .las of FILE would hold (record length bytes
 //   each, in file order), for points FIRST_POINT .. FIRST_POINT+COUNT-1 (default: all), written
 //   synchronously in blocks of ~4 MiB, so a full pipe simply blocks this process (backpressure).
@@ -197,12 +200,22 @@ function writeOut(heap, pos, len) {
 
 // ---- main: decode chunk by chunk ----
 async function main() {
-  const args = process.argv.slice(3).map(Number);
-  if (!file || process.argv.length > 5 || args.some((a) => !Number.isSafeInteger(a) || a < 0)) throw new Error('usage: laz-decode.js FILE [FIRST_POINT [COUNT]]');
+  const pick = process.argv[3] === '--pick';
+  const args = process.argv.slice(pick ? 4 : 3).map(Number);
+  if (!file || process.argv.length > (pick ? 6 : 5) || (pick && args.length !== 2) ||
+      args.some((a) => !Number.isSafeInteger(a) || a < 0))
+    throw new Error('usage: laz-decode.js FILE [FIRST_POINT [COUNT]] | FILE --pick STEP PICKS');
   fd = fs.openSync(file, 'r'); fileSize = fs.fstatSync(fd).size;
   const hd = readHeader(), { counts, starts } = readChunkTable(hd);
-  const firstPoint = args.length > 0 ? args[0] : 0, count = args.length > 1 ? args[1] : hd.total - firstPoint;
+  // A pick: points p = i * step (i < picks); a range: every point of [firstPoint, firstPoint + count).
+  const step = pick ? args[0] : 1, picks = pick ? args[1] : 0;
+  if (pick && step === 0) throw new Error('--pick STEP must be at least 1');
+  if (pick && picks > 0 && (picks - 1) * step >= hd.total)
+    throw new Error(`picks up to point ${(picks - 1) * step} beyond the ${hd.total} in the file`);
+  const firstPoint = pick ? 0 : args.length > 0 ? args[0] : 0;
+  const count = pick ? (picks === 0 ? 0 : (picks - 1) * step + 1) : args.length > 1 ? args[1] : hd.total - firstPoint;
   if (firstPoint + count > hd.total) throw new Error(`points ${firstPoint}+${count} beyond the ${hd.total} in the file`);
+  const wanted = (p) => !pick || (p % step === 0 && p / step < picks);
   const { createLazPerf } = require('laz-perf');
   const M = await createLazPerf({ print() {}, printErr() {} });  // keep wasm chatter off stdout/stderr
   const rl = hd.recordLength, blockPoints = Math.max(1, Math.floor(BLOCK_BYTES / rl));
@@ -213,6 +226,12 @@ async function main() {
   let base = 0, left = count;
   for (let ci = 0; ci < counts.length && left > 0; base += counts[ci], ci++) {
     if (base + counts[ci] <= firstPoint) continue;  // wholly before the range: not read at all
+    let pickEnd = counts[ci];  // a pick decodes a chunk only up to its last picked point, skips it without one
+    if (pick) {
+      const last = Math.min(Math.floor((base + counts[ci] - 1) / step), picks - 1) * step;
+      if (last < base) { left -= Math.min(left, counts[ci]); continue; }
+      pickEnd = last - base + 1;
+    }
     const size = starts[ci + 1] - starts[ci], where = `chunk ${ci}`;
     if (fs.readSync(fd, M.HEAPU8, inPtr, size, starts[ci]) !== size) throw new Bad(where, starts[ci], 'short read');
     M.HEAPU8.fill(0, inPtr + size, inPtr + size + PAD);
@@ -224,16 +243,16 @@ async function main() {
       const H = M.HEAPU32, curAt = H[H[dec.$$.ptr >> 2] >> 2] + 8;
       if (H[curAt >> 2] !== inPtr) throw new Error('laz-perf build not the expected 0.0.7 (cursor not found)');
       const cursor = () => M.HEAPU32[curAt >> 2] - inPtr;
-      const skip = Math.max(0, firstPoint - base), end = Math.min(counts[ci], skip + left);
+      const skip = Math.max(0, firstPoint - base), end = Math.min(pickEnd, skip + left);
       let k = 0, i = 0;
       for (; i < end; i++) {  // points before the range are decoded into slot 0 and dropped
         try { dec.getPoint(outPtr + k * rl); } catch (e) { throw new Bad(where, starts[ci] + cursor(), `decoder failed at point ${i} of ${counts[ci]} (${e.message || e})`); }
         if (cursor() > size) throw new Bad(where, starts[ci] + size, `point ${i} of ${counts[ci]} needs bytes past the chunk's ${size}: corrupt chunk or lying chunk table`);
-        if (i >= skip && ++k === blockPoints) { writeOut(M.HEAPU8, outPtr, k * rl); k = 0; }
+        if (i >= skip && wanted(base + i) && ++k === blockPoints) { writeOut(M.HEAPU8, outPtr, k * rl); k = 0; }
       }
       if (i === counts[ci] && cursor() !== size) throw new Bad(where, starts[ci] + cursor(), `${counts[ci]} points used ${cursor()} of the chunk's ${size} bytes: corrupt chunk or lying chunk table`);
       writeOut(M.HEAPU8, outPtr, k * rl);
-      left -= end - skip;
+      left -= pick ? Math.min(left, counts[ci]) : end - skip;  // a pick's range starts at point 0
     } finally { dec.delete(); }
   }
   if (left !== 0) throw new Bad('chunk table', hd.pointOffset, `${left} requested points not in any chunk`);

@@ -95,7 +95,7 @@ class LasReader final : public PointSource {
     info_.has_colors = rgb_offset_ >= 0;
     if (info_.has_colors) color_shift_ = (compressed_ ? probe_color_depth_laz() : probe_color_depth()) ? 0 : 8;
     if (compressed_) {
-      laz_ = std::make_unique<LazProcess>(path, 0, count_);
+      laz_ = std::make_unique<LazProcess>(path, LazProcess::Select::range, 0, count_);
       return;
     }
     if (!in_.skip(data_offset))
@@ -152,8 +152,22 @@ class LasReader final : public PointSource {
     return r;
   }
 
-  // The colour probe of probe_color_depth over the same records, decoded by the helper.
-  bool probe_color_depth_laz();
+  // probe_color_depth over the same records (so a LAZ and its LAS twin read the same colours), which the
+  // helper picks out, decoding each chunk only up to its last probe.
+  bool probe_color_depth_laz() {
+    const std::uint64_t probes = std::min(count_, kColorProbes);
+    if (probes == 0) return false;
+    LazProcess picked(info_.path, LazProcess::Select::pick, count_ / probes, probes);
+    std::vector<char> r(record_length_);
+    for (std::uint64_t i = 0; i < probes; ++i) {
+      if (!picked.read(r.data(), r.size()))
+        throw InputError(info_.path, 0, 0, "LAZ records for the colour probe (the helper stopped after " +
+                                               std::to_string(i) + " of " + std::to_string(probes) + ")");
+      for (int k = 0; k < 3; ++k)
+        if (le<std::uint16_t>(r.data() + rgb_offset_ + 2 * k) > 255) return false;  // the helper is killed
+    }
+    return true;
+  }
 
   // True when every probed colour channel fits in 8 bits (see las_reader.h).
   bool probe_color_depth() {

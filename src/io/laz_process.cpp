@@ -69,7 +69,7 @@ std::string read_all(int fd) {
 
 }  // namespace
 
-LazProcess::LazProcess(const std::string& path, std::uint64_t first, std::uint64_t count) : path_(path) {
+LazProcess::LazProcess(const std::string& path, Select select, std::uint64_t a, std::uint64_t b) : path_(path) {
   const std::string node = node_path();
   const std::string helper = helper_path();
   if (node.empty()) throw InputError(path, 0, 0, std::string("LAZ input needs ") + kInstall + ": no node on PATH");
@@ -98,10 +98,13 @@ LazProcess::LazProcess(const std::string& path, std::uint64_t first, std::uint64
   sigaddset(&defaults, SIGTERM);
   posix_spawnattr_setsigdefault(&attr, &defaults);
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF);
-  const std::string first_s = std::to_string(first), count_s = std::to_string(count);
-  std::vector<char*> argv = {const_cast<char*>(node.c_str()), const_cast<char*>(helper.c_str()),
-                             const_cast<char*>(path.c_str()), const_cast<char*>(first_s.c_str()),
-                             const_cast<char*>(count_s.c_str()), nullptr};
+  std::vector<std::string> args = {node, helper, path};
+  if (select == Select::pick) args.push_back("--pick");
+  args.push_back(std::to_string(a));
+  args.push_back(std::to_string(b));
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
   const int rc = ::posix_spawn(&pid_, node.c_str(), &actions, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);

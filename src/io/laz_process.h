@@ -17,10 +17,12 @@ namespace ps::detail {
 
 class LazProcess {
  public:
-  /// Spawns the helper for points [first, first + count) of `path` (in its own process group, so a
-  /// Ctrl-C meant for phongsplat reaches it only through this object). Throws InputError naming `path`
-  /// when Node.js or the helper cannot be found or started.
-  LazProcess(const std::string& path, std::uint64_t first, std::uint64_t count);
+  /// What the helper writes: the records of points [a, a + b) (range), or of points i * a for i < b (pick).
+  enum class Select { range, pick };
+  /// Spawns the helper for `path` (in its own process group, so a Ctrl-C meant for phongsplat reaches it
+  /// only through this object). Throws InputError naming `path` when Node.js or the helper cannot be
+  /// found or started.
+  LazProcess(const std::string& path, Select select, std::uint64_t a, std::uint64_t b);
   /// Kills the helper if it is still running, and always reaps it.
   ~LazProcess();
   LazProcess(const LazProcess&) = delete;

@@ -23,4 +23,17 @@ if ((${#missing[@]})); then
   "${sudo_cmd[@]}" apt-get update -qq
   "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
+# Node.js runs the LAZ decoder (tools/laz, laz-perf pinned by its package-lock.json). A machine whose
+# node and npm came from elsewhere (e.g. NodeSource) keeps them: Debian's npm would conflict.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  sudo_cmd=()
+  [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
+  echo "setup: installing nodejs npm" >&2
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+fi
+repo=$(cd "$(dirname "$0")/.." && pwd)
+if [[ ! -d $repo/tools/laz/node_modules/laz-perf ]]; then
+  echo "setup: npm ci in tools/laz (laz-perf, the LAZ decoder)" >&2
+  (cd "$repo/tools/laz" && npm ci --silent --no-audit --no-fund)
+fi
 echo "setup: all ${#packages[@]} packages present" >&2

@@ -552,9 +552,11 @@ TEST(LasReader, MalformedRejected) {
     LasSpec laz = spec;
     laz.format = 0x83;
     laz.record_length = 34;
-    expect_read_error(write_scratch_file("laz.las", las_bytes(laz, pts)), "LAZ");
+    // The compression bit over plain records: no laszip VLR, so no LAZ the helper can decode.
+    expect_read_error(write_scratch_file("laz.las", las_bytes(laz, pts)), "laszip VLR");
   }
-  expect_read_error(write_scratch_file("compressed.laz", las_bytes(spec, pts)), "LAZ");
+  // The header decides, not the name: plain records in a .laz read as LAS.
+  EXPECT_EQ(read_path(write_scratch_file("plain.laz", las_bytes(spec, pts))).size(), 2u);
   {
     std::string b = las_bytes(spec, pts);
     b[0] = 'X';

@@ -1,0 +1,168 @@
+// LAZ input through the laz-perf helper (tools/laz): real tiles read exactly as their LAS twins, and bad
+// LAZ (truncated, a lying chunk table, a corrupt chunk, no Node.js) is an InputError naming the file and
+// what was expected, with the helper always reaped. Data: tools/fetch-data.sh's data/lion (potree-core
+// 1.0.7's lion scan: 200 LAS 1.2 format-2 tiles as .laz and .las, 16 Entwine .laz tiles).
+#include "io/input_error.h"
+#include "io/point_source.h"
+
+#include "input_error_expect.h"
+#include "test_tmp.h"
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+namespace ps {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string lion(const std::string& rel) { return std::string(PHONGSPLAT_DATA_DIR) + "/lion/" + rel; }
+
+PointSet read_path(const std::string& path) {
+  auto src = open_point_source(path);
+  return read_all(*src);
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+std::string write(const std::string& name, const std::string& bytes) {
+  const std::string path = test::scratch_for_test(name);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  return path;
+}
+
+template <class T>
+T get(const std::string& b, std::size_t at) {
+  T v;
+  std::memcpy(&v, b.data() + at, sizeof v);
+  return v;
+}
+
+// No child process is left behind (running or unreaped) by whatever ran before.
+void expect_no_children() {
+  errno = 0;
+  EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
+  EXPECT_EQ(errno, ECHILD) << "a LAZ helper was left running or unreaped";
+}
+
+// Every tenth tile, and the largest: the same positions and colours as the LAS twin, bit for bit.
+TEST(LazReader, RealTilesReadExactlyAsTheirLasTwins) {
+  ASSERT_TRUE(fs::exists(lion("lion_takanawa_laz/data/r16.laz"))) << "run tools/fetch-data.sh";
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(lion("lion_takanawa_laz/data"))) names.push_back(e.path().stem());
+  std::sort(names.begin(), names.end());
+  ASSERT_EQ(names.size(), 200u);
+  std::vector<std::string> chosen = {"r16"};
+  for (std::size_t i = 0; i < names.size(); i += 10) chosen.push_back(names[i]);
+  std::uint64_t points = 0;
+  for (const std::string& n : chosen) {
+    SCOPED_TRACE(n);
+    auto laz = open_point_source(lion("lion_takanawa_laz/data/" + n + ".laz"));
+    EXPECT_EQ(laz->info().format, "laz");
+    EXPECT_TRUE(laz->info().has_colors);
+    const PointSet a = read_all(*laz);
+    const PointSet b = read_path(lion("lion_takanawa_las/data/" + n + ".las"));
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_GT(a.size(), 0u);
+    EXPECT_TRUE(a.positions == b.positions);
+    EXPECT_TRUE(a.colors == b.colors);
+    points += a.size();
+  }
+  EXPECT_GT(points, 20000u);
+  expect_no_children();
+}
+
+// The Entwine tiles (format 2 with 4 extra bytes per record, one of them two chunks): every point inside
+// the bounds the LAS header records (an oracle the decoder does not see), as many as it declares.
+TEST(LazReader, EntwineTilesDecodeInsideTheirHeaderBounds) {
+  std::size_t tiles = 0;
+  for (const auto& e : fs::directory_iterator(lion("ept-data"))) {
+    SCOPED_TRACE(e.path().string());
+    const std::string bytes = slurp(e.path());
+    const PointSet p = read_path(e.path());
+    EXPECT_EQ(p.size(), get<std::uint32_t>(bytes, 107));
+    // LAS 1.2 header: max x @179, min x @187, max y, min y, max z, min z (doubles).
+    for (const glm::dvec3& q : p.positions)
+      for (int k = 0; k < 3; ++k) {
+        const double hi = get<double>(bytes, 179 + 16 * std::size_t(k)), lo = get<double>(bytes, 187 + 16 * std::size_t(k));
+        ASSERT_GE(q[k], lo - 1e-9 * std::abs(lo));
+        ASSERT_LE(q[k], hi + 1e-9 * std::abs(hi));
+      }
+    ++tiles;
+  }
+  EXPECT_EQ(tiles, 16u);
+  expect_no_children();
+}
+
+// Bad LAZ: each an InputError naming the file, the byte offset and what was expected; never a hang.
+TEST(LazReader, BadLazIsAClearError) {
+  const std::string good = slurp(lion("lion_takanawa_laz/data/r16.laz"));
+  ASSERT_GT(good.size(), 10000u);
+  const std::uint32_t data = get<std::uint32_t>(good, 96);
+  const std::int64_t table = get<std::int64_t>(good, data);
+  ASSERT_GT(table, std::int64_t(data));
+  ASSERT_LT(table, std::int64_t(good.size()));
+  {  // truncated in the middle of the compressed points
+    const std::string path = write("cut.laz", good.substr(0, good.size() / 2));
+    test::expect_input_error([&] { read_path(path); }, path, "beyond the end of the file");
+  }
+  {  // a chunk table that lies: its offset points past the end of the file
+    std::string b = good;
+    const std::int64_t beyond = std::int64_t(b.size()) + 1000;
+    std::memcpy(b.data() + data, &beyond, 8);
+    const std::string path = write("table.laz", b);
+    test::expect_input_error([&] { read_path(path); }, path, "beyond the end of the file");
+  }
+  {  // a corrupt chunk: a run of its compressed bytes zeroed
+    std::string b = good;
+    std::fill(b.begin() + data + 2000, b.begin() + data + 2400, '\0');
+    const std::string path = write("chunk.laz", b);
+    test::expect_input_error([&] { read_path(path); }, path, "chunk 0");
+  }
+  {  // the laszip VLR missing: a LAS 1.2 header with the compression bit over plain records
+    std::string b = slurp(lion("lion_takanawa_las/data/r16.las"));
+    b[104] = char(0x82);
+    const std::string path = write("novlr.laz", b);
+    test::expect_input_error([&] { read_path(path); }, path, "laszip VLR");
+  }
+  expect_no_children();
+}
+
+// Without Node.js, or without the helper's packages, the error says what to install.
+TEST(LazReader, WithoutNodeTheErrorSaysWhatToInstall) {
+  const std::string path = lion("lion_takanawa_laz/data/r16.laz");
+  ::setenv("PHONGSPLAT_NODE", "/nonexistent/node", 1);
+  test::expect_input_error([&] { read_path(path); }, path, "apt install nodejs npm");
+  ::unsetenv("PHONGSPLAT_NODE");
+  ::setenv("PHONGSPLAT_LAZ_HELPER", "/nonexistent/laz-decode.js", 1);
+  test::expect_input_error([&] { read_path(path); }, path, "npm ci in tools/laz");
+  ::unsetenv("PHONGSPLAT_LAZ_HELPER");
+  EXPECT_GT(read_path(path).size(), 0u);
+  expect_no_children();
+}
+
+// A reader dropped halfway (a command that stops early) kills and reaps its helper.
+TEST(LazReader, AReaderDroppedHalfwayReapsItsHelper) {
+  {
+    auto src = open_point_source(lion("lion_takanawa_laz/data/r16.laz"));
+    PointSet batch;
+    ASSERT_EQ(src->read(batch, 100), 100u);
+  }
+  expect_no_children();
+}
+
+}  // namespace
+}  // namespace ps

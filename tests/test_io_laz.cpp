@@ -33,16 +33,8 @@ PointSet read_path(const std::string& path) {
   return read_all(*src);
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
-
-std::string write(const std::string& name, const std::string& bytes) {
-  const std::string path = test::scratch_for_test(name);
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
-  return path;
-}
+using test::slurp;
+using test::write_scratch_file;
 
 template <class T>
 T get(const std::string& b, std::size_t at) {
@@ -89,10 +81,10 @@ TEST(LazReader, RealTilesReadExactlyAsTheirLasTwins) {
 // the bounds the LAS header records (an oracle the decoder does not see), as many as it declares.
 TEST(LazReader, EntwineTilesDecodeInsideTheirHeaderBounds) {
   std::size_t tiles = 0;
-  for (const auto& e : fs::directory_iterator(lion("ept-data"))) {
+  for (const auto& e : fs::directory_iterator(lion("lion_takanawa_ept_laz/ept-data"))) {
     SCOPED_TRACE(e.path().string());
-    const std::string bytes = slurp(e.path());
-    const PointSet p = read_path(e.path());
+    const std::string bytes = slurp(e.path().string());
+    const PointSet p = read_path(e.path().string());
     EXPECT_EQ(p.size(), get<std::uint32_t>(bytes, 107));
     // LAS 1.2 header: max x @179, min x @187, max y, min y, max z, min z (doubles).
     for (const glm::dvec3& q : p.positions)
@@ -116,26 +108,26 @@ TEST(LazReader, BadLazIsAClearError) {
   ASSERT_GT(table, std::int64_t(data));
   ASSERT_LT(table, std::int64_t(good.size()));
   {  // truncated in the middle of the compressed points
-    const std::string path = write("cut.laz", good.substr(0, good.size() / 2));
+    const std::string path = write_scratch_file("cut.laz", good.substr(0, good.size() / 2));
     test::expect_input_error([&] { read_path(path); }, path, "beyond the end of the file");
   }
   {  // a chunk table that lies: its offset points past the end of the file
     std::string b = good;
     const std::int64_t beyond = std::int64_t(b.size()) + 1000;
     std::memcpy(b.data() + data, &beyond, 8);
-    const std::string path = write("table.laz", b);
+    const std::string path = write_scratch_file("table.laz", b);
     test::expect_input_error([&] { read_path(path); }, path, "beyond the end of the file");
   }
   {  // a corrupt chunk: a run of its compressed bytes zeroed
     std::string b = good;
     std::fill(b.begin() + data + 2000, b.begin() + data + 2400, '\0');
-    const std::string path = write("chunk.laz", b);
+    const std::string path = write_scratch_file("chunk.laz", b);
     test::expect_input_error([&] { read_path(path); }, path, "chunk 0");
   }
   {  // the laszip VLR missing: a LAS 1.2 header with the compression bit over plain records
     std::string b = slurp(lion("lion_takanawa_las/data/r16.las"));
     b[104] = char(0x82);
-    const std::string path = write("novlr.laz", b);
+    const std::string path = write_scratch_file("novlr.laz", b);
     test::expect_input_error([&] { read_path(path); }, path, "laszip VLR");
   }
   expect_no_children();

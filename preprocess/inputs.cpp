@@ -10,7 +10,7 @@ namespace ps {
 
 InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling& sampling) {
   namespace fs = std::filesystem;
-  static const std::vector<std::string> known = {".ply", ".xyz", ".pwn", ".xyzn", ".las", ".off", ".obj"};
+  static const std::vector<std::string> known = {".ply", ".xyz", ".pwn", ".xyzn", ".las", ".laz", ".off", ".obj"};
   InputSet out;
   out.sampling = sampling;
   for (const std::string& p : paths) {
@@ -26,7 +26,7 @@ InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling
         if (e.is_regular_file(fe) && std::find(known.begin(), known.end(), ext) != known.end())
           found.push_back(e.path().string());
       }
-      if (found.empty()) throw InputError(p, 0, 0, "a folder holding .ply, .xyz, .pwn, .las, .off or .obj files");
+      if (found.empty()) throw InputError(p, 0, 0, "a folder holding .ply, .xyz, .pwn, .las, .laz, .off or .obj files");
       std::sort(found.begin(), found.end());
       out.files.insert(out.files.end(), found.begin(), found.end());
     } else if (fs::exists(p, ec)) {

@@ -3,6 +3,7 @@
 #include "preprocess/build_store.h"
 
 #include "io/input_error.h"
+#include "io/laz.h"
 #include "geom/surface_scale.h"
 #include "io/json_io.h"
 #include "preprocess/chunk_job.h"
@@ -231,6 +232,17 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   LodParams lod = options.lod;
   ChunkPlan plan;
   InputScan scan;
+  // Phase 0, for LAZ inputs: each decoded once, in parallel, into an uncompressed twin that the three
+  // passes read (decoding in each would cost more than their own work). A resume whose phases 1-3 are
+  // complete reads the LAZ files themselves, once, in the scan.
+  const std::string decoded_dir = work + "/decoded";
+  if (!(options.resume && fs::exists(work + "/plan.json")) &&
+      std::any_of(inputs.files.begin(), inputs.files.end(), [](const std::string& f) { return is_laz(f); })) {
+    Phase phase(progress, report, "decode", stop);
+    const std::uint64_t n = decode_compressed_inputs(inputs, decoded_dir, threads,
+                                                     [&](std::uint64_t d, std::uint64_t t) { phase.update(d, t); });
+    phase.finish(n);
+  }
   {
     Phase phase(progress, report, "scan", stop);
     scan = stream_inputs(
@@ -300,6 +312,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     const std::vector<std::uint8_t> exterior = plan.exterior.encode();
     write_file_atomic(points_dir + "/exterior.bin", exterior.data(), exterior.size());
     write_plan(plan_path, plan, scan, signature);  // last: the mark that phases 1-3 are complete
+    fs::remove_all(decoded_dir);  // the twins' disk space back before the chunks are built
+    inputs.read_from.clear();
   } else {
     plan.exterior = ExteriorGrid::decode(read_file_bytes(points_dir + "/exterior.bin"), points_dir + "/exterior.bin");
   }

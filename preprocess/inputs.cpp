@@ -1,10 +1,17 @@
 #include "preprocess/inputs.h"
 
 #include "io/input_error.h"
+#include "io/laz.h"
 
 #include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <exception>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 namespace ps {
 
@@ -38,6 +45,64 @@ InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling
   return out;
 }
 
+std::uint64_t decode_compressed_inputs(InputSet& inputs, const std::string& dir, int threads,
+                                       const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
+  namespace fs = std::filesystem;
+  // Ranges of a multiple of LASzip's default chunk (50,000 points), so that with that chunk size no
+  // helper decodes points before its range only to drop them.
+  constexpr std::uint64_t kRangePoints = 20 * 50000;
+  std::vector<std::size_t> laz;
+  for (std::size_t f = 0; f < inputs.files.size(); ++f)
+    if (is_laz(inputs.files[f])) laz.push_back(f);
+  inputs.read_from.assign(inputs.files.size(), std::string());
+  if (laz.empty()) return 0;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  struct Range {
+    const LazToLas* file;
+    std::uint64_t first, count;
+  };
+  std::vector<std::unique_ptr<LazToLas>> twins;
+  std::vector<Range> ranges;
+  std::uint64_t total = 0;
+  for (const std::size_t f : laz) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/%06zu.las", f);
+    inputs.read_from[f] = dir + name;
+    twins.push_back(std::make_unique<LazToLas>(inputs.files[f], inputs.read_from[f]));
+    const LazToLas& t = *twins.back();
+    for (std::uint64_t first = 0; first < t.points(); first += kRangePoints)
+      ranges.push_back({&t, first, std::min(kRangePoints, t.points() - first)});
+    total += t.points();
+  }
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex mutex;  // guards done, error and progress
+  std::uint64_t done = 0;
+  std::exception_ptr error;
+  auto worker = [&] {
+    try {
+      for (std::size_t i; !failed && (i = next++) < ranges.size();) {
+        ranges[i].file->decode(ranges[i].first, ranges[i].count);
+        std::lock_guard<std::mutex> lock(mutex);
+        done += ranges[i].count;
+        if (progress && !failed) progress(done, total);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+  };
+  const std::size_t count = std::min<std::size_t>(std::size_t(std::max(1, threads)), ranges.size());
+  std::vector<std::thread> workers;
+  for (std::size_t w = 1; w < count; ++w) workers.emplace_back(worker);
+  worker();  // this thread is one of them
+  for (std::thread& t : workers) t.join();
+  if (error) std::rethrow_exception(error);
+  return total;
+}
+
 InputScan stream_inputs(const InputSet& inputs, const std::function<void(const PointSet&)>& visit,
                         const std::function<void(std::uint64_t)>& progress, const glm::dvec3& frame_origin) {
   InputScan scan;
@@ -52,7 +117,8 @@ InputScan stream_inputs(const InputSet& inputs, const std::function<void(const P
                        "the contents the build's first pass read (" + what +
                            "): the file changed or became unreadable during the build; restore it and build again");
     };
-    auto source = open_point_source(file, inputs.sampling);
+    const bool twin = f < inputs.read_from.size() && !inputs.read_from[f].empty();
+    auto source = open_point_source(twin ? inputs.read_from[f] : file, inputs.sampling);
     scan.has_normals |= source->info().has_normals;
     scan.all_normals &= source->info().has_normals;
     scan.has_colors |= source->info().has_colors;

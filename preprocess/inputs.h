@@ -18,11 +18,23 @@ struct InputSet {
   /// of half the old contents or of samples outside the planned cube.
   std::vector<std::uint64_t> expected_counts;
   Bounds expected_bounds;
+  /// Per file, what the passes read instead of it: the uncompressed twin of a LAZ input
+  /// (decode_compressed_inputs), "" for the file itself. Empty: every file itself. Messages name `files`.
+  std::vector<std::string> read_from;
 };
 
 /// Expands folders into the readable files they hold (sorted by name, not recursive), keeps files as
 /// given. Throws InputError for a path that does not exist or a folder with no readable file.
 InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling& sampling);
+
+/// Decodes every LAZ input once into its uncompressed LAS twin in `dir` (emptied first), for the passes
+/// to read instead (`inputs.read_from`): each pass would otherwise decode it again, and decoding costs
+/// more than the scan and distribute passes' own work. Up to `threads` helpers decode at once, each a
+/// range of up to 1M points (ranges of one file and of different files alike). `progress(decoded, total)`
+/// is called between ranges from the decoding threads, one at a time; what it throws stops the decoding
+/// and is rethrown here. Returns the points decoded: 0, and nothing written, without LAZ inputs.
+std::uint64_t decode_compressed_inputs(InputSet& inputs, const std::string& dir, int threads,
+                                       const std::function<void(std::uint64_t, std::uint64_t)>& progress = {});
 
 struct InputScan {
   Bounds bounds;

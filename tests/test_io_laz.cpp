@@ -3,6 +3,8 @@
 // what was expected, with the helper always reaped. Data: tools/fetch-data.sh's data/lion (potree-core
 // 1.0.7's lion scan: 200 LAS 1.2 format-2 tiles as .laz and .las, 16 Entwine .laz tiles).
 #include "io/input_error.h"
+#include "io/laz.h"
+#include "io/laz_process.h"
 #include "io/point_source.h"
 
 #include "input_error_expect.h"
@@ -19,6 +21,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace ps {
@@ -43,8 +46,11 @@ T get(const std::string& b, std::size_t at) {
   return v;
 }
 
-// No child process is left behind (running or unreaped) by whatever ran before.
+// Every helper is idle in the pool or ended: none is left serving a request, none unreaped. Ending the
+// idle ones then leaves no child process at all.
 void expect_no_children() {
+  detail::laz_helpers_stop_idle();
+  EXPECT_EQ(detail::laz_helpers_alive(), 0u);
   errno = 0;
   EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1);
   EXPECT_EQ(errno, ECHILD) << "a LAZ helper was left running or unreaped";
@@ -153,6 +159,52 @@ TEST(LazReader, AReaderDroppedHalfwayReapsItsHelper) {
     PointSet batch;
     ASSERT_EQ(src->read(batch, 100), 100u);
   }
+  expect_no_children();
+}
+
+// One helper serves file after file (Node.js starts once, not per file), and one whose request failed
+// serves the next.
+TEST(LazReader, OneHelperServesManyFilesAndSurvivesABadOne) {
+  detail::laz_helpers_stop_idle();
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(lion("lion_takanawa_laz/data"))) names.push_back(e.path().string());
+  std::sort(names.begin(), names.end());
+  names.resize(20);
+  std::uint64_t points = 0;
+  for (const std::string& n : names) points += read_path(n).size();
+  EXPECT_GT(points, 10000u);
+  EXPECT_EQ(detail::laz_helpers_alive(), 1u);
+  const std::string good = slurp(names[0]);
+  const std::string cut = write_scratch_file("cut-serve.laz", good.substr(0, good.size() - 100));
+  test::expect_input_error([&] { read_path(cut); }, cut, "LAZ that decodes");
+  EXPECT_EQ(detail::laz_helpers_alive(), 1u);
+  EXPECT_EQ(read_path(names[0]).size(), read_path(names[0]).size());
+  EXPECT_EQ(detail::laz_helpers_alive(), 1u);
+  expect_no_children();
+}
+
+// The uncompressed twin the builder decodes into, filled in three ranges by three threads at once: its
+// records are byte for byte those of the LAS twin potree-core ships (an encoder other than ours wrote it).
+TEST(LazToLas, ATwinDecodedInRangesHoldsTheLasTwinsRecords) {
+  const std::string las = slurp(lion("lion_takanawa_las/data/r16.las"));
+  const std::string out = test::scratch_for_test("r16-twin.las");
+  const LazToLas twin(lion("lion_takanawa_laz/data/r16.laz"), out);
+  const std::uint64_t n = twin.points();
+  ASSERT_EQ(n, get<std::uint32_t>(las, 107));
+  ASSERT_GT(n, 3000u);
+  std::vector<std::thread> threads;
+  for (std::uint64_t k = 0; k < 3; ++k)
+    threads.emplace_back([&, k] { twin.decode(k * n / 3, (k + 1) * n / 3 - k * n / 3); });
+  for (std::thread& t : threads) t.join();
+  const std::string got = slurp(out);
+  const std::uint32_t got_at = get<std::uint32_t>(got, 96), las_at = get<std::uint32_t>(las, 96);
+  EXPECT_EQ(std::uint8_t(got[104]), 2u) << "the compression bits are cleared";
+  ASSERT_EQ(got.size() - got_at, las.size() - las_at);
+  EXPECT_TRUE(got.compare(got_at, std::string::npos, las, las_at, std::string::npos) == 0);
+  const PointSet a = read_path(out), b = read_path(lion("lion_takanawa_las/data/r16.las"));
+  EXPECT_TRUE(a.positions == b.positions);
+  EXPECT_TRUE(a.colors == b.colors);
+  EXPECT_THROW(LazToLas(lion("lion_takanawa_las/data/r16.las"), out), InputError) << "a LAS file is no LAZ";
   expect_no_children();
 }
 

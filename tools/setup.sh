@@ -29,6 +29,7 @@ if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
   sudo_cmd=()
   [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
   echo "setup: installing nodejs npm" >&2
+  "${sudo_cmd[@]}" apt-get update -qq
   "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
 fi
 repo=$(cd "$(dirname "$0")/.." && pwd)

@@ -8,15 +8,24 @@
 #include "io/little_endian.h"
 
 #include "io/byte_stream.h"
+#include "io/laz.h"
 #include "io/laz_process.h"
 #include "io/point_emit.h"
 
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <vector>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 namespace ps::detail {
 namespace {
@@ -32,7 +41,8 @@ constexpr std::uint64_t kColorProbes = 4096;
 
 class LasReader final : public PointSource {
  public:
-  explicit LasReader(const std::string& path) : in_(path) {
+  /// `probe`: decide the colour depth now (a reader only for the header passes false).
+  explicit LasReader(const std::string& path, bool probe = true) : in_(path) {
     const char* h = in_.peek(227);
     if (!h) {
       const std::size_t have = in_.available();
@@ -93,11 +103,8 @@ class LasReader final : public PointSource {
     const std::uint64_t data_bytes = in_.file_size() > data_offset ? in_.file_size() - data_offset : 0;
     info_.plausible_count = std::min<std::uint64_t>(count_, compressed_ ? data_bytes : data_bytes / record_length_);
     info_.has_colors = rgb_offset_ >= 0;
-    if (info_.has_colors) color_shift_ = (compressed_ ? probe_color_depth_laz() : probe_color_depth()) ? 0 : 8;
-    if (compressed_) {
-      laz_ = std::make_unique<LazProcess>(path, LazProcess::Select::range, 0, count_);
-      return;
-    }
+    if (info_.has_colors && probe) color_shift_ = (compressed_ ? probe_color_depth_laz() : probe_color_depth()) ? 0 : 8;
+    if (compressed_) return;  // the helper is asked for the records at the first read
     if (!in_.skip(data_offset))
       in_.fail_at(in_.offset(), 0, "file ends before the point data, which starts at byte " + std::to_string(data_offset));
   }
@@ -139,6 +146,7 @@ class LasReader final : public PointSource {
   // The next record from the helper, through a buffer of whole records (about 1 MiB).
   const char* next_laz_record() {
     if (laz_at_ == laz_buf_.size()) {
+      if (!laz_) laz_ = std::make_unique<LazProcess>(info_.path, LazProcess::Select::range, 0, count_);
       const std::uint64_t records = std::min<std::uint64_t>(count_ - done_, std::max<std::size_t>(1, (1u << 20) / record_length_));
       laz_buf_.resize(std::size_t(records) * record_length_);
       laz_at_ = 0;
@@ -153,21 +161,30 @@ class LasReader final : public PointSource {
   }
 
   // probe_color_depth over the same records (so a LAZ and its LAS twin read the same colours), which the
-  // helper picks out, decoding each chunk only up to its last probe.
+  // helper picks out, decoding each chunk only up to its last probe. All of them are read, so that the
+  // helper finishes its answer and serves again.
   bool probe_color_depth_laz() {
     const std::uint64_t probes = std::min(count_, kColorProbes);
     if (probes == 0) return false;
     LazProcess picked(info_.path, LazProcess::Select::pick, count_ / probes, probes);
-    std::vector<char> r(record_length_);
-    for (std::uint64_t i = 0; i < probes; ++i) {
-      if (!picked.read(r.data(), r.size()))
-        throw InputError(info_.path, 0, 0, "LAZ records for the colour probe (the helper stopped after " +
-                                               std::to_string(i) + " of " + std::to_string(probes) + ")");
+    std::vector<char> r(std::size_t(probes) * record_length_);
+    if (!picked.read(r.data(), r.size()))
+      throw InputError(info_.path, 0, 0, "LAZ records for the colour probe (the helper gave none)");
+    char extra;
+    if (picked.read(&extra, 1)) throw InputError(info_.path, 0, 0, "the colour probe's records (the helper gave more)");
+    for (std::uint64_t i = 0; i < probes; ++i)
       for (int k = 0; k < 3; ++k)
-        if (le<std::uint16_t>(r.data() + rgb_offset_ + 2 * k) > 255) return false;  // the helper is killed
-    }
+        if (le<std::uint16_t>(r.data() + i * record_length_ + std::size_t(rgb_offset_) + 2 * k) > 255) return false;
     return true;
   }
+
+ public:
+  std::uint64_t count() const { return count_; }
+  std::uint64_t data_offset() const { return data_offset_; }
+  std::uint16_t record_length() const { return record_length_; }
+  bool compressed() const { return compressed_; }
+
+ private:
 
   // True when every probed colour channel fits in 8 bits (see las_reader.h).
   bool probe_color_depth() {
@@ -209,3 +226,47 @@ class LasReader final : public PointSource {
 std::unique_ptr<PointSource> open_las(const std::string& path) { return std::make_unique<LasReader>(path); }
 
 }  // namespace ps::detail
+
+namespace ps {
+
+bool is_laz(const std::string& path) {
+  char h[105];
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  const bool whole = std::fread(h, 1, sizeof h, f) == sizeof h;
+  std::fclose(f);
+  return whole && std::memcmp(h, "LASF", 4) == 0 && (static_cast<unsigned char>(h[104]) & 0xC0) != 0;
+}
+
+LazToLas::LazToLas(const std::string& laz, const std::string& las) : laz_(laz), las_(las) {
+  const detail::LasReader header(laz, false);  // the LAS reader's checks, no records read
+  if (!header.compressed()) throw InputError(laz, 104, 0, "a LAZ file (a compression bit in the point format byte)");
+  points_ = header.count();
+  data_offset_ = header.data_offset();
+  record_length_ = header.record_length();
+  // The LAZ file's bytes before its points: the header and VLRs (the laszip VLR among them, which the LAS
+  // reader skips like any other), its point format's compression bits cleared; no EVLRs follow the
+  // records in the copy.
+  std::string head(std::size_t(data_offset_), '\0');
+  {
+    std::ifstream in(laz, std::ios::binary);
+    if (!in.read(head.data(), std::streamsize(head.size())))
+      throw InputError(laz, 0, 0, "the header and VLRs before the points at byte " + std::to_string(data_offset_));
+  }
+  head[104] = char(static_cast<unsigned char>(head[104]) & 0x3F);
+  if (static_cast<unsigned char>(head[25]) >= 4) std::fill(head.begin() + 235, head.begin() + 247, '\0');
+  const int fd = ::open(las.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("cannot write " + las + ": " + std::strerror(errno));
+  const std::uint64_t size = data_offset_ + points_ * record_length_;
+  const bool ok = ::write(fd, head.data(), head.size()) == ssize_t(head.size()) && ::ftruncate(fd, off_t(size)) == 0;
+  const int err = errno;
+  ::close(fd);
+  if (!ok) throw std::runtime_error("cannot write " + las + ": " + std::strerror(err));
+}
+
+void LazToLas::decode(std::uint64_t first, std::uint64_t count) const {
+  if (first > points_ || count > points_ - first) throw std::logic_error("LazToLas::decode: range beyond the points");
+  if (count > 0) detail::laz_decode_into(laz_, las_, data_offset_ + first * record_length_, first, count);
+}
+
+}  // namespace ps

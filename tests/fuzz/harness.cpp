@@ -78,6 +78,10 @@ const std::vector<std::string>& targets() {
 void run(const std::string& target, const std::uint8_t* data, std::size_t size) {
   try {
     if (target == "ply" || target == "xyz" || target == "las") {
+      // LAS with a compression bit is LAZ, which goes to the Node.js helper (milliseconds a request, and
+      // tests/test_io_laz.cpp's cases): here it stops at "LAZ input needs Node.js", so the target fuzzes
+      // the C++ header checks at full speed.
+      if (target == "las") ::setenv("PHONGSPLAT_NODE", "/nonexistent/node", 1);
       const std::string path = scratch() + "/input." + target;
       write(path, data, size);
       read_points(path);

@@ -1,18 +1,31 @@
 #!/usr/bin/env node
 // laz-decode: turn the compressed points of a LAZ file into uncompressed LAS point records.
 //
-// Protocol (spawned by phongsplat's LAS reader; runs on Node 18+):
+// One-shot use (by hand; runs on Node 18+):
 //   node tools/laz/laz-decode.js FILE [FIRST_POINT [COUNT]]
 //   node tools/laz/laz-decode.js FILE --pick STEP PICKS
 //     only the records of points i * STEP for i < PICKS, in order (the LAS reader's colour-depth probe
 //     reads these records of an uncompressed file); each chunk holding one is decoded up to its last.
-// stdout: exactly the point records an uncompressed .las of FILE would hold (record length bytes
-//   each, in file order), for points FIRST_POINT .. FIRST_POINT+COUNT-1 (default: all), written
-//   synchronously in blocks of ~4 MiB, so a full pipe simply blocks this process (backpressure).
-// stderr: on failure one line `laz-decode: FILE: chunk N (byte offset X): what was expected`
-//   ("header" or "chunk table" instead of "chunk N" where no chunk is concerned).
-// exit: 0 after the last record (also when the reader closes stdout early: EPIPE),
-//   2 for bad input (not LAZ, truncated, a chunk table that lies, a corrupt chunk), 1 otherwise.
+//   stdout: exactly the point records an uncompressed .las of FILE would hold (record length bytes
+//     each, in file order), for points FIRST_POINT .. FIRST_POINT+COUNT-1 (default: all).
+//   stderr: on failure one line `laz-decode: FILE: chunk N (byte offset X): what was expected`
+//     ("header" or "chunk table" instead of "chunk N" where no chunk is concerned).
+//   exit: 0 after the last record (also when the reader closes stdout early: EPIPE),
+//     2 for bad input (not LAZ, truncated, a chunk table that lies, a corrupt chunk), 1 otherwise.
+//
+// Server use (phongsplat's LAS reader keeps a few of these running, so Node and the WebAssembly
+// decoder start once per process, not once per file):
+//   node tools/laz/laz-decode.js --serve
+//   stdin: one request per line, JSON: {"file": F, "first": A, "count": B} (a range, as above),
+//     {"file": F, "pick": [STEP, PICKS]}, or {"file": F, "first": A, "count": B, "out": O, "at": P}:
+//     the range's records written into the existing file O from byte P on (not to stdout).
+//   stdout: per request a sequence of frames, each a header of two little-endian u32 (kind, length)
+//     and `length` bytes: kind 0 records, kind 1 the end of a request that succeeded (length 0),
+//     kind 2 the end of one that failed: the one-line message above, then a final byte, the exit code
+//     the one-shot use would have (2 bad input, 1 otherwise). The server then waits for the next line.
+//   exit: 0 at the end of stdin or when stdout is closed (EPIPE).
+// Output is written synchronously in blocks of ~4 MiB, so a full pipe simply blocks this process
+// (backpressure) and memory stays bounded.
 //
 // Only the header, the VLR headers, the chunk table and one chunk at a time are read (fs.readSync
 // at their offsets), never the whole file. Each chunk is decoded by laz-perf's ChunkDecoder from
@@ -23,15 +36,15 @@
 const fs = require('fs');
 
 const BLOCK_BYTES = 4 << 20;  // output block size
-const PAD = 4096;             // zero bytes after each chunk; reads into them mean a bad chunk
+const PAD = 65536;            // zero bytes after each chunk; reads into them mean a bad chunk
+const CHECK_EVERY = 256;      // points between checks of the decoder's cursor (a power of two)
 const BASE_SIZE = { 0: 20, 1: 28, 2: 26, 3: 34, 6: 30, 7: 36, 8: 38 };  // record size w/o extra bytes
 
 class Bad extends Error {  // bad input: exit 2
   constructor(where, offset, msg) { super(msg); this.where = where; this.offset = offset; }
 }
 
-const file = process.argv[2];
-let fd = -1, fileSize = 0;
+let file = '', fd = -1, fileSize = 0;  // the request being served (one at a time)
 
 function readAt(pos, len, where) {  // exactly len bytes at pos, or a Bad naming the truncation
   if (pos + len > fileSize) throw new Bad(where, pos, `file ends at byte ${fileSize}, ${len} bytes needed here`);
@@ -184,84 +197,175 @@ class IntDecoder {  // LASzip IntegerCompressor(32 bits, 2 contexts, bits_high 8
   }
 }
 
-// ---- output: blocking writes to fd 1; EAGAIN (non-blocking pipe) waits, EPIPE ends quietly ----
+// ---- output: blocking writes; EAGAIN (non-blocking pipe or socket) waits, EPIPE ends quietly ----
 const pause = new Int32Array(new SharedArrayBuffer(4));
-function writeOut(heap, pos, len) {
+function writeFd(outFd, buf, pos, len, at) {  // at: file position, or null for a stream
   while (len > 0) {
     let n;
-    try { n = fs.writeSync(1, heap, pos, len); } catch (e) {
+    try { n = fs.writeSync(outFd, buf, pos, len, at); } catch (e) {
       if (e.code === 'EAGAIN') { Atomics.wait(pause, 0, 0, 2); continue; }
       if (e.code === 'EPIPE') process.exit(0);
       throw e;
     }
-    pos += n; len -= n;
+    pos += n; len -= n; if (at !== null) at += n;
   }
 }
+const frameHeader = Buffer.alloc(8);
+function writeFrame(kind, buf, pos, len) {
+  frameHeader.writeUInt32LE(kind, 0); frameHeader.writeUInt32LE(len, 4);
+  writeFd(1, frameHeader, 0, 8, null);
+  if (len > 0) writeFd(1, buf, pos, len, null);
+}
 
-// ---- main: decode chunk by chunk ----
-async function main() {
-  const pick = process.argv[3] === '--pick';
-  const args = process.argv.slice(pick ? 4 : 3).map(Number);
-  if (!file || process.argv.length > (pick ? 6 : 5) || (pick && args.length !== 2) ||
-      args.some((a) => !Number.isSafeInteger(a) || a < 0))
-    throw new Error('usage: laz-decode.js FILE [FIRST_POINT [COUNT]] | FILE --pick STEP PICKS');
-  fd = fs.openSync(file, 'r'); fileSize = fs.fstatSync(fd).size;
-  const hd = readHeader(), { counts, starts } = readChunkTable(hd);
-  // A pick: points p = i * step (i < picks); a range: every point of [firstPoint, firstPoint + count).
-  const step = pick ? args[0] : 1, picks = pick ? args[1] : 0;
+// ---- one request: decode chunk by chunk ----
+// req: { file, first, count } | { file, pick: [step, picks] } | { file, first, count, out, at };
+// sink(heap, pos, len) takes the records in order.
+let M = null;
+async function decodeRequest(req, sink) {
+  file = req.file;
+  const pick = req.pick !== undefined;
+  const step = pick ? req.pick[0] : 1, picks = pick ? req.pick[1] : 0;
+  for (const a of pick ? [step, picks] : [req.first, req.count].filter((v) => v !== undefined))
+    if (!Number.isSafeInteger(a) || a < 0) throw new Error('point numbers must be integers >= 0');
+  if (typeof file !== 'string' || !file) throw new Error('no file named');
   if (pick && step === 0) throw new Error('--pick STEP must be at least 1');
-  if (pick && picks > 0 && (picks - 1) * step >= hd.total)
-    throw new Error(`picks up to point ${(picks - 1) * step} beyond the ${hd.total} in the file`);
-  const firstPoint = pick ? 0 : args.length > 0 ? args[0] : 0;
-  const count = pick ? (picks === 0 ? 0 : (picks - 1) * step + 1) : args.length > 1 ? args[1] : hd.total - firstPoint;
-  if (firstPoint + count > hd.total) throw new Error(`points ${firstPoint}+${count} beyond the ${hd.total} in the file`);
-  const wanted = (p) => !pick || (p % step === 0 && p / step < picks);
-  const { createLazPerf } = require('laz-perf');
-  const M = await createLazPerf({ print() {}, printErr() {} });  // keep wasm chatter off stdout/stderr
-  const rl = hd.recordLength, blockPoints = Math.max(1, Math.floor(BLOCK_BYTES / rl));
-  let maxBytes = 0;
-  for (let i = 0; i < counts.length; i++) maxBytes = Math.max(maxBytes, starts[i + 1] - starts[i]);
-  const inPtr = M._malloc(maxBytes + PAD), outPtr = M._malloc(blockPoints * rl);
-  if (!inPtr || !outPtr) throw new Error('out of memory');
-  let base = 0, left = count;
-  for (let ci = 0; ci < counts.length && left > 0; base += counts[ci], ci++) {
-    if (base + counts[ci] <= firstPoint) continue;  // wholly before the range: not read at all
-    let pickEnd = counts[ci];  // a pick decodes a chunk only up to its last picked point, skips it without one
-    if (pick) {
-      const last = Math.min(Math.floor((base + counts[ci] - 1) / step), picks - 1) * step;
-      if (last < base) { left -= Math.min(left, counts[ci]); continue; }
-      pickEnd = last - base + 1;
+  fd = fs.openSync(file, 'r');
+  try {
+    fileSize = fs.fstatSync(fd).size;
+    const hd = readHeader(), { counts, starts } = readChunkTable(hd);
+    // A pick: points p = i * step (i < picks); a range: every point of [firstPoint, firstPoint + count).
+    if (pick && picks > 0 && (picks - 1) * step >= hd.total)
+      throw new Error(`picks up to point ${(picks - 1) * step} beyond the ${hd.total} in the file`);
+    const firstPoint = pick ? 0 : req.first !== undefined ? req.first : 0;
+    const count = pick ? (picks === 0 ? 0 : (picks - 1) * step + 1) : req.count !== undefined ? req.count : hd.total - firstPoint;
+    if (firstPoint + count > hd.total) throw new Error(`points ${firstPoint}+${count} beyond the ${hd.total} in the file`);
+    const wanted = (p) => !pick || (p % step === 0 && p / step < picks);
+    if (!M) {
+      const { createLazPerf } = require('laz-perf');
+      M = await createLazPerf({ print() {}, printErr() {} });  // keep wasm chatter off stdout/stderr
     }
-    const size = starts[ci + 1] - starts[ci], where = `chunk ${ci}`;
-    if (fs.readSync(fd, M.HEAPU8, inPtr, size, starts[ci]) !== size) throw new Bad(where, starts[ci], 'short read');
-    M.HEAPU8.fill(0, inPtr + size, inPtr + size + PAD);
-    const dec = new M.ChunkDecoder();
+    const rl = hd.recordLength, blockPoints = Math.max(1, Math.floor(BLOCK_BYTES / rl));
+    let maxBytes = 0;
+    for (let i = 0; i < counts.length; i++) maxBytes = Math.max(maxBytes, starts[i + 1] - starts[i]);
+    const inPtr = M._malloc(maxBytes + PAD), outPtr = M._malloc(blockPoints * rl);
     try {
-      dec.open(hd.format, rl, inPtr);
-      // Address of the decoder's input cursor (laz-perf 0.0.7: ChunkDecoder -> chunk_decompressor ->
-      // Private { shared_ptr decompressor; const char *buf }); checked to start at the chunk.
-      const H = M.HEAPU32, curAt = H[H[dec.$$.ptr >> 2] >> 2] + 8;
-      if (H[curAt >> 2] !== inPtr) throw new Error('laz-perf build not the expected 0.0.7 (cursor not found)');
-      const cursor = () => M.HEAPU32[curAt >> 2] - inPtr;
-      const skip = Math.max(0, firstPoint - base), end = Math.min(pickEnd, skip + left);
-      let k = 0, i = 0;
-      for (; i < end; i++) {  // points before the range are decoded into slot 0 and dropped
-        try { dec.getPoint(outPtr + k * rl); } catch (e) { throw new Bad(where, starts[ci] + cursor(), `decoder failed at point ${i} of ${counts[ci]} (${e.message || e})`); }
-        if (cursor() > size) throw new Bad(where, starts[ci] + size, `point ${i} of ${counts[ci]} needs bytes past the chunk's ${size}: corrupt chunk or lying chunk table`);
-        if (i >= skip && wanted(base + i) && ++k === blockPoints) { writeOut(M.HEAPU8, outPtr, k * rl); k = 0; }
+      if (!inPtr || !outPtr) throw new Error('out of memory');
+      let base = 0, left = count;
+      for (let ci = 0; ci < counts.length && left > 0; base += counts[ci], ci++) {
+        if (base + counts[ci] <= firstPoint) continue;  // wholly before the range: not read at all
+        let pickEnd = counts[ci];  // a pick decodes a chunk only up to its last picked point, skips it without one
+        if (pick) {
+          const last = Math.min(Math.floor((base + counts[ci] - 1) / step), picks - 1) * step;
+          if (last < base) { left -= Math.min(left, counts[ci]); continue; }
+          pickEnd = last - base + 1;
+        }
+        const size = starts[ci + 1] - starts[ci], where = `chunk ${ci}`;
+        if (fs.readSync(fd, M.HEAPU8, inPtr, size, starts[ci]) !== size) throw new Bad(where, starts[ci], 'short read');
+        M.HEAPU8.fill(0, inPtr + size, inPtr + size + PAD);
+        const dec = new M.ChunkDecoder();
+        try {
+          dec.open(hd.format, rl, inPtr);
+          // Address of the decoder's input cursor (laz-perf 0.0.7: ChunkDecoder -> chunk_decompressor ->
+          // Private { shared_ptr decompressor; const char *buf }); checked to start at the chunk.
+          const H = M.HEAPU32, curAt = H[H[dec.$$.ptr >> 2] >> 2] + 8;
+          if (H[curAt >> 2] !== inPtr) throw new Error('laz-perf build not the expected 0.0.7 (cursor not found)');
+          const cursor = () => M.HEAPU32[curAt >> 2] - inPtr;
+          const skip = Math.max(0, firstPoint - base), end = Math.min(pickEnd, skip + left);
+          let k = 0, i = 0;
+          const past = () => new Bad(where, starts[ci] + size, `point ${i} of ${counts[ci]} needs bytes past the chunk's ${size}: corrupt chunk or lying chunk table`);
+          try {
+            for (; i < end; i++) {  // points before the range are decoded into slot 0 and dropped
+              dec.getPoint(outPtr + k * rl);
+              // The cursor is checked every CHECK_EVERY points (a point takes far fewer than PAD / CHECK_EVERY
+              // bytes, so it cannot have run past the padding in between) and before records leave.
+              if ((i & (CHECK_EVERY - 1)) === CHECK_EVERY - 1 && cursor() > size) throw past();
+              if (i >= skip && (!pick || wanted(base + i)) && ++k === blockPoints) {
+                if (cursor() > size) throw past();
+                sink(M.HEAPU8, outPtr, k * rl); k = 0;
+              }
+            }
+          } catch (e) {
+            if (e instanceof Bad) throw e;
+            throw new Bad(where, starts[ci] + cursor(), `decoder failed at point ${i} of ${counts[ci]} (${e.message || e})`);
+          }
+          if (cursor() > size) throw past();
+          if (i === counts[ci] && cursor() !== size) throw new Bad(where, starts[ci] + cursor(), `${counts[ci]} points used ${cursor()} of the chunk's ${size} bytes: corrupt chunk or lying chunk table`);
+          if (k > 0) sink(M.HEAPU8, outPtr, k * rl);
+          left -= pick ? Math.min(left, counts[ci]) : end - skip;  // a pick's range starts at point 0
+        } finally { dec.delete(); }
       }
-      if (i === counts[ci] && cursor() !== size) throw new Bad(where, starts[ci] + cursor(), `${counts[ci]} points used ${cursor()} of the chunk's ${size} bytes: corrupt chunk or lying chunk table`);
-      writeOut(M.HEAPU8, outPtr, k * rl);
-      left -= pick ? Math.min(left, counts[ci]) : end - skip;  // a pick's range starts at point 0
-    } finally { dec.delete(); }
-  }
-  if (left !== 0) throw new Bad('chunk table', hd.pointOffset, `${left} requested points not in any chunk`);
+      if (left !== 0) throw new Bad('chunk table', hd.pointOffset, `${left} requested points not in any chunk`);
+    } finally {
+      if (inPtr) M._free(inPtr);
+      if (outPtr) M._free(outPtr);
+    }
+  } finally { fs.closeSync(fd); fd = -1; }
 }
 
-main().then(() => process.exit(0), (e) => {
+function failure(e) {  // [message line, exit code]
   const bad = e instanceof Bad;
   const where = bad ? `${e.where} (byte offset ${e.offset})` : 'error';
   const msg = e && e.code === 'ENOENT' ? 'no such file' : (e && e.message) || String(e);
-  try { fs.writeSync(2, `laz-decode: ${file}: ${where}: ${msg}\n`); } catch (_) { /* stderr gone */ }
-  process.exit(bad ? 2 : 1);
+  return [`laz-decode: ${file}: ${where}: ${msg}`, bad ? 2 : 1];
+}
+
+// ---- server: requests from stdin, framed answers on stdout ----
+let pending = Buffer.alloc(0);
+function nextLine() {  // the next request line, or null at the end of stdin
+  for (;;) {
+    const nl = pending.indexOf(10);
+    if (nl >= 0) { const line = pending.toString('utf8', 0, nl); pending = pending.subarray(nl + 1); return line; }
+    const b = Buffer.alloc(65536);
+    let n;
+    try { n = fs.readSync(0, b, 0, b.length, null); } catch (e) {
+      if (e.code === 'EAGAIN') { Atomics.wait(pause, 0, 0, 2); continue; }
+      if (e.code === 'EOF') return null;
+      throw e;
+    }
+    if (n === 0) return null;
+    pending = Buffer.concat([pending, b.subarray(0, n)]);
+  }
+}
+
+async function serve() {
+  for (let line; (line = nextLine()) !== null;) {
+    if (!line.trim()) continue;
+    let outFd = -1;
+    try {
+      const req = JSON.parse(line);
+      let sink = (heap, pos, len) => writeFrame(0, heap, pos, len);
+      if (req.out !== undefined) {
+        if (!Number.isSafeInteger(req.at) || req.at < 0) throw new Error('"at" must be a byte offset');
+        outFd = fs.openSync(req.out, 'r+');
+        let at = req.at;
+        sink = (heap, pos, len) => { writeFd(outFd, heap, pos, len, at); at += len; };
+      }
+      await decodeRequest(req, sink);
+      if (outFd >= 0) { fs.closeSync(outFd); outFd = -1; }
+      writeFrame(1, null, 0, 0);
+    } catch (e) {
+      if (outFd >= 0) try { fs.closeSync(outFd); } catch (_) { /* already failed */ }
+      const [msg, code] = failure(e);
+      const body = Buffer.from(msg + '\0', 'utf8');
+      body[body.length - 1] = code;
+      writeFrame(2, body, 0, body.length);
+    }
+  }
+}
+
+// ---- one-shot: arguments, records on stdout ----
+async function once() {
+  const argv = process.argv, pick = argv[3] === '--pick';
+  const args = argv.slice(pick ? 4 : 3).map(Number);
+  file = argv[2];
+  if (!file || argv.length > (pick ? 6 : 5) || (pick && args.length !== 2))
+    throw new Error('usage: laz-decode.js FILE [FIRST_POINT [COUNT]] | FILE --pick STEP PICKS | --serve');
+  const req = pick ? { file, pick: args } : { file, first: args[0], count: args[1] };
+  await decodeRequest(req, (heap, pos, len) => writeFd(1, heap, pos, len, null));
+}
+
+(process.argv[2] === '--serve' ? serve() : once()).then(() => process.exit(0), (e) => {
+  const [msg, code] = failure(e);
+  try { fs.writeSync(2, msg + '\n'); } catch (_) { /* stderr gone */ }
+  process.exit(code);
 });

@@ -8,6 +8,7 @@
 #include "io/point_source.h"
 
 #include "input_error_expect.h"
+#include "laz_chunk_table.h"
 #include "test_tmp.h"
 
 #include <gtest/gtest.h>
@@ -205,6 +206,46 @@ TEST(LazToLas, ATwinDecodedInRangesHoldsTheLasTwinsRecords) {
   EXPECT_TRUE(a.positions == b.positions);
   EXPECT_TRUE(a.colors == b.colors);
   EXPECT_THROW(LazToLas(lion("lion_takanawa_las/data/r16.las"), out), InputError) << "a LAS file is no LAZ";
+  expect_no_children();
+}
+
+// Variable-sized chunks (as COPC files have them): the Entwine tile 2-1-1-1.laz (two of LASzip's fixed
+// 50,000-point chunks) rewritten with a variable-chunk table of the same chunks reads the same points. The
+// test's own coder (laz_chunk_table.h, not the helper's) first reproduces the tile's fixed table byte
+// for byte; a variable table whose point counts miss the header's count by one is refused.
+TEST(LazReader, VariableChunksReadAsTheFixedOnes) {
+  const std::string path = lion("lion_takanawa_ept_laz/ept-data/2-1-1-1.laz");
+  const std::string b = slurp(path);
+  const std::uint32_t data = get<std::uint32_t>(b, 96), points = get<std::uint32_t>(b, 107);
+  const std::int64_t table = get<std::int64_t>(b, data);
+  ASSERT_GT(table, std::int64_t(data));
+  ASSERT_LT(table + 8, std::int64_t(b.size()));
+  ASSERT_EQ(get<std::uint32_t>(b, std::size_t(table)), 0u) << "chunk table version";
+  ASSERT_EQ(get<std::uint32_t>(b, std::size_t(table) + 4), 2u) << "chunks";
+  ASSERT_GT(points, 50000u);
+  const std::string coded = b.substr(std::size_t(table) + 8);
+  const std::vector<std::uint32_t> sizes = test::lazt::decode_fixed_sizes(coded, 2);
+  EXPECT_EQ(std::int64_t(data) + 8 + sizes[0] + sizes[1], table) << "the chunks fill the bytes up to the table";
+  EXPECT_EQ(test::lazt::encode_table({}, sizes), coded) << "the test's coder reproduces LASzip's table";
+  // The laszip VLR's chunk size (its data's bytes 12-15) becomes 0xFFFFFFFF: variable.
+  std::size_t vlr = get<std::uint16_t>(b, 94), chunk_size_at = 0;
+  for (std::uint32_t i = 0; i < get<std::uint32_t>(b, 100); ++i) {
+    if (get<std::uint16_t>(b, vlr + 18) == 22204) chunk_size_at = vlr + 54 + 12;
+    vlr += 54 + get<std::uint16_t>(b, vlr + 20);
+  }
+  ASSERT_NE(chunk_size_at, 0u);
+  ASSERT_EQ(get<std::uint32_t>(b, chunk_size_at), 50000u);
+  std::string head = b.substr(0, std::size_t(table) + 8);
+  const std::uint32_t variable = 0xFFFFFFFFu;
+  std::memcpy(head.data() + chunk_size_at, &variable, 4);
+  const std::string var = write_scratch_file("variable.laz", head + test::lazt::encode_table({50000, points - 50000}, sizes));
+  const PointSet a = read_path(var), want = read_path(path);
+  ASSERT_EQ(a.size(), points);
+  EXPECT_TRUE(a.positions == want.positions);
+  EXPECT_TRUE(a.colors == want.colors);
+  const std::string short_by_one =
+      write_scratch_file("variable-lies.laz", head + test::lazt::encode_table({50000, points - 50001}, sizes));
+  test::expect_input_error([&] { read_path(short_by_one); }, short_by_one, "sum to");
   expect_no_children();
 }
 

@@ -31,6 +31,14 @@ find_package(CLI11 2.1 REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 
+# MPI, optional: `phongsplat build --mpi` (Open MPI from Debian: libopenmpi-dev). Without it everything
+# else builds the same, and --mpi says what is missing.
+option(PHONGSPLAT_WITH_MPI "use an MPI library for build --mpi when one is found" ON)
+if(PHONGSPLAT_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only (the C++ bindings are deprecated)
+  find_package(MPI COMPONENTS CXX)
+endif()
+
 # A sanitizer build of everything (tools/test-sanitized.sh runs the suite in one: address,undefined,float-cast-overflow).
 # Any finding stops the process (no recovery), so a test that triggers one fails.
 set(PHONGSPLAT_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for the whole build (empty: none)")
@@ -96,6 +104,13 @@ target_link_libraries(ps_render PUBLIC ps_stream PkgConfig::EPOXY PkgConfig::EGL
 phongsplat_module(ps_preprocess preprocess)
 target_include_directories(ps_preprocess PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(ps_preprocess PUBLIC ps_io PRIVATE OpenVDB::openvdb)
+if(MPI_CXX_FOUND)  # mpi.h stays inside preprocess/build_ranks.cpp
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/preprocess/build_ranks.cpp PROPERTIES COMPILE_DEFINITIONS PHONGSPLAT_MPI)
+  target_link_libraries(ps_preprocess PRIVATE MPI::MPI_CXX)
+  message(STATUS "MPI found: build --mpi enabled")
+else()
+  message(STATUS "MPI not found: build --mpi disabled (install libopenmpi-dev for it)")
+endif()
 
 phongsplat_module(ps_app src/app)
 

@@ -204,6 +204,92 @@ class Phase {
   Clock::time_point t0_ = Clock::now();
 };
 
+// ---- Several ranks (build --mpi): what each contributes, combined in rank order on every rank ----
+
+// The scans of every rank's block of files, as one scan of all of them (file_points in file order, as the
+// blocks are contiguous and ascending).
+InputScan all_ranks_scan(BuildRanks& ranks, const InputScan& mine) {
+  if (ranks.size() == 1) return mine;
+  RankBytes out;
+  for (int k = 0; k < 3; ++k) out.f64(mine.bounds.min[k]), out.f64(mine.bounds.max[k]);
+  out.u64(mine.points);
+  out.u64(std::uint64_t(mine.has_normals) | std::uint64_t(mine.all_normals) << 1 | std::uint64_t(mine.has_colors) << 2);
+  out.u64(mine.stats.records), out.u64(mine.stats.accepted), out.u64(mine.stats.skipped_nonfinite);
+  out.u64(mine.stats.normals_invalid);
+  out.u64(mine.file_points.size());
+  for (const std::uint64_t n : mine.file_points) out.u64(n);
+  InputScan all;
+  all.has_normals = false;
+  all.all_normals = true;
+  for (const std::vector<std::uint8_t>& bytes : ranks.all_gather(out.take())) {
+    RankBytes in(bytes);
+    glm::dvec3 lo, hi;
+    for (int k = 0; k < 3; ++k) lo[k] = in.f64(), hi[k] = in.f64();
+    all.bounds.min = glm::min(all.bounds.min, lo);
+    all.bounds.max = glm::max(all.bounds.max, hi);
+    all.points += in.u64();
+    const std::uint64_t flags = in.u64();
+    all.has_normals |= (flags & 1) != 0;
+    all.all_normals &= (flags & 2) != 0;
+    all.has_colors |= (flags & 4) != 0;
+    all.stats.records += in.u64(), all.stats.accepted += in.u64(), all.stats.skipped_nonfinite += in.u64();
+    all.stats.normals_invalid += in.u64();
+    for (std::uint64_t f = in.u64(); f > 0; --f) all.file_points.push_back(in.u64());
+  }
+  return all;
+}
+
+// plan_chunks' combiner: every rank's cell counts added up (and, on the first pass, occupancy united), so
+// that each rank selects the same chunks from the counts of the whole input.
+CountCombiner all_ranks_counts(BuildRanks& ranks) {
+  if (ranks.size() == 1) return {};
+  return [&ranks](SparseIntGrid& counts, OccupancyPyramid* occupancy) {
+    RankBytes out;
+    out.u64(counts.active_count());
+    counts.for_each_active([&](const glm::ivec3& c, std::int32_t n) {
+      out.u64(std::uint32_t(c.x)), out.u64(std::uint32_t(c.y)), out.u64(std::uint32_t(c.z)), out.u64(std::uint64_t(n));
+    });
+    if (occupancy)
+      for (const std::uint64_t w : occupancy->words()) out.u64(w);
+    const std::vector<std::uint64_t> own_words = occupancy ? occupancy->words() : std::vector<std::uint64_t>{};
+    SparseIntGrid sum(0);
+    for (const std::vector<std::uint8_t>& bytes : ranks.all_gather(out.take())) {
+      RankBytes in(bytes);
+      for (std::uint64_t k = in.u64(); k > 0; --k) {
+        glm::ivec3 c;  // one read after the other (a constructor's arguments have no order)
+        for (int k = 0; k < 3; ++k) c[k] = int(std::uint32_t(in.u64()));
+        sum.add(c, std::int32_t(in.u64()));
+      }
+      if (occupancy) {
+        std::vector<std::uint64_t> words(own_words.size());
+        for (std::uint64_t& w : words) w = in.u64();
+        occupancy->add_words(words);
+      }
+    }
+    counts = std::move(sum);
+  };
+}
+
+// Every rank distributed its block of files into `dir`/rank-R/; each chunk's file (and halo) is their
+// concatenation in rank order, which is the single-process file (records are appended in input order).
+// Rank r joins the chunks c with c % ranks == r.
+void join_rank_parts(BuildRanks& ranks, const std::string& dir, std::size_t chunks) {
+  for (std::size_t c = std::size_t(ranks.rank()); c < chunks; c += std::size_t(ranks.size()))
+    for (const char* ext : {".raw", ".halo"}) {
+      const std::string name = chunk_name(c) + ext, path = dir + "/" + name;
+      std::vector<std::uint8_t> joined;
+      bool any = false;
+      for (int r = 0; r < ranks.size(); ++r) {
+        const std::string part = dir + "/rank-" + std::to_string(r) + "/" + name;
+        if (!fs::exists(part)) continue;
+        const std::vector<std::uint8_t> bytes = read_file_bytes(part);
+        joined.insert(joined.end(), bytes.begin(), bytes.end());
+        any = true;
+      }
+      if (any) write_file_atomic(path, joined.data(), joined.size());
+    }
+}
+
 }  // namespace
 
 std::uint64_t chunk_capacity(std::uint64_t memory_bytes) {
@@ -221,11 +307,20 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   const std::string output = out_path.string();
   if (fs::exists(output) && !options.force)
     throw std::runtime_error(output + " exists; remove it or pass --force to replace it");
+  std::unique_ptr<BuildRanks> alone = options.ranks ? nullptr : single_rank();
+  BuildRanks& ranks = options.ranks ? *options.ranks : *alone;
+  const bool leader = ranks.leader(), several = ranks.size() > 1;
   const std::string work = output + ".building", points_dir = work + "/points", chunks_dir = work + "/chunks";
-  if (!options.resume) fs::remove_all(work);
-  fs::create_directories(points_dir);
-  fs::create_directories(chunks_dir);
+  ranks.barrier();  // every rank has looked at the output before the leader clears the work folder
+  if (leader) {
+    if (!options.resume) fs::remove_all(work);
+    fs::create_directories(points_dir);
+    fs::create_directories(chunks_dir);
+  }
+  ranks.barrier();
   const StopCheck stop{options.interrupt, work};
+  // This rank's share of the files for the passes over the inputs (all of them for one process).
+  const auto [first_file, last_file] = rank_block(inputs, ranks.rank(), ranks.size());
 
   // Phases 1-3: scan (bounds, epsilon), count and chunk, distribute. Reused by --resume when complete.
   const std::uint64_t chunk_max = chunk_capacity(options.memory_bytes);
@@ -239,14 +334,16 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   if (!(options.resume && fs::exists(work + "/plan.json")) &&
       std::any_of(inputs.files.begin(), inputs.files.end(), [](const std::string& f) { return is_laz(f); })) {
     Phase phase(progress, report, "decode", stop);
-    const std::uint64_t n = decode_compressed_inputs(inputs, decoded_dir, threads,
-                                                     [&](std::uint64_t d, std::uint64_t t) { phase.update(d, t); });
+    const std::uint64_t n = decode_compressed_inputs(
+        inputs, decoded_dir, threads, [&](std::uint64_t d, std::uint64_t t) { phase.update(d, t); }, first_file,
+        last_file);
     phase.finish(n);
   }
   {
     Phase phase(progress, report, "scan", stop);
-    scan = stream_inputs(
-        inputs, [](const PointSet&) {}, [&](std::uint64_t n) { phase.update(n, 0); });
+    scan = all_ranks_scan(ranks, stream_inputs(
+                                     input_block(inputs, first_file, last_file), [](const PointSet&) {},
+                                     [&](std::uint64_t n) { phase.update(n, 0); }));
     phase.finish(scan.points);
   }
   if (scan.points == 0) throw std::runtime_error("the inputs hold no usable samples");
@@ -278,14 +375,20 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   const std::string signature = plan_signature(inputs, lod, chunk_max);
   const std::string plan_path = work + "/plan.json";
   report.resumed = options.resume && read_plan(plan_path, signature, plan, scan);
+  const InputSet mine = input_block(inputs, first_file, last_file);  // with the expected counts
+  ranks.barrier();  // every rank has read plan.json before the leader clears what it describes
   if (!report.resumed) {
-    fs::remove_all(points_dir);
-    fs::remove_all(chunks_dir);
-    fs::create_directories(points_dir);
-    fs::create_directories(chunks_dir);
+    if (leader) {
+      fs::remove_all(points_dir);
+      fs::remove_all(chunks_dir);
+      fs::create_directories(points_dir);
+      fs::create_directories(chunks_dir);
+    }
+    ranks.barrier();
     {
       Phase phase(progress, report, "count", stop);
-      plan = plan_chunks(inputs, scan, chunk_max, lod.leaf_max, [&](std::uint64_t n) { phase.update(n, scan.points); });
+      plan = plan_chunks(mine, scan, chunk_max, lod.leaf_max, [&](std::uint64_t n) { phase.update(n, scan.points); },
+                         all_ranks_counts(ranks));
       phase.finish(scan.points);
     }
     {
@@ -305,15 +408,26 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
           const double side = plan.cube.size / double(1ull << plan.chunks[c].level);
           halo[c] = std::min(kHaloSpacings * side / std::sqrt(double(plan.counts[c])), cell / 8.0);
         }
-      distribute(inputs, plan, points_dir, std::size_t(options.memory_bytes / 4), halo,
+      const std::string rank_dir = several ? points_dir + "/rank-" + std::to_string(ranks.rank()) : points_dir;
+      fs::create_directories(rank_dir);
+      distribute(mine, plan, rank_dir, std::size_t(options.memory_bytes / 4), halo,
                  [&](std::uint64_t n) { phase.update(n, scan.points); });
+      if (several) {
+        ranks.barrier();
+        join_rank_parts(ranks, points_dir, plan.chunks.size());
+        ranks.barrier();
+        fs::remove_all(rank_dir);
+      }
       phase.finish(scan.points);
     }
-    const std::vector<std::uint8_t> exterior = plan.exterior.encode();
-    write_file_atomic(points_dir + "/exterior.bin", exterior.data(), exterior.size());
-    write_plan(plan_path, plan, scan, signature);  // last: the mark that phases 1-3 are complete
-    fs::remove_all(decoded_dir);  // the twins' disk space back before the chunks are built
+    if (leader) {
+      const std::vector<std::uint8_t> exterior = plan.exterior.encode();
+      write_file_atomic(points_dir + "/exterior.bin", exterior.data(), exterior.size());
+      write_plan(plan_path, plan, scan, signature);  // last: the mark that phases 1-3 are complete
+      fs::remove_all(decoded_dir);  // the twins' disk space back before the chunks are built
+    }
     inputs.read_from.clear();
+    ranks.barrier();
   } else {
     plan.exterior = ExteriorGrid::decode(read_file_bytes(points_dir + "/exterior.bin"), points_dir + "/exterior.bin");
   }
@@ -350,9 +464,10 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return plan.counts[a] > plan.counts[b]; });
-    std::atomic<std::size_t> next{0};
+    // Shared by all ranks: a rank that becomes free takes the next chunk, wherever the others are.
+    std::unique_ptr<BuildRanks::Counter> next = ranks.counter(order.size());
     auto worker = [&] {
-      for (std::size_t at = next++; at < order.size(); at = next++) {
+      for (std::size_t at = next->next(); at < order.size(); at = next->next()) {
         {
           std::lock_guard<std::mutex> lock(error_mutex);
           if (error) return;
@@ -386,9 +501,23 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     for (std::size_t w = 1; w < count; ++w) workers.emplace_back(worker);
     worker();  // this thread is one of them
     for (std::thread& t : workers) t.join();
+    next.reset();  // collective: every rank's chunks are done
     if (error) std::rethrow_exception(error);
     report.normals_estimated = estimated;
+    if (several) {  // the ranks' counts added up
+      RankBytes out;
+      out.u64(estimated);
+      report.normals_estimated = 0;
+      for (const std::vector<std::uint8_t>& bytes : ranks.all_gather(out.take())) {
+        RankBytes in(bytes);
+        report.normals_estimated += in.u64();
+      }
+    }
     phase.finish(scan.points);
+  }
+  if (!leader) {  // the levels above the chunks, the index and the store are the leader's
+    ranks.barrier();  // returns once the leader has renamed the store (or the job is aborted)
+    return report;
   }
 
   // Phase 5: the levels above the chunks, fitted over the chunk roots' representatives.
@@ -536,6 +665,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   fs::rename(work, output);
   const std::string parent = fs::absolute(output).parent_path().string();
   sync_path(parent);
+  ranks.barrier();  // the other ranks wait here for the store
   return report;
 }
 

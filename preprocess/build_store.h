@@ -3,6 +3,7 @@
 #pragma once
 
 #include "io/point_source.h"
+#include "preprocess/build_ranks.h"
 #include "preprocess/lod_builder.h"
 
 #include <atomic>
@@ -34,10 +35,13 @@ struct BuildOptions {
   bool force = false;                  ///< replace an existing store
   MeshSampling sampling;               ///< for mesh inputs
   LodParams lod;                       ///< epsilon is filled in
+  /// The processes building together (`build --mpi`: every rank calls build_store with the same options;
+  /// the store is the same bytes as one process makes). Null: this process alone.
+  BuildRanks* ranks = nullptr;
 };
 
 /// Progress: `update(phase, done, total)` during a phase (total 0 = unknown), `finished(phase, seconds,
-/// done)` at its end. Phases: scan, count, distribute, chunks, top, index, occupancy.
+/// done)` at its end. Phases: decode (LAZ inputs only), scan, count, distribute, chunks, top, index, occupancy.
 struct BuildProgress {
   std::function<void(const std::string&, std::uint64_t, std::uint64_t)> update;
   std::function<void(const std::string&, double, std::uint64_t)> finished;
@@ -77,7 +81,8 @@ class BuildInterrupted : public std::runtime_error {
 };
 
 /// Builds the store into `<output>.building/` and renames it to `output` when complete, so an interrupted
-/// build never leaves anything that opens as a store. Deterministic: equal inputs and parameters give
+/// build never leaves anything that opens as a store. With several ranks, each returns after the leader
+/// (rank 0) has renamed the store; only the leader's report is complete (phase times are its own). Deterministic: equal inputs and parameters give
 /// byte-identical files (meta.json aside) for any thread count. Throws InputError for bad input and
 /// std::runtime_error for I/O problems or an existing output without `force`.
 BuildReport build_store(const BuildOptions& options, const BuildProgress& progress = {});

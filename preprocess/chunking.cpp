@@ -45,7 +45,7 @@ StoreCube cube_around(const Bounds& bounds) {
 }
 
 ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64_t chunk_max, std::uint64_t leaf_max,
-                      const std::function<void(std::uint64_t)>& progress) {
+                      const std::function<void(std::uint64_t)>& progress, const CountCombiner& combine) {
   ChunkPlan plan;
   plan.cube = cube_around(scan.bounds);
   const StoreCube frame = local_frame(plan.cube);  // the samples arrive in it (stream_inputs' frame_origin)
@@ -62,6 +62,7 @@ ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64
           }
         },
         progress, plan.cube.origin);
+    if (combine) combine(counts, first_pass ? &occupancy : nullptr);
     if (first_pass) {
       // 16 samples per occupied cell: about 4 sample spacings across a cell of a surface.
       plan.exterior = ExteriorGrid::flood(occupancy, occupancy.choose_level(scan.points, 16.0));

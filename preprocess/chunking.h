@@ -12,6 +12,8 @@
 
 namespace ps {
 
+class SparseIntGrid;  // preprocess/vdb_grids.h
+
 struct ChunkPlan {
   StoreCube cube;                      ///< in the inputs' coordinates; plan.exterior is in its local_frame
   int count_level = 0;                 ///< the counting grid has 2^count_level cells per axis
@@ -40,8 +42,12 @@ inline StoreCube local_frame(const StoreCube& cube) { return {glm::dvec3(0.0), c
 /// Counting pass (a sparse OpenVDB grid at a level chosen from the point count) and chunk selection: a
 /// node becomes a chunk when it holds at most `chunk_max` samples (or is a counting cell). A counting
 /// cell over the budget makes the pass repeat one level finer, up to level 12.
+/// `combine(counts, occupancy)`, when given, is called after each counting pass with this process's
+/// counts (and, on the first pass, occupancy; null after) and makes them everyone's: the ranks of an MPI
+/// build each count their share of the inputs and add up the others' (scan: the whole input's).
+using CountCombiner = std::function<void(SparseIntGrid& counts, OccupancyPyramid* occupancy)>;
 ChunkPlan plan_chunks(const InputSet& inputs, const InputScan& scan, std::uint64_t chunk_max, std::uint64_t leaf_max,
-                      const std::function<void(std::uint64_t)>& progress = {});
+                      const std::function<void(std::uint64_t)>& progress = {}, const CountCombiner& combine = {});
 
 /// Distribution pass: streams the inputs once more and appends every sample, as a raw 40-byte record
 /// in the cube's own frame (`local_frame`), to `dir`/<chunk index>.raw. `halo` is empty or one width per

@@ -1,4 +1,6 @@
 #include "preprocess/exterior_grid.h"
+
+#include <stdexcept>
 #include "io/little_endian.h"
 
 #include "io/input_error.h"
@@ -44,6 +46,22 @@ std::uint64_t OccupancyPyramid::occupied_count(int level) const {
   std::uint64_t n = 0;
   for (const std::uint64_t w : bits_[std::size_t(level - kMinLevel)]) n += std::uint64_t(__builtin_popcountll(w));
   return n;
+}
+
+std::vector<std::uint64_t> OccupancyPyramid::words() const {
+  std::vector<std::uint64_t> out;
+  for (const auto& level : bits_) out.insert(out.end(), level.begin(), level.end());
+  return out;
+}
+
+void OccupancyPyramid::add_words(const std::vector<std::uint64_t>& words) {
+  std::size_t at = 0;
+  for (auto& level : bits_)
+    for (std::uint64_t& w : level) {
+      if (at == words.size()) throw std::invalid_argument("OccupancyPyramid::add_words: too few words");
+      w |= words[at++];
+    }
+  if (at != words.size()) throw std::invalid_argument("OccupancyPyramid::add_words: too many words");
 }
 
 int OccupancyPyramid::choose_level(std::uint64_t points, double per_cell) const {

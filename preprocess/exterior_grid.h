@@ -28,6 +28,10 @@ class OccupancyPyramid {
   bool occupied(int level, const glm::uvec3& cell) const;
   std::uint64_t occupied_count(int level) const;
   const StoreCube& cube() const { return cube_; }
+  /// Every level's bits, as 64-bit words in level order (what ranks of an MPI build exchange), and the
+  /// union with another pyramid's words over the same cube.
+  std::vector<std::uint64_t> words() const;
+  void add_words(const std::vector<std::uint64_t>& words);
 
  private:
   StoreCube cube_;

@@ -46,7 +46,8 @@ InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling
 }
 
 std::uint64_t decode_compressed_inputs(InputSet& inputs, const std::string& dir, int threads,
-                                       const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
+                                       const std::function<void(std::uint64_t, std::uint64_t)>& progress,
+                                       std::size_t first_file, std::size_t last_file) {
   namespace fs = std::filesystem;
   // Ranges of a multiple of LASzip's default chunk (50,000 points), so that with that chunk size no
   // helper decodes points before its range only to drop them.
@@ -55,8 +56,14 @@ std::uint64_t decode_compressed_inputs(InputSet& inputs, const std::string& dir,
   for (std::size_t f = 0; f < inputs.files.size(); ++f)
     if (is_laz(inputs.files[f])) laz.push_back(f);
   inputs.read_from.assign(inputs.files.size(), std::string());
+  for (const std::size_t f : laz) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/%06zu.las", f);
+    inputs.read_from[f] = dir + name;
+  }
+  laz.erase(std::remove_if(laz.begin(), laz.end(), [&](std::size_t f) { return f < first_file || f >= last_file; }),
+            laz.end());
   if (laz.empty()) return 0;
-  fs::remove_all(dir);
   fs::create_directories(dir);
   struct Range {
     const LazToLas* file;
@@ -66,9 +73,6 @@ std::uint64_t decode_compressed_inputs(InputSet& inputs, const std::string& dir,
   std::vector<Range> ranges;
   std::uint64_t total = 0;
   for (const std::size_t f : laz) {
-    char name[32];
-    std::snprintf(name, sizeof name, "/%06zu.las", f);
-    inputs.read_from[f] = dir + name;
     twins.push_back(std::make_unique<LazToLas>(inputs.files[f], inputs.read_from[f]));
     const LazToLas& t = *twins.back();
     for (std::uint64_t first = 0; first < t.points(); first += kRangePoints)
@@ -101,6 +105,41 @@ std::uint64_t decode_compressed_inputs(InputSet& inputs, const std::string& dir,
   for (std::thread& t : workers) t.join();
   if (error) std::rethrow_exception(error);
   return total;
+}
+
+InputSet input_block(const InputSet& inputs, std::size_t first, std::size_t last) {
+  InputSet out;
+  out.sampling = inputs.sampling;
+  out.expected_bounds = inputs.expected_bounds;
+  last = std::min(last, inputs.files.size());
+  first = std::min(first, last);
+  out.files.assign(inputs.files.begin() + std::ptrdiff_t(first), inputs.files.begin() + std::ptrdiff_t(last));
+  if (!inputs.read_from.empty())
+    out.read_from.assign(inputs.read_from.begin() + std::ptrdiff_t(first), inputs.read_from.begin() + std::ptrdiff_t(last));
+  if (!inputs.expected_counts.empty())
+    out.expected_counts.assign(inputs.expected_counts.begin() + std::ptrdiff_t(first),
+                               inputs.expected_counts.begin() + std::ptrdiff_t(last));
+  return out;
+}
+
+std::pair<std::size_t, std::size_t> rank_block(const InputSet& inputs, int rank, int ranks) {
+  // Rank r starts after the files that end by r/ranks of the running total of file sizes: each rank
+  // about its share of the bytes (+1 a file, so empty files count).
+  std::vector<std::uint64_t> ends;
+  std::uint64_t total = 0;
+  for (const std::string& f : inputs.files) {
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(f, ec);
+    total += ec ? 1 : std::uint64_t(size) + 1;
+    ends.push_back(total);
+  }
+  auto cut = [&](int r) -> std::size_t {
+    if (r <= 0) return 0;
+    if (r >= ranks) return inputs.files.size();
+    const std::uint64_t target = std::uint64_t((long double)(total) * r / ranks);
+    return std::size_t(std::upper_bound(ends.begin(), ends.end(), target) - ends.begin());  // files ending by it
+  };
+  return {cut(rank), cut(rank + 1)};
 }
 
 InputScan stream_inputs(const InputSet& inputs, const std::function<void(const PointSet&)>& visit,

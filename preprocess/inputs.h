@@ -4,7 +4,9 @@
 
 #include "io/point_source.h"
 
+#include <cstdint>
 #include <functional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -27,14 +29,23 @@ struct InputSet {
 /// given. Throws InputError for a path that does not exist or a folder with no readable file.
 InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling& sampling);
 
-/// Decodes every LAZ input once into its uncompressed LAS twin in `dir` (emptied first), for the passes
-/// to read instead (`inputs.read_from`): each pass would otherwise decode it again, and decoding costs
-/// more than the scan and distribute passes' own work. Up to `threads` helpers decode at once, each a
-/// range of up to 1M points (ranges of one file and of different files alike). `progress(decoded, total)`
-/// is called between ranges from the decoding threads, one at a time; what it throws stops the decoding
-/// and is rethrown here. Returns the points decoded: 0, and nothing written, without LAZ inputs.
+/// Decodes every LAZ input once into its uncompressed LAS twin in `dir` (created; a twin there is
+/// replaced), for the passes to read instead (`inputs.read_from`): each pass would otherwise decode it
+/// again, and decoding costs more than the scan and distribute passes' own work. Up to `threads` helpers
+/// decode at once, each a range of up to 1M points (ranges of one file and of different files alike).
+/// Only files [first, last) are decoded (an MPI rank's share); read_from names the twins of all.
+/// `progress(decoded, total)` is called between ranges from the decoding threads, one at a time; what it
+/// throws stops the decoding and is rethrown here. Returns the points decoded: 0, and nothing written,
+/// without LAZ inputs.
 std::uint64_t decode_compressed_inputs(InputSet& inputs, const std::string& dir, int threads,
-                                       const std::function<void(std::uint64_t, std::uint64_t)>& progress = {});
+                                       const std::function<void(std::uint64_t, std::uint64_t)>& progress = {},
+                                       std::size_t first = 0, std::size_t last = SIZE_MAX);
+
+/// Files [first, last) of `inputs` with their read_from and expected counts (an MPI rank's share).
+InputSet input_block(const InputSet& inputs, std::size_t first, std::size_t last);
+
+/// Rank `rank` of `ranks`' block of files: contiguous, in order, the blocks balanced by file size.
+std::pair<std::size_t, std::size_t> rank_block(const InputSet& inputs, int rank, int ranks);
 
 struct InputScan {
   Bounds bounds;

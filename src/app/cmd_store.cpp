@@ -5,6 +5,7 @@
 #include "io/splat_ply.h"
 #include "io/store_reader.h"
 #include "preprocess/build_store.h"
+#include "io/input_error.h"
 #include "preprocess/chunk_job.h"
 
 #include <nlohmann/json.hpp>
@@ -42,6 +43,10 @@ constexpr const char* kBuildHelp =
     "  --force                 replace an existing STORE\n"
     "  --samples N             mesh inputs: samples per mesh (default 100000)\n"
     "  --quiet                 no progress\n"
+    "  --mpi                   one rank of an MPI job (mpirun -np N phongsplat build ... --mpi, or srun):\n"
+    "                          the ranks share the passes over the inputs and the chunks, rank 0 writes the\n"
+    "                          store, the same bytes as one process (docs/ARCHITECTURE.md); --threads and\n"
+    "                          --memory are per rank\n"
     "Progress: a status line on a terminal, else one JSON line per finished phase on stderr.\n"
     "\n"
     "usage: phongsplat build --chunk RAW --key L,X,Y,Z --cube OX,OY,OZ,SIZE --epsilon E -o OUT\n"
@@ -104,7 +109,7 @@ struct BuildArgs {
   std::optional<double> epsilon, crease;
   std::optional<NodeKey> key;
   std::optional<std::vector<double>> cube;
-  bool resume = false, force = false, quiet = false;
+  bool resume = false, force = false, quiet = false, mpi = false;
   std::vector<std::string> inputs;
   std::vector<CLI::Option*> build_only, chunk_only;  ///< for "does not apply" errors
 };
@@ -155,7 +160,8 @@ int cmd_build(const Arguments& args) {
   a.build_only = {add_whole(app, "--threads", a.threads, 1, 1024),
                   add_number_or_word(app, "--crease-angle", a.crease, "auto", 0.0, 180.0),
                   app.add_flag("--resume", a.resume), app.add_flag("--force", a.force),
-                  add_whole(app, "--samples", a.samples, 1, 1ll << 40), app.add_flag("--quiet", a.quiet)};
+                  add_whole(app, "--samples", a.samples, 1, 1ll << 40), app.add_flag("--quiet", a.quiet),
+                  app.add_flag("--mpi", a.mpi)};
   a.chunk_only = {add_parsed(app, "--key", a.key, parse_key, "L,X,Y,Z"),
                   add_parsed(app, "--cube", a.cube, parse_cube, "OX,OY,OZ,SIZE"),
                   add_text(app, "--halo", a.halo, "RAW"), add_text(app, "--exterior", a.exterior),
@@ -174,7 +180,11 @@ int cmd_build(const Arguments& args) {
   o.resume = a.resume;
   o.force = a.force;
   o.sampling.samples = std::uint64_t(a.samples.value_or(100000));
-  const bool quiet = a.quiet;
+  // --mpi: every rank of the job runs this same command; rank 0 reports, the others are quiet.
+  std::unique_ptr<BuildRanks> ranks = a.mpi ? mpi_ranks() : nullptr;
+  o.ranks = ranks.get();
+  const bool several = ranks && ranks->size() > 1, leader = !ranks || ranks->leader();
+  const bool quiet = a.quiet || !leader;
   o.inputs = a.inputs;
   if (o.inputs.empty()) throw UsageError("expected at least one INPUT");
   if (!a.output) throw UsageError("-o STORE is required");
@@ -216,8 +226,18 @@ int cmd_build(const Arguments& args) {
     r = build_store(o, progress);
   } catch (const BuildInterrupted& e) {
     std::fprintf(stderr, "%sphongsplat build: %s\n", tty ? "\n" : "", e.what());
+    if (several) ranks->abort(exit_status_for_signal(stop.signal()));
     return exit_status_for_signal(stop.signal());
+  } catch (const std::exception& e) {
+    if (!several) throw;
+    // A rank that fails ends the job: the others may be waiting for it in a collective. Nothing opens as
+    // a store (the leader renames STORE.building last), and --resume continues from the finished work.
+    const bool bad_input = dynamic_cast<const InputError*>(&e) != nullptr;
+    std::fprintf(stderr, "phongsplat build (rank %d of %d): %s%s\n", ranks->rank(), ranks->size(),
+                 bad_input ? "bad input: " : "", e.what());
+    ranks->abort(1);
   }
+  if (!leader) return 0;
   // Measured values at full precision (they round-trip); the wall time to the millisecond.
   nlohmann::ordered_json line;
   line["store"] = o.output;

@@ -6,6 +6,7 @@
 #include "preprocess/build_ranks.h"
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
@@ -67,6 +68,17 @@ class SingleRank final : public BuildRanks {
 constexpr int kAsk = 1, kDone = 2, kValue = 3;
 constexpr std::uint64_t kPiece = 1ull << 30;  // MPI counts are int: large buffers go in pieces
 
+// Waits for `r` without spinning: Open MPI's blocking calls poll a core at 100%, which on a machine whose
+// cores all run builder threads takes one from them (rank 0's dispatcher spinning in MPI_Recv cost two
+// ranks on two cores a third of the chunk phase). A millisecond's latency is nothing beside a chunk.
+void wait_quietly(MPI_Request& r, MPI_Status* status = MPI_STATUS_IGNORE) {
+  for (int done = 0;;) {
+    MPI_Test(&r, &done, status);
+    if (done) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 class MpiRanks final : public BuildRanks {
  public:
   MpiRanks() {
@@ -86,7 +98,11 @@ class MpiRanks final : public BuildRanks {
   }
   int rank() const override { return rank_; }
   int size() const override { return size_; }
-  void barrier() override { MPI_Barrier(comm_); }
+  void barrier() override {  // the other ranks may be busy for minutes (rank 0's top levels): wait idle
+    MPI_Request r;
+    MPI_Ibarrier(comm_, &r);
+    wait_quietly(r);
+  }
 
   std::vector<std::vector<std::uint8_t>> all_gather(const std::vector<std::uint8_t>& mine) override {
     std::vector<std::uint64_t> sizes(static_cast<std::size_t>(size_));
@@ -110,7 +126,7 @@ class MpiRanks final : public BuildRanks {
   class MpiCounter final : public Counter {
    public:
     MpiCounter(MpiRanks& r, std::uint64_t end) : r_(r), end_(end) {
-      MPI_Barrier(r_.comm_);
+      r_.barrier();
       if (r_.rank_ == 0 && r_.size_ > 1) dispatcher_ = std::thread([this] { serve(); });
     }
     ~MpiCounter() override {
@@ -120,7 +136,7 @@ class MpiRanks final : public BuildRanks {
         const std::uint64_t none = 0;
         MPI_Send(&none, 1, MPI_UINT64_T, 0, kDone, r_.comm_);
       }
-      MPI_Barrier(r_.comm_);
+      r_.barrier();
     }
     std::uint64_t next() override {
       if (r_.rank_ == 0) return std::min(value_.fetch_add(1), end_);
@@ -129,7 +145,9 @@ class MpiRanks final : public BuildRanks {
       const std::uint64_t ask = 0;
       std::uint64_t v = 0;
       MPI_Send(&ask, 1, MPI_UINT64_T, 0, kAsk, r_.comm_);
-      MPI_Recv(&v, 1, MPI_UINT64_T, 0, kValue, r_.comm_, MPI_STATUS_IGNORE);
+      MPI_Request r;
+      MPI_Irecv(&v, 1, MPI_UINT64_T, 0, kValue, r_.comm_, &r);
+      wait_quietly(r);
       if (v >= end_) exhausted_ = true;
       return std::min(v, end_);
     }
@@ -141,7 +159,9 @@ class MpiRanks final : public BuildRanks {
       for (int done = 0; done < r_.size_ - 1;) {
         std::uint64_t msg = 0;
         MPI_Status st;
-        MPI_Recv(&msg, 1, MPI_UINT64_T, MPI_ANY_SOURCE, MPI_ANY_TAG, r_.comm_, &st);
+        MPI_Request r;
+        MPI_Irecv(&msg, 1, MPI_UINT64_T, MPI_ANY_SOURCE, MPI_ANY_TAG, r_.comm_, &r);
+        wait_quietly(r, &st);
         if (st.MPI_TAG == kDone) {
           ++done;
           continue;

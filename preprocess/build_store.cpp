@@ -249,15 +249,14 @@ CountCombiner all_ranks_counts(BuildRanks& ranks) {
     counts.for_each_active([&](const glm::ivec3& c, std::int32_t n) {
       out.u64(std::uint32_t(c.x)), out.u64(std::uint32_t(c.y)), out.u64(std::uint32_t(c.z)), out.u64(std::uint64_t(n));
     });
-    if (occupancy)
-      for (const std::uint64_t w : occupancy->words()) out.u64(w);
     const std::vector<std::uint64_t> own_words = occupancy ? occupancy->words() : std::vector<std::uint64_t>{};
+    for (const std::uint64_t w : own_words) out.u64(w);
     SparseIntGrid sum(0);
     for (const std::vector<std::uint8_t>& bytes : ranks.all_gather(out.take())) {
       RankBytes in(bytes);
       for (std::uint64_t k = in.u64(); k > 0; --k) {
         glm::ivec3 c;  // one read after the other (a constructor's arguments have no order)
-        for (int k = 0; k < 3; ++k) c[k] = int(std::uint32_t(in.u64()));
+        for (int axis = 0; axis < 3; ++axis) c[axis] = int(std::uint32_t(in.u64()));
         sum.add(c, std::int32_t(in.u64()));
       }
       if (occupancy) {

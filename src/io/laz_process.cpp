@@ -212,22 +212,23 @@ std::size_t read_full(int fd, char* out, std::size_t n) {
   return have;
 }
 
-std::string request_line(const std::string& path, const char* select, std::uint64_t a, std::uint64_t b) {
+// One request line (laz-decode.js's protocol): points [a, a + b), or a pick of b points a apart.
+nlohmann::json request(const std::string& path, bool pick, std::uint64_t a, std::uint64_t b) {
   nlohmann::json j;
   j["file"] = path;
-  if (std::strcmp(select, "pick") == 0) {
+  if (pick) {
     j["pick"] = {a, b};
   } else {
     j["first"] = a;
     j["count"] = b;
   }
-  return j.dump() + "\n";
+  return j;
 }
 
 }  // namespace
 
 LazProcess::LazProcess(const std::string& path, Select select, std::uint64_t a, std::uint64_t b)
-    : LazProcess(path, request_line(path, select == Select::pick ? "pick" : "range", a, b)) {}
+    : LazProcess(path, request(path, select == Select::pick, a, b).dump() + "\n") {}
 
 LazProcess::LazProcess(const std::string& path, const std::string& request) : path_(path) {
   // An idle helper may have died (killed from outside): its socket then refuses the request, and a new
@@ -303,10 +304,7 @@ bool LazProcess::next_frame() {
 
 void laz_decode_into(const std::string& path, const std::string& out, std::uint64_t at, std::uint64_t first,
                      std::uint64_t count) {
-  nlohmann::json j;
-  j["file"] = path;
-  j["first"] = first;
-  j["count"] = count;
+  nlohmann::json j = request(path, false, first, count);
   j["out"] = out;
   j["at"] = at;
   LazProcess request(path, j.dump() + "\n");

@@ -148,9 +148,14 @@ SurfaceScale chunk_surface_scale(const std::string& points_dir, const ChunkPlan&
     const std::size_t c = q * plan.chunks.size() / 4;
     if (c < plan.chunks.size() && std::find(pick.begin(), pick.end(), c) == pick.end()) pick.push_back(c);
   }
+  // One chunk per task (its k-d tree build is serial): the cores measure different chunks at once, at most
+  // one chunk per thread in memory, as in the chunks phase.
+  std::vector<SurfaceScale> measured(pick.size());
+  tbb::parallel_for(std::size_t(0), pick.size(), [&](std::size_t i) {
+    measured[i] = measure_surface_scale(read_raw(points_dir + "/" + chunk_name(pick[i]) + ".raw", true), 16, 5000);
+  });
   std::vector<double> noise, spacing, angle;
-  for (const std::size_t c : pick) {
-    const SurfaceScale s = measure_surface_scale(read_raw(points_dir + "/" + chunk_name(c) + ".raw", true), 16, 5000);
+  for (const SurfaceScale& s : measured) {
     if (s.probes == 0) continue;
     noise.push_back(s.noise);
     spacing.push_back(s.spacing);

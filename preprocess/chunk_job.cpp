@@ -24,10 +24,26 @@ void extend_by_ellipse(Bounds& box, const Splat& s) {
   }
 }
 
-// The samples permuted into Morton order (morton_order: neighbours in space become neighbours in memory).
-PointSet in_morton_order(PointSet s) {
+// The samples in octree order: by the Morton code of their cell at the deepest level the keys hold
+// (StoreCube::key_at, the rule nodes split by), ties in input order. Every node's samples are then a
+// range, and neighbours in space mostly neighbours in memory.
+std::vector<std::uint32_t> octree_order(const std::vector<glm::dvec3>& positions, const StoreCube& cube) {
+  constexpr int kDeepest = 21;  // 21 bits per axis fill morton_code's 63
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    const NodeKey k = cube.key_at(positions[i], kDeepest);
+    keyed[i] = {morton_code(k.x, k.y, k.z), std::uint32_t(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order(positions.size());
+  for (std::size_t r = 0; r < order.size(); ++r) order[r] = keyed[r].second;
+  return order;
+}
+
+// The samples permuted into `order` (default: Morton order of their bounding box, morton_order).
+PointSet permuted(PointSet s, const std::vector<std::uint32_t>* given = nullptr) {
   if (s.empty()) return s;
-  const std::vector<std::uint32_t> order = morton_order(s.positions);
+  const std::vector<std::uint32_t> order = given ? *given : morton_order(s.positions);
   PointSet out;
   out.positions.resize(s.size());
   for (std::size_t i = 0; i < order.size(); ++i) out.positions[i] = s.positions[order[i]];
@@ -81,26 +97,32 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
   // (which needs the neighbours across the chunk's faces) and the covers' context, and every search
   // below walks memory in order. The halo only lends its positions and normals; the subtree gets the
   // chunk's own samples.
-  samples = in_morton_order(std::move(samples));
-  const PointSet lent = in_morton_order(std::move(halo));
+  {
+    const std::vector<std::uint32_t> order = octree_order(samples.positions, cube);
+    samples = permuted(std::move(samples), &order);
+  }
+  const PointSet lent = permuted(std::move(halo));
   std::vector<glm::dvec3> around;
   around.reserve(own + lent.size());
   around.insert(around.end(), samples.positions.begin(), samples.positions.end());
   around.insert(around.end(), lent.positions.begin(), lent.positions.end());
   const KdTree around_tree(around);
+  std::vector<std::uint32_t> lists;  // normal estimation's k-NN lists, for the leaves' neighbour graphs
+  NormalEstimation estimation;
   {
     std::vector<glm::vec3> normals(around.size(), glm::vec3(0.0f));
     if (samples.has_normals()) std::copy(samples.normals.begin(), samples.normals.end(), normals.begin());
     if (lent.has_normals()) std::copy(lent.normals.begin(), lent.normals.end(), normals.begin() + std::ptrdiff_t(own));
-    NormalEstimation estimation;
     if (exterior.known())
       estimation.side = [&exterior](const glm::dvec3& p, const glm::dvec3& n) { return exterior.side(p, n); };
-    estimate_normals(around, normals, estimation, &around_tree);
+    estimate_normals(around, normals, estimation, &around_tree, &lists);
     samples.normals.assign(normals.begin(), normals.begin() + std::ptrdiff_t(own));
   }
   // Every node's cover sees the chunk's samples and its halo around its own: node faces inside the chunk,
   // and the chunk's faces as far as the halo reaches, are not edges of the data.
-  SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params, nullptr, CoverContext{&around, &around_tree});
+  // The own samples lead `around` in octree order: the leaves borrow the tree and the lists.
+  const CoverContext context{&around, &around_tree, &lists, int(std::min<std::size_t>(estimation.k, around.size()))};
+  SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params, nullptr, context, true);
   encode_nodes(tree.nodes, cube, file_index, result.nodes, result.payload);
   result.cube = cube;
   result.root = std::move(tree.root);

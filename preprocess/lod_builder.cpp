@@ -44,6 +44,9 @@ void reserve_for_quantization(Splat& s, double node_extent) {
     if (l.active()) l.c = float(l.c + 3e-4 * std::hypot(double(l.a), double(l.b)));
 }
 
+constexpr std::size_t kNoRange = std::numeric_limits<std::size_t>::max();
+constexpr std::size_t kBorrowMin = 512;  // leaves of fewer samples build their own k-d tree and graph
+
 struct Builder {
   const StoreCube& cube;
   const LodParams& params;
@@ -120,8 +123,9 @@ struct Builder {
     node.octants = std::move(octants);
   }
 
-  // Returns the representatives of the node and its tolerance (for its parent).
-  SubtreeRoot build(const NodeKey& key, PointSet samples) {
+  // Returns the representatives of the node and its tolerance (for its parent). `first`: where the
+  // samples lie in context.positions, as a contiguous range in the same order (kNoRange: they do not).
+  SubtreeRoot build(const NodeKey& key, PointSet samples, std::size_t first = kNoRange) {
     if (terminals) {
       const auto it = terminals->find(key);
       if (it != terminals->end()) return it->second();
@@ -133,20 +137,35 @@ struct Builder {
     const bool split = (crowded && key.level < params.max_level) || has_terminal_below(key);
     if (!split) {
       if (samples.empty()) return {};
-      NodeOutput leaf = fit(key, samples, params.epsilon, spacing);
+      // A leaf that is a range of the chunk borrows the chunk's k-d tree and neighbour lists instead of
+      // building its own (small leaves build theirs: a borrowed graph would search far for their neighbours).
+      std::optional<CoverIndex> borrowed;
+      if (first != kNoRange && context.tree && samples.size() >= kBorrowMin)
+        borrowed.emplace(samples.positions, params.cover.neighbors, context, first);
+      NodeOutput leaf = fit(key, samples, params.epsilon, spacing, true, borrowed ? &*borrowed : nullptr);
       group_by_octant(leaf);
       const std::size_t count = leaf.splats.size();
       out.push_back(std::move(leaf));
       return {representatives(samples, cube, key, params.rep_grid), params.epsilon, count, params.epsilon};
     }
-    // Partition into the eight children, keeping each child's samples in input order.
+    // Partition into the eight children, keeping each child's samples in input order. Samples in octree
+    // order (octants never decreasing) leave each child a contiguous range of the context too.
     PointSet child_samples[8];
+    std::size_t child_first[8];
+    int last_octant = 0;
     for (std::size_t i = 0; i < samples.size(); ++i) {
       // The same cell rule as StoreCube::key_at, so lookups by position find the node that holds a sample.
-      PointSet& c = child_samples[cube.key_at(samples.positions[i], key.level + 1).octant_in_parent()];
+      const int octant = cube.key_at(samples.positions[i], key.level + 1).octant_in_parent();
+      if (octant < last_octant) first = kNoRange;
+      last_octant = octant;
+      PointSet& c = child_samples[octant];
       c.positions.push_back(samples.positions[i]);
       if (samples.has_normals()) c.normals.push_back(samples.normals[i]);
       if (samples.has_colors()) c.colors.push_back(samples.colors[i]);
+    }
+    for (std::size_t o = 0, at = first; o < 8; ++o) {
+      child_first[o] = first == kNoRange ? kNoRange : at;
+      if (first != kNoRange) at += child_samples[o].size();
     }
     samples = PointSet{};  // release before recursing
     // The children's subtrees are independent: built in parallel, each into its own output, appended in
@@ -162,7 +181,7 @@ struct Builder {
     tbb::parallel_for(std::size_t(0), present.size(), [&](std::size_t i) {
       const int o = present[i];
       Builder sub{cube, params, terminals, context, {}};
-      subs[o] = sub.build(key.child(o), std::move(child_samples[o]));
+      subs[o] = sub.build(key.child(o), std::move(child_samples[o]), child_first[o]);
       outs[o] = std::move(sub.out);
     });
     PointSet gathered;
@@ -293,10 +312,11 @@ double natural_tolerance(const std::vector<NodeRecord>& records, const NodeKey& 
 }
 
 SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
-                            const Terminals* terminals, const CoverContext& context) {
+                            const Terminals* terminals, const CoverContext& context, bool samples_lead_context) {
   Builder b{cube, params, terminals, context, {}};
   SubtreeOutput result;
-  result.root = b.build(root, std::move(samples));
+  const bool leads = samples_lead_context && context.positions && samples.size() <= context.positions->size();
+  result.root = b.build(root, std::move(samples), leads ? 0 : kNoRange);
   result.nodes = std::move(b.out);
   std::sort(result.nodes.begin(), result.nodes.end(), [](const NodeOutput& a, const NodeOutput& c) { return a.key < c.key; });
   return result;

@@ -86,7 +86,12 @@ using Terminals = std::map<NodeKey, std::function<SubtreeRoot()>>;
 /// `terminals` (may be null): see Terminals; they are not output again. Used for the levels above the chunks.
 /// `context`: the samples around (a chunk's own and its halo), so that node borders get no boundary clip
 /// lines where the surface goes on (splat/cover.h).
+/// `samples_lead_context`: `samples` are context.positions' first entries, in the same order and in octree
+/// order (sorted by the Morton code of StoreCube::key_at at the deepest level). Then every node's samples
+/// are a range of the context, and leaves borrow its k-d tree and k-NN lists (CoverIndex's shared form)
+/// instead of building their own: the same store up to neighbours at exactly equal distances.
 SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
-                            const Terminals* terminals = nullptr, const CoverContext& context = {});
+                            const Terminals* terminals = nullptr, const CoverContext& context = {},
+                            bool samples_lead_context = false);
 
 }  // namespace ps

@@ -226,6 +226,40 @@ TEST(GeomNormals, SphereAccurateAndOutward) {
   EXPECT_GE(a.oriented, 99.0);
 }
 
+TEST(GeomNormals, NeighbourListsAreTheKNearestByBruteForce) {
+  // With a caller's tree, estimate_normals hands back the k-NN lists it used (a store chunk's covers
+  // borrow them): k per sample, nearest first, the sample itself among them; rows of all ones for the
+  // samples it did not estimate (given normals). Judged by brute force over all pairs.
+  Samples s = sphere(3000, 5);
+  s.points.normals.assign(s.points.size(), glm::vec3(0.0f));
+  for (std::size_t i = 0; i < s.points.size(); i += 3) s.points.normals[i] = glm::vec3(s.truth[i]);
+  const ps::KdTree tree(s.points.positions);
+  std::vector<std::uint32_t> lists;
+  ps::NormalEstimation params;
+  const ps::NormalEstimationStats stats = ps::estimate_normals(s.points.positions, s.points.normals, params, &tree, &lists);
+  const std::size_t n = s.points.size(), k = std::size_t(params.k);
+  ASSERT_EQ(stats.estimated, n - (n + 2) / 3);
+  ASSERT_EQ(lists.size(), n * k);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t* row = &lists[i * k];
+    if (i % 3 == 0) {
+      for (std::size_t j = 0; j < k; ++j) ASSERT_EQ(row[j], 0xffffffffu) << i;
+      continue;
+    }
+    std::vector<std::pair<double, std::uint32_t>> all;
+    for (std::size_t j = 0; j < n; ++j) {
+      const dvec3 d = s.points.positions[j] - s.points.positions[i];
+      all.push_back({glm::dot(d, d), std::uint32_t(j)});
+    }
+    std::partial_sort(all.begin(), all.begin() + std::ptrdiff_t(k), all.end());
+    for (std::size_t j = 0; j < k; ++j) ASSERT_EQ(row[j], all[j].second) << "sample " << i << " rank " << j;
+  }
+  // Without a tree (the samples are then visited in Morton order) no lists come back.
+  s.points.normals.assign(n, glm::vec3(0.0f));
+  ps::estimate_normals(s.points.positions, s.points.normals, params, nullptr, &lists);
+  EXPECT_TRUE(lists.empty());
+}
+
 TEST(GeomNormals, CubeAccurateAwayFromEdgesAndOutward) {
   const std::size_t n = 60000;
   const double h = std::sqrt(6.0 / double(n));

@@ -192,6 +192,75 @@ TEST(Cover, SharedIndexGivesTheSameCoverAtEveryTolerance) {
   EXPECT_THROW(cover_point_set(pts, params, {}, {}, &index), std::invalid_argument);
 }
 
+// The k nearest others of positions[i] among positions[lo, hi), nearest first, by brute force (no tree).
+std::vector<std::uint32_t> brute_knn(const std::vector<glm::dvec3>& positions, std::size_t i, std::size_t lo,
+                                     std::size_t hi, std::size_t k) {
+  std::vector<std::pair<double, std::uint32_t>> all;
+  for (std::size_t j = lo; j < hi; ++j)
+    if (j != i) all.push_back({glm::dot(positions[j] - positions[i], positions[j] - positions[i]), std::uint32_t(j)});
+  std::sort(all.begin(), all.end());
+  std::vector<std::uint32_t> out;
+  for (std::size_t r = 0; r < std::min(k, all.size()); ++r) out.push_back(all[r].second);
+  return out;
+}
+
+TEST(Cover, BorrowedIndexIsTheRangesOwnNeighbourhood) {
+  // A store chunk's leaf borrows the chunk's tree and k-NN lists (CoverIndex's shared form). Judged by
+  // brute force: each sample's graph row must be its 8 nearest others within the leaf's range, the
+  // k-th distance theirs, and radius queries exactly the range's samples within the radius; with the
+  // lists, without them (inputs with normals), and with lists too short to hold 8 of the range (samples
+  // on the range's border, where the widened searches take over).
+  PointSet all = sample_analytic(AnalyticSurface::sphere, 3000, 21);
+  // The range: the samples with x < 0.1 first, then the rest (a leaf and the chunk beyond it).
+  std::stable_partition(all.positions.begin(), all.positions.end(), [](const glm::dvec3& p) { return p.x < 0.1; });
+  const std::size_t n = std::size_t(std::count_if(all.positions.begin(), all.positions.end(),
+                                                  [](const glm::dvec3& p) { return p.x < 0.1; }));
+  ASSERT_GT(n, 1000u);
+  const std::size_t first = 0;
+  // Also a range that does not start at 0: the samples with x >= 0.1 (the rest).
+  const KdTree tree(all.positions);
+  std::vector<std::uint32_t> lists16(all.size() * 16);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    std::vector<std::uint32_t> row = brute_knn(all.positions, i, 0, all.size(), 15);
+    lists16[i * 16] = std::uint32_t(i);
+    std::copy(row.begin(), row.end(), lists16.begin() + std::ptrdiff_t(i * 16 + 1));
+  }
+  std::vector<std::uint32_t> lists9(all.size() * 9);  // too short for many border samples
+  for (std::size_t i = 0; i < all.size(); ++i) std::copy_n(lists16.begin() + std::ptrdiff_t(i * 16), 9, lists9.begin() + std::ptrdiff_t(i * 9));
+  const std::vector<std::uint32_t> none;
+  struct Case {
+    const std::vector<std::uint32_t>* lists;
+    int k;
+  };
+  for (const Case c : {Case{&lists16, 16}, Case{&lists9, 9}, Case{&none, 0}, Case{nullptr, 0}})
+    for (const auto& [lo, hi] : {std::pair<std::size_t, std::size_t>{first, n}, {n, all.size()}}) {
+      const std::vector<glm::dvec3> range(all.positions.begin() + std::ptrdiff_t(lo), all.positions.begin() + std::ptrdiff_t(hi));
+      const CoverContext context{&all.positions, &tree, c.lists, c.k};
+      const CoverIndex index(range, 8, context, lo);
+      ASSERT_EQ(index.graph().k, 8);
+      for (std::size_t i = 0; i < range.size(); ++i) {
+        const std::vector<std::uint32_t> want = brute_knn(all.positions, lo + i, lo, hi, 8);
+        ASSERT_EQ(want.size(), 8u);
+        const auto row = index.graph().row(i);
+        for (std::size_t j = 0; j < 8; ++j) ASSERT_EQ(row[j] + lo, want[j]) << "list k " << c.k << " sample " << i;
+        EXPECT_FLOAT_EQ(index.graph().kth_distance[i], float(glm::length(all.positions[want[7]] - range[i])));
+      }
+      for (std::size_t i = 0; i < range.size(); i += 97) {
+        std::vector<Neighbor> got;
+        index.radius(range[i], 0.15, got);
+        std::vector<std::uint32_t> ids;
+        for (const Neighbor& nb : got) ids.push_back(nb.index);
+        std::sort(ids.begin(), ids.end());
+        std::vector<std::uint32_t> expect;
+        for (std::size_t j = 0; j < range.size(); ++j)
+          if (glm::length(range[j] - range[i]) <= 0.15) expect.push_back(std::uint32_t(j));
+        EXPECT_EQ(ids, expect) << "sample " << i;
+      }
+    }
+  std::vector<glm::dvec3> too_long(all.positions.begin(), all.positions.begin() + 10);
+  EXPECT_THROW(CoverIndex(too_long, 8, CoverContext{&all.positions, &tree}, all.size() - 5), std::invalid_argument);
+}
+
 TEST(Cover, EpsilonZeroStillCoversEverything) {
   const PointSet pts = sample_analytic(AnalyticSurface::sphere, 500, 5);
   CoverParams params;

@@ -182,7 +182,9 @@ NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation&
 }
 
 NormalEstimationStats estimate_normals(const std::vector<glm::dvec3>& point_positions, std::vector<glm::vec3>& normals,
-                                       const NormalEstimation& params, const KdTree* tree) {
+                                       const NormalEstimation& params, const KdTree* tree,
+                                       std::vector<std::uint32_t>* neighbor_lists) {
+  if (neighbor_lists) neighbor_lists->clear();
   if (params.k < 3) throw std::invalid_argument("estimate_normals: k must be at least 3");
   const std::size_t n = point_positions.size();
   if (!normals.empty() && normals.size() != n)
@@ -251,6 +253,15 @@ NormalEstimationStats estimate_normals(const std::vector<glm::dvec3>& point_posi
     if (f.fit[a] != Fit::plane) ++stats.unreliable;
   }
   stats.estimated = samples.size();
+  if (neighbor_lists && tree) {  // with a tree the ranks are the positions' own indices
+    if (samples.size() == n) {
+      *neighbor_lists = std::move(f.neighbors);
+    } else {
+      neighbor_lists->assign(n * m, kNone);
+      for (std::size_t a = 0; a < samples.size(); ++a)
+        std::copy_n(f.neighbors.begin() + std::ptrdiff_t(a * m), m, neighbor_lists->begin() + std::ptrdiff_t(samples[a] * m));
+    }
+  }
   return stats;
 }
 

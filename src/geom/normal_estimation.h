@@ -99,8 +99,14 @@ struct NormalEstimationStats {
 NormalEstimationStats estimate_normals(PointSet& points, const NormalEstimation& params, const KdTree* tree = nullptr);
 
 /// The same on bare arrays: `normals` (empty or one per position) is filled as PointSet::normals above.
+///
+/// `neighbor_lists`, when given with `tree`: on return, min(k, size) entries per position, nearest first
+/// (the position itself among them), indices into `positions`, for every estimated sample, and rows of
+/// 0xffffffff for the others (empty when none was estimated): the k-NN lists the estimate used, for a
+/// caller that needs them again (a store chunk's covers).
 NormalEstimationStats estimate_normals(const std::vector<glm::dvec3>& positions, std::vector<glm::vec3>& normals,
-                                       const NormalEstimation& params, const KdTree* tree = nullptr);
+                                       const NormalEstimation& params, const KdTree* tree = nullptr,
+                                       std::vector<std::uint32_t>* neighbor_lists = nullptr);
 
 }  // namespace ps
 

@@ -43,7 +43,7 @@ void support_along(std::vector<glm::dvec2>& pts, const std::array<glm::dvec2, K>
 class CoverBuilder {
  public:
   CoverBuilder(const PointSet& points, const CoverParams& params, const CoverContext& context, const CoverIndex& index)
-      : pts_(points), params_(params), context_(context), tree_(index.tree()), graph_(index.graph()),
+      : pts_(points), params_(params), context_(context), index_(index), graph_(index.graph()),
         cos_crease_(std::cos(params.crease_angle_deg * std::numbers::pi / 180.0)),
         covered_(points.size(), 0), stamp_(points.size(), 0), rank_(points.size(), kNone) {
     if (points.has_normals()) unit_ = feature_normals();
@@ -214,7 +214,7 @@ class CoverBuilder {
     // The scatter about the mean: sum of d d^T minus m mean mean^T (relative to the seed, so the
     // cancellation is over the cluster's own extent).
     const glm::dmat3 cov = sum.outer - double(m) * glm::outerProduct(mean, mean);
-    const SymEigen3 e = sym_eigen3(cov);
+    const SymEigen3 e = sym_eigen3_closed_form(cov);
     if (e.values[1] <= 1e-10 * e.values[0]) return true;  // collinear: the splat plane contains them all
     const glm::dvec3 np = e.vectors[2];
     const double eps = params_.epsilon * (1.0 - 1e-6);
@@ -313,12 +313,12 @@ class CoverBuilder {
       }
       support_along(uv_in_, dirs, low);
       const double kept = double(probe_.size()) / double(pattern.size());
-      bool any = false;
-      for (int k = 0; k < kDirections && !any; ++k) {
-        const double c = std::clamp(low[k] + margin_in_uv(dirs[std::size_t(k)]), -1.0, 1.0);
-        any = (std::acos(c) - c * std::sqrt(1.0 - c * c)) / std::numbers::pi >= 0.5 * kMinCut * kept;
-      }
-      if (!any) return added;
+      // The cap falls as its line moves out (c grows), so the line nearest the centre has the largest:
+      // one cap to evaluate, not one per direction.
+      double nearest = 1.0;
+      for (int k = 0; k < kDirections; ++k) nearest = std::min(nearest, low[k] + margin_in_uv(dirs[std::size_t(k)]));
+      const double c = std::clamp(nearest, -1.0, 1.0);
+      if ((std::acos(c) - c * std::sqrt(1.0 - c * c)) / std::numbers::pi < 0.5 * kMinCut * kept) return added;
     }
     double inside[kDirections], around[kDirections];
     // (and at least twice the 8th-neighbour distance, 4 margins: a splat of a few samples is no wider)
@@ -328,8 +328,11 @@ class CoverBuilder {
     // The samples in the slab around the plane out to `reach`: all count for `around`, the set's own ones
     // under the footprint for `inside`; the context's (surface beyond the set) only for `around`.
     const glm::dvec2 radii(s.radius_u(), s.radius_v());
-    auto gather = [&](const KdTree& tree, const std::vector<glm::dvec3>& positions, bool own) {
-      tree.radius(s.center, std::sqrt(reach * reach + slab * slab), near_, false);  // support lines: any order
+    auto gather = [&](bool own) {
+      const double r = std::sqrt(reach * reach + slab * slab);  // support lines: any order
+      if (own) index_.radius(s.center, r, near_);
+      else context_.tree->radius(s.center, r, near_, false);
+      const std::vector<glm::dvec3>& positions = own ? pts_.positions : *context_.positions;
       for (const Neighbor& nb : near_) {
         const glm::dvec3& p = positions[nb.index];
         if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
@@ -356,7 +359,7 @@ class CoverBuilder {
       }
       return best;
     };
-    gather(tree_, pts_.positions, true);
+    gather(true);
     support_along(uv_in_, dirs, inside);
     support_along(uv_around_, dirs, around);
     std::size_t best_cut = 0;
@@ -366,7 +369,7 @@ class CoverBuilder {
     // 80% of these splats on the generated city and terrain, the same clip lines.
     if (best_cut_line(best_cut, best_line) < 0 || double(best_cut) < kMinCut * double(probe_.size())) return added;
     if (context_.tree) {
-      gather(*context_.tree, *context_.positions, false);
+      gather(false);
       support_along(uv_around_, dirs, around);
     }
     while (s.clip_count() < 2 && !probe_.empty()) {
@@ -389,7 +392,7 @@ class CoverBuilder {
     const glm::dvec3 np = s.plane_normal();
     // Unsorted (mark_covered and the boundary clips' bound do not care); only the few witnesses below
     // are put in nearest-first order, which the grouping depends on.
-    tree_.radius(s.center, std::max(s.radius_u(), s.radius_v()), found_, false);  // reused by mark_covered
+    index_.radius(s.center, std::max(s.radius_u(), s.radius_v()), found_);  // reused by mark_covered
     if (!pts_.has_normals()) return true;
     const SplatParams frame(s);
     witnesses_.clear();
@@ -459,7 +462,7 @@ class CoverBuilder {
   const PointSet& pts_;
   const CoverParams& params_;
   CoverContext context_;
-  const KdTree& tree_;
+  const CoverIndex& index_;
   const NeighborGraph& graph_;
   double cos_crease_;
   std::vector<glm::dvec3> unit_;
@@ -478,7 +481,64 @@ class CoverBuilder {
 }  // namespace
 
 CoverIndex::CoverIndex(const std::vector<glm::dvec3>& positions, int neighbors)
-    : positions_(&positions), tree_(positions), graph_(build_neighbor_graph(positions, tree_, neighbors)) {}
+    : positions_(&positions), own_(std::in_place, positions), tree_(&*own_),
+      graph_(build_neighbor_graph(positions, *own_, neighbors)) {}
+
+CoverIndex::CoverIndex(const std::vector<glm::dvec3>& positions, int neighbors, const CoverContext& context,
+                       std::size_t first)
+    : positions_(&positions), tree_(context.tree), first_(first) {
+  const std::size_t n = positions.size(), k = std::size_t(neighbors);
+  if (!context.tree || !context.positions || first + n > context.positions->size())
+    throw std::invalid_argument("CoverIndex: the range lies outside the context");
+  const std::vector<glm::dvec3>& all = *context.positions;
+  const std::size_t list_k = context.lists && !context.lists->empty() ? std::size_t(context.list_k) : 0;
+  graph_.k = neighbors;
+  graph_.neighbors.resize(n * k);
+  graph_.kth_distance.assign(n, 0.0f);
+  const std::size_t wanted = std::min(k, n > 0 ? n - 1 : 0);  // others in the range
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<Neighbor> found;
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      const glm::dvec3& p = positions[i];
+      std::uint32_t* row = &graph_.neighbors[i * k];
+      std::size_t taken = 0;
+      double last = 0.0;
+      // Candidates nearest first; the range's members among them, nearest first, are its nearest in the
+      // range as long as `wanted` of them turn up (anything nearer in the range would be a candidate).
+      auto take = [&](std::uint32_t j, double d2) {
+        if (j < first || j >= first + n || j == first + i || taken == wanted) return;
+        row[taken++] = std::uint32_t(j - first);
+        last = d2;
+      };
+      const std::uint32_t* list = list_k ? &(*context.lists)[(first + i) * list_k] : nullptr;
+      if (list && list[0] != 0xffffffffu) {
+        for (std::size_t j = 0; j < list_k; ++j) {
+          const glm::dvec3 d = all[list[j]] - p;
+          take(list[j], glm::dot(d, d));
+        }
+      }
+      for (std::size_t want = std::max<std::size_t>(k + 1, list_k ? 4 * list_k : 0); taken < wanted;) {
+        taken = 0;
+        tree_->knn(p, want, found);
+        for (const Neighbor& nb : found) take(nb.index, nb.distance_sq);
+        if (want >= all.size()) break;
+        want = std::min(all.size(), want * 4);
+      }
+      for (std::size_t w = taken; w < k; ++w) row[w] = std::uint32_t(i);
+      graph_.kth_distance[i] = float(std::sqrt(last));
+    }
+  });
+}
+
+void CoverIndex::radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out) const {
+  tree_->radius(query, radius, out, false);
+  if (own_) return;
+  const std::size_t n = positions_->size();
+  std::size_t w = 0;
+  for (const Neighbor& nb : out)
+    if (nb.index >= first_ && nb.index - first_ < n) out[w++] = {std::uint32_t(nb.index - first_), nb.distance_sq};
+  out.resize(w);
+}
 
 Cover cover_point_set(const PointSet& points, const CoverParams& params,
                       const std::function<void(std::size_t, std::size_t)>& progress, const CoverContext& context,

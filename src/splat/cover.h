@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <vector>
 
 namespace ps {
@@ -63,6 +64,11 @@ struct Cover {
 struct CoverContext {
   const std::vector<glm::dvec3>* positions = nullptr;
   const KdTree* tree = nullptr;
+  /// Optional: `list_k` nearest of `positions` per position (nearest first, itself among them; rows of
+  /// 0xffffffff where unknown), e.g. normal estimation's k-NN lists. A set that is a contiguous range of
+  /// `positions` borrows its neighbour graph from them (CoverIndex's shared form).
+  const std::vector<std::uint32_t>* lists = nullptr;
+  int list_k = 0;
 };
 
 /// The neighbour structures of a point set that a cover grows over (its k-d tree and k-nearest-neighbour
@@ -70,14 +76,26 @@ struct CoverContext {
 /// refits: up to five covers of one set of representatives). `positions` must outlive it, unchanged.
 class CoverIndex {
  public:
+  /// Its own k-d tree over `positions` and the graph from it.
   CoverIndex(const std::vector<glm::dvec3>& positions, int neighbors);
+  /// Borrowed: `positions` are (*context.positions)[first, first + positions.size()), in that order, and
+  /// context.tree indexes context.positions. The graph comes from context.lists where a sample's list
+  /// holds `neighbors` others of the range (then they are its `neighbors` nearest in the range), else from
+  /// k-NN searches of context.tree widened until they do; radius queries search context.tree and keep the
+  /// range. No tree is built. The same graph and query results as the first form, up to the order of
+  /// neighbours at exactly equal distances.
+  CoverIndex(const std::vector<glm::dvec3>& positions, int neighbors, const CoverContext& context, std::size_t first);
   const std::vector<glm::dvec3>* positions() const { return positions_; }
-  const KdTree& tree() const { return tree_; }
   const NeighborGraph& graph() const { return graph_; }
+  /// The positions within `radius` of `query` (inclusive), as indices into positions(), in no particular
+  /// (but deterministic) order. `out` is overwritten.
+  void radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out) const;
 
  private:
   const std::vector<glm::dvec3>* positions_;
-  KdTree tree_;
+  std::optional<KdTree> own_;
+  const KdTree* tree_;     // own_, or the context's
+  std::size_t first_ = 0;  // the range within the tree's positions (the whole of them for own_)
   NeighborGraph graph_;
 };
 

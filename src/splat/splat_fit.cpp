@@ -52,7 +52,7 @@ std::optional<double> principal_frame_angle(std::span<const glm::dvec3> position
     rx += row * (glm::dot(nn, U) / w);
     ry += row * (glm::dot(nn, V0) / w);
   }
-  const SymEigen3 e = sym_eigen3(m);
+  const SymEigen3 e = sym_eigen3_closed_form(m);
   if (!(e.values[2] > 1e-9 * e.values[0])) return std::nullopt;  // samples do not span the plane
   glm::dmat3 inv(0.0);
   for (int k = 0; k < 3; ++k) inv += glm::outerProduct(e.vectors[k], e.vectors[k]) / e.values[k];
@@ -81,7 +81,7 @@ SplatFit fit_splat(std::span<const glm::dvec3> positions, std::span<const glm::v
   centroid = positions[0] + centroid / double(n);
   glm::dmat3 cov(0.0);
   for (const auto& p : positions) cov += outer(p - centroid);
-  const SymEigen3 pe = sym_eigen3(cov);
+  const SymEigen3 pe = sym_eigen3_closed_form(cov);
 
   // The unit normals, once (zero where unusable): every step below reads them.
   thread_local std::vector<glm::dvec3> unit;
@@ -101,7 +101,7 @@ SplatFit fit_splat(std::span<const glm::dvec3> positions, std::span<const glm::v
         some_normal = u;
         ++normal_count;
       }
-  const SymEigen3 ne = sym_eigen3(ncov);
+  const SymEigen3 ne = sym_eigen3_closed_form(ncov);
   glm::dvec3 U(0.0);
   const glm::dvec3 mean_normal_axis = normal_count ? ne.vectors[0] : glm::dvec3(0, 0, 1);
 

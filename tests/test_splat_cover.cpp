@@ -211,13 +211,17 @@ TEST(Cover, BorrowedIndexIsTheRangesOwnNeighbourhood) {
   // lists, without them (inputs with normals), and with lists too short to hold 8 of the range (samples
   // on the range's border, where the widened searches take over).
   PointSet all = sample_analytic(AnalyticSurface::sphere, 3000, 21);
-  // The range: the samples with x < 0.1 first, then the rest (a leaf and the chunk beyond it).
-  std::stable_partition(all.positions.begin(), all.positions.end(), [](const glm::dvec3& p) { return p.x < 0.1; });
-  const std::size_t n = std::size_t(std::count_if(all.positions.begin(), all.positions.end(),
-                                                  [](const glm::dvec3& p) { return p.x < 0.1; }));
-  ASSERT_GT(n, 1000u);
-  const std::size_t first = 0;
-  // Also a range that does not start at 0: the samples with x >= 0.1 (the rest).
+  // Three ranges: the samples with x < 0.1 (a leaf), a thin slab 0.1 <= x < 0.13 (whose nearest others
+  // mostly lie outside it: the searches widen, then the range's own tree answers) and the rest.
+  auto slab = [](const glm::dvec3& p) { return p.x < 0.1 ? 0 : p.x < 0.13 ? 1 : 2; };
+  std::stable_sort(all.positions.begin(), all.positions.end(),
+                   [&](const glm::dvec3& a, const glm::dvec3& b) { return slab(a) < slab(b); });
+  std::size_t ends[3] = {0, 0, 0};
+  for (const glm::dvec3& p : all.positions) ++ends[slab(p)];
+  ends[1] += ends[0];
+  ends[2] += ends[1];
+  ASSERT_GT(ends[0], 1000u);
+  ASSERT_GT(ends[1] - ends[0], 20u);
   const KdTree tree(all.positions);
   std::vector<std::uint32_t> lists16(all.size() * 16);
   for (std::size_t i = 0; i < all.size(); ++i) {
@@ -233,7 +237,7 @@ TEST(Cover, BorrowedIndexIsTheRangesOwnNeighbourhood) {
     int k;
   };
   for (const Case c : {Case{&lists16, 16}, Case{&lists9, 9}, Case{&none, 0}, Case{nullptr, 0}})
-    for (const auto& [lo, hi] : {std::pair<std::size_t, std::size_t>{first, n}, {n, all.size()}}) {
+    for (const auto& [lo, hi] : {std::pair<std::size_t, std::size_t>{0, ends[0]}, {ends[0], ends[1]}, {ends[1], ends[2]}}) {
       const std::vector<glm::dvec3> range(all.positions.begin() + std::ptrdiff_t(lo), all.positions.begin() + std::ptrdiff_t(hi));
       const CoverContext context{&all.positions, &tree, c.lists, c.k};
       const CoverIndex index(range, 8, context, lo);

@@ -301,6 +301,20 @@ class CoverBuilder {
     // those counted below) and stop when even that leaves every line so near the rim that its cap of the
     // whole disc, acos c - c sqrt(1 - c^2) over pi, is under half of kMinCut of what the ellipse keeps
     // (the other half covers the probe pattern's rounding). Saves the wider search for most splats, same result.
+    // Any subset of found_ gives such a bound (a smaller one stops less often, never wrongly), so the hull
+    // takes only the samples that could hold a line out where no cap is worth the cut: beyond c0 (the
+    // line whose cap is half of kMinCut of the whole disc; the ellipse keeps at most all of it) less the
+    // widest margin. Inside that radius a sample is the support of no line the test could stop at.
+    static const double c0 = [] {
+      double lo = -1.0, hi = 1.0;  // cap(lo) >= kMinCut / 2 > cap(hi); the cap falls as c grows
+      for (int i = 0; i < 200 && hi - lo > 1e-15; ++i) {
+        const double c = 0.5 * (lo + hi);
+        ((std::acos(c) - c * std::sqrt(1.0 - c * c)) / std::numbers::pi >= 0.5 * kMinCut ? lo : hi) = c;
+      }
+      return lo;
+    }();
+    const double rim = c0 - margin / std::min(s.radius_u(), s.radius_v()) - 1e-9;
+    const double rim2 = rim > 0.0 ? rim * rim : 0.0;
     const SplatParams frame(s);
     {
       double low[kDirections];
@@ -309,7 +323,7 @@ class CoverBuilder {
         const glm::dvec3& p = pts_.positions[nb.index];
         if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
         const glm::dvec2 uv = frame(p);
-        if (frame.covers(uv)) uv_in_.push_back(uv);
+        if (glm::dot(uv, uv) > rim2 && frame.covers(uv)) uv_in_.push_back(uv);
       }
       support_along(uv_in_, dirs, low);
       const double kept = double(probe_.size()) / double(pattern.size());
@@ -328,11 +342,15 @@ class CoverBuilder {
     // The samples in the slab around the plane out to `reach`: all count for `around`, the set's own ones
     // under the footprint for `inside`; the context's (surface beyond the set) only for `around`.
     const glm::dvec2 radii(s.radius_u(), s.radius_v());
+    // A set that borrows the context's tree (a store chunk's leaf) gets both from one search of it: the
+    // context holds the set's samples, which are its range `first`.
+    const bool one_search = context_.tree && index_.borrows(context_.tree);
     auto gather = [&](bool own) {
       const double r = std::sqrt(reach * reach + slab * slab);  // support lines: any order
-      if (own) index_.radius(s.center, r, near_);
+      if (own && !one_search) index_.radius(s.center, r, near_);
       else context_.tree->radius(s.center, r, near_, false);
-      const std::vector<glm::dvec3>& positions = own ? pts_.positions : *context_.positions;
+      const std::vector<glm::dvec3>& positions = own && !one_search ? pts_.positions : *context_.positions;
+      const std::size_t first = one_search ? index_.first() : 0;
       for (const Neighbor& nb : near_) {
         const glm::dvec3& p = positions[nb.index];
         if (std::abs(glm::dot(np, p - s.center)) > slab) continue;
@@ -340,7 +358,8 @@ class CoverBuilder {
         const glm::dvec2 xy = uv * radii;  // in the plane, object units
         if (glm::dot(xy, xy) > reach * reach) continue;
         uv_around_.push_back(uv);
-        if (own && frame.covers(uv)) uv_in_.push_back(uv);
+        const bool in_set = !one_search || (nb.index >= first && nb.index - first < pts_.size());
+        if (own && in_set && frame.covers(uv)) uv_in_.push_back(uv);
       }
     };
     // The deepest cut among the directions whose line has nothing beyond it out to `reach` (-1: none).
@@ -366,9 +385,10 @@ class CoverBuilder {
     ClipLine best_line;
     // The context's samples only remove candidate lines (more samples: `around` can only grow), so where
     // the set's own leave no line that cuts enough, none is added and the (wide) context search is skipped:
-    // 80% of these splats on the generated city and terrain, the same clip lines.
+    // 80% of these splats on the generated city and terrain, the same clip lines. (With one search,
+    // `around` holds the context's already: the same lines.)
     if (best_cut_line(best_cut, best_line) < 0 || double(best_cut) < kMinCut * double(probe_.size())) return added;
-    if (context_.tree) {
+    if (context_.tree && !one_search) {
       gather(false);
       support_along(uv_around_, dirs, around);
     }
@@ -496,36 +516,52 @@ CoverIndex::CoverIndex(const std::vector<glm::dvec3>& positions, int neighbors, 
   graph_.neighbors.resize(n * k);
   graph_.kth_distance.assign(n, 0.0f);
   const std::size_t wanted = std::min(k, n > 0 ? n - 1 : 0);  // others in the range
+  // Candidates nearest first; the range's members among them, nearest first, are its nearest in the
+  // range as long as `wanted` of them turn up (anything nearer in the range would be a candidate). First
+  // the lists, then one wider search of the context's tree; the few samples still short (at a thin part
+  // of the range, whose nearest others mostly lie outside it) search a tree of the range's own.
+  auto fill = [&](std::size_t i, std::uint32_t offset, auto&& candidates) {
+    std::uint32_t* row = &graph_.neighbors[i * k];
+    std::size_t taken = 0;
+    double last = 0.0;
+    candidates([&](std::uint32_t j, double d2) {
+      if (j < offset || j >= offset + n || j == offset + i || taken == wanted) return;
+      row[taken++] = std::uint32_t(j - offset);
+      last = d2;
+    });
+    for (std::size_t w = taken; w < k; ++w) row[w] = std::uint32_t(i);
+    graph_.kth_distance[i] = float(std::sqrt(last));
+    return taken == wanted;
+  };
+  std::vector<std::uint8_t> short_(n, 0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<Neighbor> found;
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
       const glm::dvec3& p = positions[i];
-      std::uint32_t* row = &graph_.neighbors[i * k];
-      std::size_t taken = 0;
-      double last = 0.0;
-      // Candidates nearest first; the range's members among them, nearest first, are its nearest in the
-      // range as long as `wanted` of them turn up (anything nearer in the range would be a candidate).
-      auto take = [&](std::uint32_t j, double d2) {
-        if (j < first || j >= first + n || j == first + i || taken == wanted) return;
-        row[taken++] = std::uint32_t(j - first);
-        last = d2;
-      };
       const std::uint32_t* list = list_k ? &(*context.lists)[(first + i) * list_k] : nullptr;
-      if (list && list[0] != 0xffffffffu) {
-        for (std::size_t j = 0; j < list_k; ++j) {
-          const glm::dvec3 d = all[list[j]] - p;
-          take(list[j], glm::dot(d, d));
-        }
-      }
-      for (std::size_t want = std::max<std::size_t>(k + 1, list_k ? 4 * list_k : 0); taken < wanted;) {
-        taken = 0;
-        tree_->knn(p, want, found);
+      if (list && list[0] != 0xffffffffu && fill(i, std::uint32_t(first), [&](auto&& take) {
+            for (std::size_t j = 0; j < list_k; ++j) {
+              const glm::dvec3 d = all[list[j]] - p;
+              take(list[j], glm::dot(d, d));
+            }
+          }))
+        continue;
+      tree_->knn(p, std::max<std::size_t>(k + 1, 4 * list_k), found);
+      short_[i] = !fill(i, std::uint32_t(first), [&](auto&& take) {
         for (const Neighbor& nb : found) take(nb.index, nb.distance_sq);
-        if (want >= all.size()) break;
-        want = std::min(all.size(), want * 4);
-      }
-      for (std::size_t w = taken; w < k; ++w) row[w] = std::uint32_t(i);
-      graph_.kth_distance[i] = float(std::sqrt(last));
+      });
+    }
+  });
+  if (std::find(short_.begin(), short_.end(), 1) == short_.end()) return;
+  const KdTree own(positions);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<Neighbor> found;
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      if (!short_[i]) continue;
+      own.knn(positions[i], k + 1, found);
+      fill(i, 0, [&](auto&& take) {
+        for (const Neighbor& nb : found) take(nb.index, nb.distance_sq);
+      });
     }
   });
 }

@@ -90,6 +90,9 @@ class CoverIndex {
   /// The positions within `radius` of `query` (inclusive), as indices into positions(), in no particular
   /// (but deterministic) order. `out` is overwritten.
   void radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out) const;
+  /// Whether this is the borrowed form over `tree`; then positions() are its range from first().
+  bool borrows(const KdTree* tree) const { return !own_ && tree_ == tree; }
+  std::size_t first() const { return first_; }
 
  private:
   const std::vector<glm::dvec3>* positions_;

@@ -36,8 +36,16 @@ void support_along(std::vector<glm::dvec2>& pts, const std::array<glm::dvec2, K>
   std::fill(out, out + K, -1e300);
   if (pts.empty()) return;
   const std::vector<glm::dvec2> hull = convex_hull_2d(pts);
-  for (std::size_t k = 0; k < K; ++k)
-    for (const glm::dvec2& h : hull) out[k] = std::max(out[k], glm::dot(dirs[k], h));
+  // Directions as separate x and y arrays, the vertex loop outside: the inner loop is K independent
+  // multiply-adds and maxima, which the compiler vectorizes (the same values as dot(dirs[k], h)).
+  double dx[K], dy[K], best[K];
+  for (std::size_t k = 0; k < K; ++k) dx[k] = dirs[k].x, dy[k] = dirs[k].y, best[k] = -1e300;
+  for (const glm::dvec2& h : hull)
+    for (std::size_t k = 0; k < K; ++k) {
+      const double v = dx[k] * h.x + dy[k] * h.y;
+      best[k] = best[k] < v ? v : best[k];
+    }
+  std::copy(best, best + K, out);
 }
 
 class CoverBuilder {

@@ -106,8 +106,11 @@ TEST(FitSplat, EnclosesItsSamplesAndLiesInTheirPlane) {
   EXPECT_NEAR(glm::dot(glm::dvec3(f.splat.axis_u), glm::dvec3(f.splat.axis_v)), 0.0, 1e-6);
   EXPECT_FALSE(f.curvature_frame);  // all normals equal: the plane's PCA axes, the long one first
   EXPECT_GT(f.splat.radius_u(), 3.0 * f.splat.radius_v());
-  EXPECT_EQ(f.splat.alpha, 0.0f);
-  EXPECT_EQ(f.splat.beta, 0.0f);
+  // No normal change: alpha = beta = 0, up to the eigensolver's rounding (the closed-form one is exact to
+  // about 1e-15 in the plane's frame, here 2.5e-32 in beta), far below a float's resolution of anything
+  // a renderer shades.
+  EXPECT_NEAR(f.splat.alpha, 0.0f, 1e-12f);
+  EXPECT_NEAR(f.splat.beta, 0.0f, 1e-12f);
 }
 
 TEST(FitSplat, TangentAxesFollowPrincipalCurvatureOnACylinder) {

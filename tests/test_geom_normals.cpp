@@ -1,6 +1,7 @@
 // Normal estimation (geom/normal_estimation.h): accuracy against analytic and mesh normals, consistent
 // orientation, anchors, degenerate input, determinism. Sample spacing h = sqrt(area / samples) (the
 // side of the square each sample covers; the mean nearest-neighbour distance is about h / 2).
+#include "geom/kdtree.h"
 #include "geom/normal_estimation.h"
 
 #include <gtest/gtest.h>
@@ -258,6 +259,43 @@ TEST(GeomNormals, NeighbourListsAreTheKNearestByBruteForce) {
   s.points.normals.assign(n, glm::vec3(0.0f));
   ps::estimate_normals(s.points.positions, s.points.normals, params, nullptr, &lists);
   EXPECT_TRUE(lists.empty());
+}
+
+TEST(GeomKdTree, BoundedKnnFindsWhatTheUnboundedFinds) {
+  // KdTree::knn with a bound from the previous query (knn_bound) must give exactly the unbounded result,
+  // ties included: a lattice (every distance repeats) and a far-off random cloud, queried in order.
+  // Distances judged by brute force, indices against the unbounded search; a bound that is too small
+  // (fewer than k within it) must still give the right answer.
+  std::vector<dvec3> pts;
+  for (int x = 0; x < 12; ++x)
+    for (int y = 0; y < 12; ++y)
+      for (int z = 0; z < 6; ++z) pts.push_back(dvec3(x, y, z) * 0.25);
+  Rng rng(11);
+  for (int i = 0; i < 800; ++i) pts.push_back(dvec3(1e6) + dvec3(rng.uniform(), rng.uniform(), rng.uniform()));
+  const ps::KdTree tree(pts);
+  for (const std::size_t k : {std::size_t(1), std::size_t(9), std::size_t(16), std::size_t(27)}) {
+    std::vector<ps::Neighbor> bounded, plain;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const bool chained = i > 0 && bounded.size() == k;
+      const double b = chained ? ps::knn_bound(pts[i], pts[i - 1], bounded.back().distance_sq) : 1e300;
+      tree.knn(pts[i], k, bounded, b);
+      tree.knn(pts[i], k, plain);
+      ASSERT_EQ(bounded.size(), k);
+      ASSERT_EQ(plain.size(), k);
+      std::vector<double> brute;
+      for (const dvec3& q : pts) brute.push_back(glm::dot(q - pts[i], q - pts[i]));
+      std::sort(brute.begin(), brute.end());
+      for (std::size_t j = 0; j < k; ++j) {
+        ASSERT_EQ(bounded[j].index, plain[j].index) << "query " << i << " k " << k << " rank " << j;
+        ASSERT_EQ(bounded[j].distance_sq, brute[j]) << "query " << i << " k " << k << " rank " << j;
+      }
+    }
+    std::vector<ps::Neighbor> small;  // a bound below the k-th distance: the unbounded answer anyway
+    tree.knn(pts[100], k, small, 1e-30);
+    tree.knn(pts[100], k, plain);
+    ASSERT_EQ(small.size(), k);
+    for (std::size_t j = 0; j < k; ++j) EXPECT_EQ(small[j].index, plain[j].index);
+  }
 }
 
 TEST(GeomNormals, CubeAccurateAwayFromEdgesAndOutward) {

@@ -3,6 +3,8 @@
 #include <nanoflann.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace ps {
 namespace {
@@ -45,6 +47,35 @@ void KdTree::knn(const glm::dvec3& query, std::size_t k, std::vector<Neighbor>& 
   const std::size_t found = k ? impl_->tree.knnSearch(q, k, idx.data(), d2.data()) : 0;
   out.resize(found);
   for (std::size_t i = 0; i < found; ++i) out[i] = {idx[i], d2[i]};
+}
+
+void KdTree::knn(const glm::dvec3& query, std::size_t k, std::vector<Neighbor>& out, double bound_sq) const {
+  k = std::min(k, size());
+  if (k == 0 || !(bound_sq < std::numeric_limits<double>::infinity())) return knn(query, k, out);
+  thread_local std::vector<std::uint32_t> idx;
+  thread_local std::vector<double> d2;
+  idx.resize(k);
+  d2.resize(k);
+  // nanoflann's k-NN result set reads its worst distance from the last slot, which init() sets to the
+  // largest double; starting it at the bound prunes every subtree beyond it. A position at or beyond
+  // the bound is then never taken, and none of the k nearest is (they all lie strictly within it), and
+  // the visiting order of the rest is unchanged, so ties come out as without the bound.
+  nanoflann::KNNResultSet<double, std::uint32_t> result(k);
+  result.init(idx.data(), d2.data());
+  d2[k - 1] = bound_sq;
+  const double q[3] = {query.x, query.y, query.z};
+  impl_->tree.findNeighbors(result, q, nanoflann::SearchParams());
+  const std::size_t found = result.size();
+  if (found < k) return knn(query, k, out);  // the bound was wrong: never for a correct caller
+  out.resize(found);
+  for (std::size_t i = 0; i < found; ++i) out[i] = {idx[i], d2[i]};
+}
+
+double knn_bound(const glm::dvec3& query, const glm::dvec3& previous, double previous_farthest_sq) {
+  // Triangle inequality on the previous query's k neighbours; nanoflann's squared distances carry a
+  // relative error of a few ulps (differences of doubles are correctly rounded), far below the 1e-9.
+  const double s = std::sqrt(previous_farthest_sq) + glm::length(query - previous);
+  return s * s * (1.0 + 1e-9);
 }
 
 void KdTree::radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out, bool nearest_first) const {

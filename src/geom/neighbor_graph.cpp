@@ -16,7 +16,11 @@ NeighborGraph build_neighbor_graph(const std::vector<glm::dvec3>& positions, con
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<Neighbor> found;
     for (std::size_t i = r.begin(); i != r.end(); ++i) {
-      tree.knn(positions[i], std::size_t(k) + 1, found);
+      const std::size_t want = std::min(std::size_t(k) + 1, positions.size());
+      if (i > r.begin() && found.size() == want)  // the previous position's farthest bounds this search
+        tree.knn(positions[i], want, found, knn_bound(positions[i], positions[i - 1], found.back().distance_sq));
+      else
+        tree.knn(positions[i], want, found);
       std::size_t w = 0;
       double last = 0.0;
       for (const Neighbor& nb : found) {

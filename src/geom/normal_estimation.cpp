@@ -92,7 +92,11 @@ void fit_planes(const std::vector<glm::dvec3>& positions, const KdTree& tree, co
     for (std::size_t a = begin; a < end; ++a) {
       const std::uint32_t s = samples[a];
       const glm::dvec3 p = positions[s];
-      tree.knn(p, m, found);
+      // Samples in Morton order: the previous one is near, and its farthest neighbour bounds the search.
+      if (a > begin && found.size() == m)
+        tree.knn(p, m, found, knn_bound(p, positions[samples[a - 1]], found.back().distance_sq));
+      else
+        tree.knn(p, m, found);
       std::uint32_t* row = &f.neighbors[a * m];
       for (std::size_t j = 0; j < m; ++j) row[j] = j < found.size() ? found[j].index : s;
       f.reach[a] = found.back().distance_sq;

@@ -5,8 +5,12 @@
 // tangent planes first. Sources of the propagation: given normals (anchors) where a component of the
 // graph touches any, otherwise one root per component whose sign is fixed geometrically. With several
 // sources the trees form a minimum spanning forest (a virtual super-root joined to every source).
-// Sequential and deterministic: heap ties break on the sample index.
+// Deterministic whatever the threads: the one-way edges are found in parallel but placed in order, and the
+// propagation is sequential, heap ties broken on the sample index.
 #include "geom/normal_estimation.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <cstdint>
@@ -97,17 +101,28 @@ class SymmetricGraph {
  public:
   explicit SymmetricGraph(const NormalGraph& g) : g_(g), offsets_(g.samples.size() + 1, 0) {
     const std::size_t count = g.samples.size();
-    for (std::size_t a = 0; a < count; ++a)
-      for_each_forward(std::uint32_t(a), [&](std::uint32_t b) {
-        if (!lists(b, std::uint32_t(a))) ++offsets_[b + 1];
-      });
+    // Per forward edge a -> b (in list order): whether b does not list a, so that a is b's reverse
+    // neighbour. Found in parallel, then counted and filled in order (reverse rows ascending).
+    std::vector<std::uint8_t> one_way(count * g.m, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, count, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t a = r.begin(); a != r.end(); ++a) {
+        std::uint8_t* flag = &one_way[a * g.m];
+        for_each_forward(std::uint32_t(a), [&](std::uint32_t b) { *flag++ = !lists(b, std::uint32_t(a)); });
+      }
+    });
+    for (std::size_t a = 0; a < count; ++a) {
+      const std::uint8_t* flag = &one_way[a * g.m];
+      for_each_forward(std::uint32_t(a), [&](std::uint32_t b) { offsets_[b + 1] += *flag++; });
+    }
     for (std::size_t a = 0; a < count; ++a) offsets_[a + 1] += offsets_[a];
     reverse_.resize(offsets_[count]);
     std::vector<std::size_t> fill(offsets_.begin(), offsets_.end() - 1);
-    for (std::size_t a = 0; a < count; ++a)
+    for (std::size_t a = 0; a < count; ++a) {
+      const std::uint8_t* flag = &one_way[a * g.m];
       for_each_forward(std::uint32_t(a), [&](std::uint32_t b) {
-        if (!lists(b, std::uint32_t(a))) reverse_[fill[b]++] = std::uint32_t(a);
+        if (*flag++) reverse_[fill[b]++] = std::uint32_t(a);
       });
+    }
   }
 
   template <class F>
@@ -120,6 +135,11 @@ class SymmetricGraph {
   template <class F>
   void for_each_forward(std::uint32_t a, const F& visit) const {
     const std::uint32_t* row = &g_.neighbors[std::size_t(a) * g_.m];
+    if (all_) {  // every sample estimated: local is the identity, and one load per neighbour is saved
+      for (std::size_t j = 0; j < g_.m; ++j)
+        if (row[j] != a) visit(row[j]);
+      return;
+    }
     for (std::size_t j = 0; j < g_.m; ++j) {
       const std::uint32_t b = g_.local[row[j]];
       if (b != kNone && b != a) visit(b);
@@ -139,6 +159,7 @@ class SymmetricGraph {
   }
 
   const NormalGraph& g_;
+  bool all_ = g_.samples.size() == g_.positions.size();  // samples are ranks in order, so then local[r] == r
   std::vector<std::size_t> offsets_;
   std::vector<std::uint32_t> reverse_;
 };
@@ -238,9 +259,10 @@ void orient_along_spanning_tree(const NormalGraph& g, NormalOrientation mode, st
       normals[v] = -normals[v];
       ++stats.flipped;
     }
+    const glm::dvec3 nv = normals[v];  // (the stores into key could alias it)
     graph.for_each(v, [&](std::uint32_t u) {
       if (done[u]) return;
-      const double w = 1.0 - std::abs(glm::dot(normals[v], normals[u]));
+      const double w = 1.0 - std::abs(glm::dot(nv, normals[u]));
       if (w < key[u]) {
         key[u] = w;
         parent[u] = v;

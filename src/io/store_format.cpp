@@ -8,6 +8,7 @@
 #include "io/input_error.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -218,7 +219,13 @@ PointSet decode_raw_points(const std::uint8_t* data, std::size_t bytes) {
 std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw InputError(path, 0, 0, std::string("a readable file (") + std::strerror(errno) + ")");
+  // Sized by the file's length up front and read into place: growing by 64 KiB reads reallocated and
+  // copied the bytes about twice over (8% of a chunk build went there). A file that grows while read
+  // is read to its end all the same; a pipe or a special file (length 0) the same way.
   std::vector<std::uint8_t> out;
+  struct stat st{};
+  if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) out.resize(std::size_t(st.st_size));
+  out.resize(std::fread(out.data(), 1, out.size(), f));
   std::uint8_t buf[1 << 16];
   std::size_t got;
   while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) out.insert(out.end(), buf, buf + got);

@@ -134,8 +134,7 @@ PointSet read_raw(const std::string& path, bool required) {
     if (required) throw std::runtime_error(path + " is missing: the build directory is damaged; run without --resume");
     return {};
   }
-  const std::vector<std::uint8_t> bytes = read_file_bytes(path);
-  return decode_raw_points(bytes.data(), bytes.size());
+  return read_raw_points(path);
 }
 
 // auto_epsilon's measurement: up to four chunks (the largest, then three spread by index), 5,000 probes

@@ -1,4 +1,5 @@
 #include "preprocess/chunk_job.h"
+#include "preprocess/huge_pages.h"
 
 #include "geom/morton.h"
 #include "geom/normal_estimation.h"
@@ -88,6 +89,7 @@ void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, s
 
 ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, const StoreCube& cube,
                         const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior) {
+  const HugePagesScope huge_pages;  // the chunk's large arrays (preprocess/huge_pages.h)
   ChunkResult result;
   const std::size_t own = samples.size();
   result.normals_estimated = samples.has_normals() ? std::size_t(std::count(samples.normals.begin(), samples.normals.end(),

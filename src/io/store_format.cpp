@@ -199,20 +199,65 @@ void append_raw_points(std::vector<std::uint8_t>& out, const PointSet& points, s
   }
 }
 
+namespace {
+
+// Appends the n records at `data` to `out` (positions and normals) and `colors` (every record's bytes);
+// returns whether any record has the colour flag.
+bool append_decoded(const std::uint8_t* data, std::size_t n, PointSet& out, std::vector<glm::u8vec3>& colors) {
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* p = data + i * kRawPointBytes;
+    out.positions.push_back({get<double>(p), get<double>(p + 8), get<double>(p + 16)});
+    out.normals.push_back({get<float>(p + 24), get<float>(p + 28), get<float>(p + 32)});
+    colors.push_back({p[36], p[37], p[38]});
+    any = any || (p[39] & 1);
+  }
+  return any;
+}
+
+}  // namespace
+
 PointSet decode_raw_points(const std::uint8_t* data, std::size_t bytes) {
   const std::size_t n = bytes / kRawPointBytes;
   PointSet out;
-  out.positions.resize(n);
-  out.normals.resize(n);
-  bool colors = false;
-  for (std::size_t i = 0; i < n && !colors; ++i) colors = data[i * kRawPointBytes + 39] & 1;
-  if (colors) out.colors.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* p = data + i * kRawPointBytes;
-    out.positions[i] = {get<double>(p), get<double>(p + 8), get<double>(p + 16)};
-    out.normals[i] = {get<float>(p + 24), get<float>(p + 28), get<float>(p + 32)};
-    if (colors) out.colors[i] = {p[36], p[37], p[38]};
+  std::vector<glm::u8vec3> colors;
+  out.positions.reserve(n);
+  out.normals.reserve(n);
+  colors.reserve(n);
+  if (append_decoded(data, n, out, colors)) out.colors = std::move(colors);
+  return out;
+}
+
+PointSet read_raw_points(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw InputError(path, 0, 0, std::string("a readable file (") + std::strerror(errno) + ")");
+  PointSet out;
+  std::vector<glm::u8vec3> colors;
+  struct stat st{};
+  if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+    const std::size_t n = std::size_t(st.st_size) / kRawPointBytes;
+    out.positions.reserve(n);
+    out.normals.reserve(n);
+    colors.reserve(n);
   }
+  constexpr std::size_t kBlock = 16384;  // records per read: 640 KiB
+  std::vector<std::uint8_t> block(kBlock * kRawPointBytes);
+  std::size_t held = 0, offset = 0;  // bytes of a partial record carried over; bytes read so far
+  bool any = false;
+  for (;;) {
+    const std::size_t got = std::fread(block.data() + held, 1, block.size() - held, f);
+    if (got == 0) break;
+    offset += got;
+    held += got;
+    const std::size_t whole = held / kRawPointBytes;
+    any = append_decoded(block.data(), whole, out, colors) || any;
+    std::memmove(block.data(), block.data() + whole * kRawPointBytes, held - whole * kRawPointBytes);
+    held -= whole * kRawPointBytes;
+  }
+  const bool bad = std::ferror(f);
+  std::fclose(f);
+  if (bad) throw InputError(path, offset, 0, "a readable file (read error)");
+  if (any) out.colors = std::move(colors);
   return out;
 }
 

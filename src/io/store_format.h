@@ -100,6 +100,9 @@ inline constexpr std::size_t kRawPointBytes = 40;
 void append_raw_points(std::vector<std::uint8_t>& out, const PointSet& points, std::size_t begin, std::size_t end);
 /// Decodes raw records; normals are kept (zero = unknown), colours only if any record has them.
 PointSet decode_raw_points(const std::uint8_t* data, std::size_t bytes);
+/// decode_raw_points of a whole file, read in blocks (never the whole file in memory besides the points).
+/// Throws InputError with the path when it cannot be opened or read.
+PointSet read_raw_points(const std::string& path);
 
 /// Size and CRC-32 of a whole file, as meta.json records them for occupancy.vdb: a reader checks them
 /// before handing the bytes to a parser it does not own (OpenVDB sizes buffers from the file).

@@ -506,6 +506,38 @@ TEST(StoreFormat, RawPointsRoundTrip) {
   EXPECT_EQ(q.colors, p.colors);
 }
 
+TEST(StoreFormat, RawPointsReadFromAFileInBlocks) {
+  // read_raw_points decodes a file in blocks of 16384 records: across block ends, with a partial record
+  // at the end (ignored, as decode_raw_points does), with colours first seen late, and an empty file.
+  // Judged against the points written (field by field), not against decode_raw_points.
+  PointSet p;
+  const std::size_t n = 40000;  // two whole blocks and a part
+  for (std::size_t i = 0; i < n; ++i) {
+    p.positions.push_back({double(i) * 0.5, -double(i), 1e6 + double(i % 7)});
+    p.normals.push_back({float(i % 3), 0.5f, -1.0f});
+    p.colors.push_back({std::uint8_t(i), std::uint8_t(i >> 8), 7});
+  }
+  std::vector<std::uint8_t> bytes;
+  PointSet plain = p;
+  plain.colors.clear();
+  append_raw_points(bytes, plain, 0, 30000);  // no colour flags until record 30000
+  append_raw_points(bytes, p, 30000, n);
+  bytes.insert(bytes.end(), 17, 0xab);  // a partial record
+  const std::string path = test::scratch_for_test("raw");
+  write_file_atomic(path, bytes.data(), bytes.size());
+  const PointSet q = read_raw_points(path);
+  ASSERT_EQ(q.positions.size(), n);
+  ASSERT_EQ(q.colors.size(), n);
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(q.positions[i], p.positions[i]) << i;
+    ASSERT_EQ(q.normals[i], p.normals[i]) << i;
+    ASSERT_EQ(q.colors[i], i < 30000 ? glm::u8vec3(0) : p.colors[i]) << i;
+  }
+  write_file_atomic(path, bytes.data(), 0);
+  EXPECT_TRUE(read_raw_points(path).empty());
+  EXPECT_THROW(read_raw_points(path + ".missing"), InputError);
+}
+
 }  // namespace
 }  // namespace ps
 

@@ -3,8 +3,8 @@
 // estimation, preprocess/huge_pages.h) an allocation of 4 MiB or more is marked for transparent huge pages (madvise MADV_HUGEPAGE)
 // before anything touches it. A chunk allocates and fills arrays of tens of megabytes (positions, k-NN
 // lists, the k-d tree) and hands them back when done; with 4 KiB pages the kernel's page faults on that
-// fresh memory took 8% of a build (perf, a 500k-point terrain), and 2 MiB pages made the 10M terrain
-// 8% faster (docs/PERFORMANCE.md). Where the kernel's THP setting is `never` madvise fails and nothing
+// fresh memory took 8% of a build (perf, a 500k-point terrain), and 2 MiB pages made the 10M terrain's
+// build 11% faster (49.7 -> 44.1 s, the same peak memory; docs/PERFORMANCE.md). Where the kernel's THP setting is `never` madvise fails and nothing
 // changes; PHONGSPLAT_HUGE_PAGES=0 turns it off. Only the executable has this: tests and tools keep the
 // defaults, and sanitizer builds (which replace the allocation functions themselves) leave it out.
 #include "preprocess/huge_pages.h"

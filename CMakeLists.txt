@@ -63,7 +63,7 @@ set(PHONGSPLAT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign
 # (src/app is a library too, so that its tests link the code itself; main.cpp is the executable.)
 function(phongsplat_module name dir)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
-  list(FILTER sources EXCLUDE REGEX "/src/app/(main|huge_pages)\\.cpp$")  # the executable's own (entry point, allocator)
+  list(FILTER sources EXCLUDE REGEX "/src/app/(main|allocation)\\.cpp$")  # the executable's own (entry point, allocator)
   add_library(${name} STATIC ${sources})
   target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR}/src)
   target_compile_options(${name} PRIVATE ${PHONGSPLAT_WARNINGS})
@@ -117,7 +117,7 @@ phongsplat_module(ps_app src/app)
 target_link_libraries(ps_app PUBLIC ps_render ps_preprocess nlohmann_json::nlohmann_json CLI11::CLI11)
 # `tradeoff` draws its plots with tools/plot_tradeoff.py (matplotlib); PHONGSPLAT_PLOT overrides the path.
 target_compile_definitions(ps_app PRIVATE PHONGSPLAT_PLOT_SCRIPT="${CMAKE_SOURCE_DIR}/tools/plot_tradeoff.py")
-add_executable(phongsplat ${CMAKE_SOURCE_DIR}/src/app/main.cpp ${CMAKE_SOURCE_DIR}/src/app/huge_pages.cpp)
+add_executable(phongsplat ${CMAKE_SOURCE_DIR}/src/app/main.cpp ${CMAKE_SOURCE_DIR}/src/app/allocation.cpp)
 target_compile_options(phongsplat PRIVATE ${PHONGSPLAT_WARNINGS})
 target_link_libraries(phongsplat PRIVATE ps_app)
 

@@ -201,6 +201,13 @@ void append_raw_points(std::vector<std::uint8_t>& out, const PointSet& points, s
 
 namespace {
 
+// The length of an open regular file, or 0 when it is not one (a pipe, a device) or fstat fails: a size
+// to reserve, never a promise (the readers read on to the end).
+std::size_t regular_file_length(std::FILE* f) {
+  struct stat st{};
+  return ::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0 ? std::size_t(st.st_size) : 0;
+}
+
 // Appends the n records at `data` to `out` (positions and normals) and `colors` (every record's bytes);
 // returns whether any record has the colour flag.
 bool append_decoded(const std::uint8_t* data, std::size_t n, PointSet& out, std::vector<glm::u8vec3>& colors) {
@@ -233,9 +240,7 @@ PointSet read_raw_points(const std::string& path) {
   if (!f) throw InputError(path, 0, 0, std::string("a readable file (") + std::strerror(errno) + ")");
   PointSet out;
   std::vector<glm::u8vec3> colors;
-  struct stat st{};
-  if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
-    const std::size_t n = std::size_t(st.st_size) / kRawPointBytes;
+  if (const std::size_t n = regular_file_length(f) / kRawPointBytes) {
     out.positions.reserve(n);
     out.normals.reserve(n);
     colors.reserve(n);
@@ -268,8 +273,7 @@ std::vector<std::uint8_t> read_file_bytes(const std::string& path) {
   // copied the bytes about twice over (8% of a chunk build went there). A file that grows while read
   // is read to its end all the same; a pipe or a special file (length 0) the same way.
   std::vector<std::uint8_t> out;
-  struct stat st{};
-  if (::fstat(::fileno(f), &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) out.resize(std::size_t(st.st_size));
+  out.resize(regular_file_length(f));
   out.resize(std::fread(out.data(), 1, out.size(), f));
   std::uint8_t buf[1 << 16];
   std::size_t got;

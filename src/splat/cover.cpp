@@ -18,11 +18,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
-#include <queue>
+#include <utility>
 
 namespace ps {
 namespace {
@@ -31,20 +32,23 @@ constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
 // The support function max_i d_k . p_i of a planar point set in each of `dirs`, through its convex
 // hull (Andrew's monotone chain): n log n + |dirs| x hull instead of |dirs| x n. `pts` is reordered.
+// Small sets (a few dozen samples: most splats' rims) are cheaper to scan whole than to hull first.
 template <std::size_t K>
 void support_along(std::vector<glm::dvec2>& pts, const std::array<glm::dvec2, K>& dirs, double* out) {
-  std::fill(out, out + K, -1e300);
-  if (pts.empty()) return;
-  const std::vector<glm::dvec2> hull = convex_hull_2d(pts);
-  // Directions as separate x and y arrays, the vertex loop outside: the inner loop is K independent
+  constexpr std::size_t kScanWhole = 64;
+  // Directions as separate x and y arrays, the point loop outside: the inner loop is K independent
   // multiply-adds and maxima, which the compiler vectorizes (the same values as dot(dirs[k], h)).
   double dx[K], dy[K], best[K];
   for (std::size_t k = 0; k < K; ++k) dx[k] = dirs[k].x, dy[k] = dirs[k].y, best[k] = -1e300;
-  for (const glm::dvec2& h : hull)
-    for (std::size_t k = 0; k < K; ++k) {
-      const double v = dx[k] * h.x + dy[k] * h.y;
-      best[k] = best[k] < v ? v : best[k];
-    }
+  auto scan = [&](const std::vector<glm::dvec2>& points) {
+    for (const glm::dvec2& h : points)
+      for (std::size_t k = 0; k < K; ++k) {
+        const double v = dx[k] * h.x + dy[k] * h.y;
+        best[k] = best[k] < v ? v : best[k];
+      }
+  };
+  if (pts.size() <= kScanWhole) scan(pts);
+  else scan(convex_hull_2d(pts));
   std::copy(best, best + K, out);
 }
 
@@ -153,15 +157,18 @@ class CoverBuilder {
     visit_.clear();
     sums_.clear();
     const glm::dvec3 s = pts_.positions[seed];
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
-    heap.push({0.0, seed});
+    // A min-heap on (squared distance, index), kept between calls (std::priority_queue's operations on
+    // a vector that keeps its capacity).
+    constexpr std::greater<HeapItem> later;
+    heap_.clear();
+    heap_.push_back({0.0, seed});
     stamp_[seed] = cur_;
     std::size_t accepted = 1, next_check = 4;
     bool failed = false;
-    while (!heap.empty()) {
-      const auto [d2, i] = heap.top();
-      heap.pop();
+    while (!heap_.empty()) {
+      std::pop_heap(heap_.begin(), heap_.end(), later);
+      const auto [d2, i] = heap_.back();
+      heap_.pop_back();
       if (params_.max_radius > 0.0 && d2 > params_.max_radius * params_.max_radius) break;
       rank_[i] = std::uint32_t(visit_.size());
       visit_.push_back(i);
@@ -172,7 +179,8 @@ class CoverBuilder {
         stamp_[j] = cur_;
         rank_[j] = kNone;
         const glm::dvec3 d = pts_.positions[j] - s;
-        heap.push({glm::dot(d, d), j});
+        heap_.push_back({glm::dot(d, d), j});
+        std::push_heap(heap_.begin(), heap_.end(), later);
       }
       if (visit_.size() >= next_check) {
         if (!prefix_ok(visit_.size())) {
@@ -444,16 +452,19 @@ class CoverBuilder {
       glm::dvec3 centroid(0.0);
       glm::dmat3 ncov(0.0);
       std::size_t count = 0;
-      auto rest = std::stable_partition(other_.begin(), other_.end(), [&](std::uint32_t j) {
-        return std::abs(glm::dot(unit_[j], axis)) < cos_crease_ ||
-               std::abs(glm::dot(axis, pts_.positions[j] - origin)) > slab;
-      });
-      for (auto it = rest; it != other_.end(); ++it) {
-        centroid += pts_.positions[*it] - s.center;
-        ncov += glm::outerProduct(unit_[*it], unit_[*it]);
+      // The side's members leave other_ in their order (a stable partition without its buffer).
+      std::size_t kept = 0;
+      for (const std::uint32_t j : other_) {
+        if (std::abs(glm::dot(unit_[j], axis)) < cos_crease_ ||
+            std::abs(glm::dot(axis, pts_.positions[j] - origin)) > slab) {
+          other_[kept++] = j;
+          continue;
+        }
+        centroid += pts_.positions[j] - s.center;
+        ncov += glm::outerProduct(unit_[j], unit_[j]);
         ++count;
       }
-      other_.erase(rest, other_.end());
+      other_.resize(kept);
       const glm::dvec3 plane_point = s.center + centroid / double(count);
       const glm::dvec3 plane_normal = sym_eigen3(ncov).vectors[0];
       if (auto line = crease_clip_line(s, plane_point, plane_normal, pos_)) all_held &= add_clip_line(s, *line);
@@ -497,6 +508,8 @@ class CoverBuilder {
   std::vector<std::uint8_t> covered_, witness_;
   std::vector<std::uint32_t> stamp_, rank_;
   std::uint32_t cur_ = 0;
+  using HeapItem = std::pair<double, std::uint32_t>;
+  std::vector<HeapItem> heap_;  // grow()'s frontier
   std::vector<std::uint32_t> visit_, other_;
   std::vector<Neighbor> found_, near_, witnesses_;
   std::vector<PrefixSums> sums_;  // sums_[r]: over visit_[0..r]

@@ -30,9 +30,10 @@ namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 
-// The support function max_i d_k . p_i of a planar point set in each of `dirs`, through its convex
-// hull (Andrew's monotone chain): n log n + |dirs| x hull instead of |dirs| x n. `pts` is reordered.
-// Small sets (a few dozen samples: most splats' rims) are cheaper to scan whole than to hull first.
+// The support function max_i d_k . p_i of a planar point set in each of `dirs` (-1e300 where it is
+// empty). A large set goes through its convex hull (Andrew's monotone chain): n log n + |dirs| x hull
+// instead of |dirs| x n, and `pts` is reordered; a small one (a few dozen samples: most splats' rims) is
+// cheaper to scan whole, and its maxima are the hull's (a support is attained at a hull vertex).
 template <std::size_t K>
 void support_along(std::vector<glm::dvec2>& pts, const std::array<glm::dvec2, K>& dirs, double* out) {
   constexpr std::size_t kScanWhole = 64;

@@ -152,8 +152,7 @@ std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::stri
 SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name, const StoreCube& cube,
                             const LodParams& params) {
   SubtreeRoot root;
-  const std::vector<std::uint8_t> reps = read_file_bytes(dir + "/" + name + ".reps");
-  root.representatives = decode_raw_points(reps.data(), reps.size());
+  root.representatives = read_raw_points(dir + "/" + name + ".reps");
   // The chunk root is the chunk's shallowest node; its record holds the tolerance it was fitted at.
   std::vector<NodeRecord> nodes = read_chunk_nodes(dir, name, cube);
   std::sort(nodes.begin(), nodes.end(), [](const NodeRecord& a, const NodeRecord& c) { return a.key < c.key; });

@@ -129,14 +129,10 @@ int build_one_chunk(const BuildArgs& a) {
   lod.epsilon = *a.epsilon;
   lod.leaf_max = std::min<std::size_t>(lod.leaf_max, chunk_capacity(memory));  // as build_store does
   lod.leaf_level = int(a.leaf_level.value_or(0));
-  auto load = [](const std::string& path) {
-    const std::vector<std::uint8_t> bytes = read_file_bytes(path);
-    return decode_raw_points(bytes.data(), bytes.size());
-  };
   const ExteriorGrid exterior =
       a.exterior ? ExteriorGrid::decode(read_file_bytes(*a.exterior), *a.exterior) : ExteriorGrid{};
   const ChunkResult r =
-      build_chunk(load(*a.chunk), a.halo ? load(*a.halo) : PointSet{}, node, store_cube, lod, 1, exterior);
+      build_chunk(read_raw_points(*a.chunk), a.halo ? read_raw_points(*a.halo) : PointSet{}, node, store_cube, lod, 1, exterior);
   const std::filesystem::path out(*a.output);
   write_chunk_result(out.parent_path().empty() ? "." : out.parent_path().string(), out.filename().string(), r);
   nlohmann::ordered_json line;

@@ -3,6 +3,8 @@
 # against the same build of their LAS twins, alternated RUNS times so that both see the same machine.
 # Data: tools/fetch-data.sh's data/lion (potree-core's lion scan: 200 LAZ tiles with LAS twins).
 # usage: tools/bench/bench_laz.sh BUILD_DIR [RUNS=5] [THREADS=2] [WORKDIR=/tmp]
+# PHONGSPLAT_NODE picks the Node.js binary (the reader's own override; default: node on PATH), e.g. Debian
+# 12's Node 18 beside another install; the lines name the version that ran.
 # Prints one JSON line per measurement, then a summary line: the medians, their ratio, and the median of
 # the ratios of each LAZ build to the LAS build run just before it.
 set -euo pipefail
@@ -11,27 +13,29 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 lion=$repo/data/lion
 [[ -d $lion/lion_takanawa_laz/data ]] || { echo "bench_laz: run tools/fetch-data.sh first" >&2; exit 1; }
 helper=$repo/tools/laz/laz-decode.js
+node=${PHONGSPLAT_NODE:-$(command -v node || command -v nodejs)}
+version=$("$node" --version)
 # The helper alone: one server decoding the largest LAZ at hand REPEAT times (the first request also pays
 # for Node.js's start), output thrown away; the same for one request of one point gives the start cost.
 largest=$(ls -S "$lion"/lion_takanawa_ept_laz/ept-data/*.laz "$lion"/lion_takanawa_laz/data/*.laz | sed -n 1p)
-points=$(node -e "const b=require('fs').readFileSync(process.argv[1]);console.log(b.readUInt32LE(107))" "$largest")
+points=$("$node" -e "const b=require('fs').readFileSync(process.argv[1]);console.log(b.readUInt32LE(107))" "$largest")
 repeat=20
 now() { echo "$EPOCHREALTIME"; }
 minus() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.3f", a - b }'; }
 t0=$(now)
-printf '{"file":"%s","count":1}\n' "$largest" | env -u NODE_EXTRA_CA_CERTS node "$helper" --serve >/dev/null
+printf '{"file":"%s","count":1}\n' "$largest" | env -u NODE_EXTRA_CA_CERTS "$node" "$helper" --serve >/dev/null
 t1=$(now)
-for _ in $(seq $repeat); do printf '{"file":"%s"}\n' "$largest"; done | env -u NODE_EXTRA_CA_CERTS node "$helper" --serve >/dev/null
+for _ in $(seq $repeat); do printf '{"file":"%s"}\n' "$largest"; done | env -u NODE_EXTRA_CA_CERTS "$node" "$helper" --serve >/dev/null
 t2=$(now)
-awk -v f="$(basename "$largest")" -v p="$points" -v r=$repeat -v s0="$(minus "$t1" "$t0")" -v s="$(minus "$t2" "$t1")" \
-  'BEGIN { printf "{\"bench\":\"laz_decode\",\"file\":\"%s\",\"points\":%d,\"repeat\":%d,\"start_seconds\":%.3f,\"seconds\":%.3f,\"points_per_second\":%d}\n", f, p, r, s0, s, p * r / (s - s0) }'
+awk -v f="$(basename "$largest")" -v n="$version" -v p="$points" -v r=$repeat -v s0="$(minus "$t1" "$t0")" -v s="$(minus "$t2" "$t1")" \
+  'BEGIN { printf "{\"bench\":\"laz_decode\",\"node\":\"%s\",\"file\":\"%s\",\"points\":%d,\"repeat\":%d,\"start_seconds\":%.3f,\"seconds\":%.3f,\"points_per_second\":%d}\n", n, f, p, r, s0, s, p * r / (s - s0) }'
 # The builds, alternated.
 las=() laz=()
 for i in $(seq "$runs"); do
   for kind in las laz; do
     store=$work/bench_laz_$kind.store
     s0=$(now)
-    "$build/phongsplat" build "$lion/lion_takanawa_$kind/data" -o "$store" --threads "$threads" --force --quiet >/dev/null
+    PHONGSPLAT_NODE=$node "$build/phongsplat" build "$lion/lion_takanawa_$kind/data" -o "$store" --threads "$threads" --force --quiet >/dev/null
     s=$(minus "$(now)" "$s0")
     decode=$(sed -n 's/.*"decode": *\([0-9.e-]*\).*/\1/p' "$store/meta.json" | head -1)
     echo "{\"bench\":\"laz_build\",\"input\":\"$kind\",\"run\":$i,\"threads\":$threads,\"seconds\":$s,\"decode_seconds\":${decode:-0}}"
@@ -44,5 +48,5 @@ ml=$(median "${las[@]}") mz=$(median "${laz[@]}")
 ratios=()  # each LAZ build over the LAS build just before it: the machine's drift cancels in each pair
 for i in "${!las[@]}"; do ratios+=("$(awk -v z="${laz[$i]}" -v l="${las[$i]}" 'BEGIN { printf "%.4f", z / l }')"); done
 mr=$(median "${ratios[@]}")
-awk -v l="$ml" -v z="$mz" -v p="$mr" -v s="$same" -v r="$runs" \
-  'BEGIN { printf "{\"bench\":\"laz_build_summary\",\"runs\":%d,\"las_median_seconds\":%.3f,\"laz_median_seconds\":%.3f,\"laz_over_las\":%.3f,\"paired_ratio_median\":%.3f,\"stores_identical\":%s}\n", r, l, z, z / l, p, s }'
+awk -v l="$ml" -v z="$mz" -v p="$mr" -v s="$same" -v r="$runs" -v n="$version" \
+  'BEGIN { printf "{\"bench\":\"laz_build_summary\",\"node\":\"%s\",\"runs\":%d,\"las_median_seconds\":%.3f,\"laz_median_seconds\":%.3f,\"laz_over_las\":%.3f,\"paired_ratio_median\":%.3f,\"stores_identical\":%s}\n", n, r, l, z, z / l, p, s }'

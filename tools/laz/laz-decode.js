@@ -27,8 +27,8 @@
 // Output is written synchronously in blocks of ~4 MiB, so a full pipe simply blocks this process
 // (backpressure) and memory stays bounded.
 //
-// Only the header, the VLR headers, the chunk table and one chunk at a time are read (fs.readSync
-// at their offsets), never the whole file. Each chunk is decoded by laz-perf's ChunkDecoder from
+// Only the file's first 64 KiB (its header and VLRs), the chunk table and one chunk at a time are read
+// (fs.readSync at their offsets), never the whole file of more than 64 KiB. Each chunk is decoded by laz-perf's ChunkDecoder from
 // exactly its bytes plus zero padding; afterwards the decoder's read cursor must stand exactly at
 // the chunk's end (LASzip's encoder ends every chunk so the decoder reads all of it and no more),
 // which catches lying chunk tables and corrupt chunks the decoder itself does not complain about.
@@ -45,9 +45,14 @@ class Bad extends Error {  // bad input: exit 2
 }
 
 let file = '', fd = -1, fileSize = 0;  // the request being served (one at a time)
+// The file's first HEAD_BYTES (all of a small file, as tiles of a few thousand points are), read once per
+// request: the header, VLRs, chunk table and chunks inside it cost no further read.
+const HEAD_BYTES = 1 << 16;
+let head = Buffer.alloc(0);
 
 function readAt(pos, len, where) {  // exactly len bytes at pos, or a Bad naming the truncation
   if (pos + len > fileSize) throw new Bad(where, pos, `file ends at byte ${fileSize}, ${len} bytes needed here`);
+  if (pos + len <= head.length) return head.subarray(pos, pos + len);
   const b = Buffer.alloc(len);
   if (fs.readSync(fd, b, 0, len, pos) !== len) throw new Bad(where, pos, 'short read');
   return b;
@@ -183,13 +188,15 @@ class BitModel {
   }
 }
 class IntDecoder {  // LASzip IntegerCompressor(32 bits, 2 contexts, bits_high 8), decompress side
-  constructor(dec) { this.dec = dec; this.k = [new SymbolModel(33), new SymbolModel(33)]; this.c0 = new BitModel(); this.c = []; for (let i = 1; i <= 32; i++) this.c.push(new SymbolModel(i <= 8 ? 1 << i : 256)); }
+  // Each model is made when first used (LASzip makes them all up front): a model's state changes only
+  // when it is used, so the values are the same, and a table of a few chunks no longer builds 34 models.
+  constructor(dec) { this.dec = dec; this.k = [null, null]; this.c0 = new BitModel(); this.c = new Array(32).fill(null); }
   decode(pred, context) {
-    const k = this.dec.symbol(this.k[context]); let c;
+    const k = this.dec.symbol(this.k[context] || (this.k[context] = new SymbolModel(33))); let c;
     if (k === 0) c = this.dec.bit(this.c0);
     else if (k === 32) c = -0x80000000;
     else {
-      c = this.dec.symbol(this.c[k - 1]);
+      c = this.dec.symbol(this.c[k - 1] || (this.c[k - 1] = new SymbolModel(k <= 8 ? 1 << k : 256)));
       if (k > 8) c = c * 2 ** (k - 8) + this.dec.bits(k - 8);
       c = c >= 2 ** (k - 1) ? c + 1 : c - (2 ** k - 1);
     }
@@ -232,6 +239,8 @@ async function decodeRequest(req, sink) {
   fd = fs.openSync(file, 'r');
   try {
     fileSize = fs.fstatSync(fd).size;
+    head = Buffer.alloc(Math.min(fileSize, HEAD_BYTES));
+    if (fs.readSync(fd, head, 0, head.length, 0) !== head.length) throw new Bad('header', 0, 'short read');
     const hd = readHeader(), { counts, starts } = readChunkTable(hd);
     // A pick: points p = i * step (i < picks); a range: every point of [firstPoint, firstPoint + count).
     if (pick && picks > 0 && (picks - 1) * step >= hd.total)
@@ -244,7 +253,7 @@ async function decodeRequest(req, sink) {
       const { createLazPerf } = require('laz-perf');
       M = await createLazPerf({ print() {}, printErr() {} });  // keep wasm chatter off stdout/stderr
     }
-    const rl = hd.recordLength, blockPoints = Math.max(1, Math.floor(BLOCK_BYTES / rl));
+    const rl = hd.recordLength, blockPoints = Math.max(1, Math.min(count, Math.floor(BLOCK_BYTES / rl)));
     let maxBytes = 0;
     for (let i = 0; i < counts.length; i++) maxBytes = Math.max(maxBytes, starts[i + 1] - starts[i]);
     const inPtr = M._malloc(maxBytes + PAD), outPtr = M._malloc(blockPoints * rl);
@@ -260,7 +269,8 @@ async function decodeRequest(req, sink) {
           pickEnd = last - base + 1;
         }
         const size = starts[ci + 1] - starts[ci], where = `chunk ${ci}`;
-        if (fs.readSync(fd, M.HEAPU8, inPtr, size, starts[ci]) !== size) throw new Bad(where, starts[ci], 'short read');
+        if (starts[ci] + size <= head.length) M.HEAPU8.set(head.subarray(starts[ci], starts[ci] + size), inPtr);
+        else if (fs.readSync(fd, M.HEAPU8, inPtr, size, starts[ci]) !== size) throw new Bad(where, starts[ci], 'short read');
         M.HEAPU8.fill(0, inPtr + size, inPtr + size + PAD);
         const dec = new M.ChunkDecoder();
         try {
@@ -299,7 +309,7 @@ async function decodeRequest(req, sink) {
       if (inPtr) M._free(inPtr);
       if (outPtr) M._free(outPtr);
     }
-  } finally { fs.closeSync(fd); fd = -1; }
+  } finally { fs.closeSync(fd); fd = -1; head = Buffer.alloc(0); }
 }
 
 function failure(e) {  // [message line, exit code]

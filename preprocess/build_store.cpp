@@ -467,6 +467,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::stable_sort(order.begin(), order.end(),
                      [&](std::size_t a, std::size_t b) { return plan.counts[a] > plan.counts[b]; });
+    // Fewer chunks than threads leave cores idle while a chunk's upper nodes refit: refit at once there.
+    const bool speculate = plan.chunks.size() < std::size_t(threads);
     // Shared by all ranks: a rank that becomes free takes the next chunk, wherever the others are.
     std::unique_ptr<BuildRanks::Counter> next = ranks.counter(order.size());
     auto worker = [&] {
@@ -480,7 +482,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
           if (!chunk_result_complete(chunks_dir, chunk_name(i))) {
             ChunkResult r = build_chunk(read_raw(points_dir + "/" + chunk_name(i) + ".raw", true),
                                         read_raw(points_dir + "/" + chunk_name(i) + ".halo", false), plan.chunks[i],
-                                        frame, lod, std::uint32_t(i + 1), plan.exterior);
+                                        frame, lod, std::uint32_t(i + 1), plan.exterior, speculate);
             estimated += r.normals_estimated;
             write_chunk_result(chunks_dir, chunk_name(i), r);
             r = ChunkResult{};
@@ -536,7 +538,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
     }
     std::vector<std::uint8_t> payload;
     if (!(plan.chunks.size() == 1 && plan.chunks[0].level == 0)) {
-      const SubtreeOutput top = build_subtree(frame, NodeKey{}, PointSet{}, lod, &roots);
+      // Nothing else runs beside the levels above the chunks: their refits may as well run at once.
+      const SubtreeOutput top = build_subtree(frame, NodeKey{}, PointSet{}, lod, &roots, {}, false, true);
       encode_nodes(top.nodes, frame, 0, records, payload);
     }
     write_file_atomic(chunks_dir + "/top.bin", payload.data(), payload.size());

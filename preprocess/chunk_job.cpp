@@ -88,7 +88,8 @@ void encode_nodes(const std::vector<NodeOutput>& nodes, const StoreCube& cube, s
 }
 
 ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, const StoreCube& cube,
-                        const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior) {
+                        const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior,
+                        bool speculative_refits) {
   const HugePagesScope huge_pages;  // the chunk's large arrays (preprocess/huge_pages.h)
   ChunkResult result;
   const std::size_t own = samples.size();
@@ -124,7 +125,7 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
   // and the chunk's faces as far as the halo reaches, are not edges of the data.
   // The own samples lead `around` in octree order: the leaves borrow the tree and the lists.
   const CoverContext context{&around, &around_tree, &lists, int(std::min<std::size_t>(estimation.k, around.size()))};
-  SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params, nullptr, context, true);
+  SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params, nullptr, context, true, speculative_refits);
   encode_nodes(tree.nodes, cube, file_index, result.nodes, result.payload);
   result.cube = cube;
   result.root = std::move(tree.root);

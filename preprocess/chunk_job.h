@@ -22,9 +22,10 @@ struct ChunkResult {
 /// Estimates missing normals (in core, over the chunk's samples plus `halo`, the samples of neighbouring
 /// chunks near its border; oriented to the outside that `exterior` knows, if it knows one), builds the
 /// chunk's subtree from its own samples (lod_builder.h) and encodes every node's splats relative to its
-/// box. `file_index` goes into the records.
+/// box. `file_index` goes into the records. `speculative_refits`: build_subtree's (the same result).
 ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, const StoreCube& cube,
-                        const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior = {});
+                        const LodParams& params, std::uint32_t file_index, const ExteriorGrid& exterior = {},
+                        bool speculative_refits = false);
 
 /// Encodes finished nodes into records + payload (shared by chunks and the levels above them). Each
 /// record gets its octant counts and the bounds of its splats as decoded from the payload

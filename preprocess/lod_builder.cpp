@@ -7,6 +7,7 @@
 #include "preprocess/lod_builder.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -53,6 +54,8 @@ struct Builder {
   const Terminals* terminals;
   CoverContext context;
   std::vector<NodeOutput> out;
+  bool speculate = false;  // build_subtree's speculative_refits, for the subtree's root alone (below it,
+                           // siblings refit beside each other and the extra fits would take their cores)
 
   bool has_terminal_below(const NodeKey& k) const {
     if (!terminals) return false;
@@ -211,17 +214,27 @@ struct Builder {
   }
 
   // The refitting schedule of LodParams::reduction. Deterministic: it depends only on the counts.
+  // A fit given `max_splats` = best's count stops there, and is then discarded whatever its end (best is
+  // over budget, so such a fit is neither within budget nor smaller than best); without that cap it would
+  // be discarded just the same. So the fits can also run at once, uncapped (`speculate`): the same
+  // choices from the same fits, more work, less time where cores would idle.
   NodeOutput fit_inner(const NodeKey& key, const PointSet& reps, double tolerance, double spacing, double size,
                        std::size_t child_splats) {
     const CoverIndex index(reps.positions, params.cover.neighbors);  // the same for every refit below
-    NodeOutput best = fit(key, reps, tolerance, spacing, true, &index);
-    if (params.reduction <= 0.0) return best;
     const double budget = double(child_splats) / params.reduction;
     auto within = [&](const NodeOutput& n) { return double(n.splats.size()) <= budget; };
-    if (within(best) || 2.0 * tolerance > size) return best;
+    const bool refits = params.reduction > 0.0 && 2.0 * tolerance <= size;
+    NodeOutput best, wider;
+    if (speculate && refits) {
+      tbb::parallel_invoke([&] { best = fit(key, reps, tolerance, spacing, true, &index); },
+                           [&] { wider = fit(key, reps, 2.0 * tolerance, spacing, true, &index); });
+    } else {
+      best = fit(key, reps, tolerance, spacing, true, &index);
+    }
+    if (!refits || within(best)) return best;
     // From here `best` is over budget, and a fit replaces it only with fewer splats: one that reaches
     // best's count is discarded whatever its end, so it stops there (the same choices, less work).
-    NodeOutput wider = fit(key, reps, 2.0 * tolerance, spacing, true, &index, best.splats.size());
+    if (!speculate) wider = fit(key, reps, 2.0 * tolerance, spacing, true, &index, best.splats.size());
     if (wider.splats.size() < best.splats.size()) best = std::move(wider);
     if (within(best)) return best;
     // Without sharp features the count falls as the tolerance grows: bisect for the smallest scale
@@ -229,10 +242,14 @@ struct Builder {
     static constexpr double kScales[] = {1.0, 2.0, 4.0, 8.0};
     int lo = 0, hi = 3;
     while (hi >= 0 && kScales[hi] * tolerance > size) --hi;
+    std::optional<NodeOutput> ahead[4];  // speculate: every scale the bisection may visit, fitted at once
+    if (speculate && hi >= 0)
+      tbb::parallel_for(0, hi + 1, [&](int i) { ahead[i] = fit(key, reps, kScales[i] * tolerance, spacing, false, &index); });
     std::optional<NodeOutput> smallest;
     while (lo <= hi) {
       const int mid = (lo + hi) / 2;
-      NodeOutput loose = fit(key, reps, kScales[mid] * tolerance, spacing, false, &index, best.splats.size());
+      NodeOutput loose = ahead[mid] ? std::move(*ahead[mid])
+                                    : fit(key, reps, kScales[mid] * tolerance, spacing, false, &index, best.splats.size());
       if (within(loose)) {
         smallest = std::move(loose);
         hi = mid - 1;
@@ -312,8 +329,9 @@ double natural_tolerance(const std::vector<NodeRecord>& records, const NodeKey& 
 }
 
 SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
-                            const Terminals* terminals, const CoverContext& context, bool samples_lead_context) {
-  Builder b{cube, params, terminals, context, {}};
+                            const Terminals* terminals, const CoverContext& context, bool samples_lead_context,
+                            bool speculative_refits) {
+  Builder b{cube, params, terminals, context, {}, speculative_refits};
   SubtreeOutput result;
   const bool leads = samples_lead_context && context.positions && samples.size() <= context.positions->size();
   result.root = b.build(root, std::move(samples), leads ? 0 : kNoRange);

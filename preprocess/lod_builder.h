@@ -90,8 +90,12 @@ using Terminals = std::map<NodeKey, std::function<SubtreeRoot()>>;
 /// order (sorted by the Morton code of StoreCube::key_at at the deepest level). Then every node's samples
 /// are a range of the context, and leaves borrow its k-d tree and k-NN lists (CoverIndex's shared form)
 /// instead of building their own: the same store up to neighbours at exactly equal distances.
+/// `speculative_refits`: the root's refits (LodParams::reduction's schedule), which otherwise run one after
+/// another as each one's count decides the next, run at once wherever their outcome may be needed: the
+/// same store, more work, less time where cores would idle (the root of the levels above the chunks, which
+/// nothing runs beside; the root of a chunk when there are fewer chunks than threads).
 SubtreeOutput build_subtree(const StoreCube& cube, const NodeKey& root, PointSet samples, const LodParams& params,
                             const Terminals* terminals = nullptr, const CoverContext& context = {},
-                            bool samples_lead_context = false);
+                            bool samples_lead_context = false, bool speculative_refits = false);
 
 }  // namespace ps

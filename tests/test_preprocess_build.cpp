@@ -2,6 +2,7 @@
 // sample within epsilon, levels shrink, normal fields beat constant normals on every level, the occupancy
 // grid agrees with the leaves, and builds are byte-identical for any thread count.
 #include "preprocess/build_store.h"
+#include "preprocess/chunk_job.h"
 #include "preprocess/lod_builder.h"
 #include "preprocess/store_verify.h"
 #include "preprocess/vdb_grids.h"
@@ -371,6 +372,43 @@ std::map<std::string, std::vector<std::uint8_t>> files_of(const std::string& dir
       out[fs::relative(e.path(), dir).string()] = std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
     }
   return out;
+}
+
+// build_subtree's speculative refits run the root's refits at once, uncapped, and must choose exactly
+// what the one-after-another schedule chooses. On a city, whose creases keep the root's first fit over
+// its budget (checked: with LodParams::reduction the root ends with fewer splats than its first fit, so
+// the refits ran and decided), every node's encoded splats must be the same bytes both ways.
+TEST(Build, SpeculativeRefitsChooseWhatTheSequentialScheduleChooses) {
+  PointSet city;
+  ProceduralSampler(ProceduralSurface::city, 7).sample(0, 40000, city);
+  Bounds box;
+  for (const glm::dvec3& p : city.positions) box.extend(p);
+  const glm::dvec3 extent = box.max - box.min;
+  const StoreCube cube{box.min, 1.001 * std::max({extent.x, extent.y, extent.z})};
+  LodParams params;
+  params.epsilon = cube.size / 1000.0;
+  params.leaf_max = 4096;  // two levels of inner nodes
+  auto payload = [&](const SubtreeOutput& t) {
+    std::vector<NodeRecord> records;
+    std::vector<std::uint8_t> bytes;
+    encode_nodes(t.nodes, cube, 0, records, bytes);
+    return bytes;
+  };
+  auto root_splats = [](const SubtreeOutput& t) {
+    for (const NodeOutput& n : t.nodes)
+      if (n.key == NodeKey{}) return n.splats.size();
+    return std::size_t(0);
+  };
+  const SubtreeOutput sequential = build_subtree(cube, NodeKey{}, city, params);
+  const SubtreeOutput speculative = build_subtree(cube, NodeKey{}, city, params, nullptr, {}, false, true);
+  LodParams first_fit_only = params;
+  first_fit_only.reduction = 0.0;
+  const SubtreeOutput unrefitted = build_subtree(cube, NodeKey{}, city, first_fit_only);
+  ASSERT_GT(sequential.nodes.size(), 9u);
+  EXPECT_LT(root_splats(sequential), root_splats(unrefitted)) << "the root's refits did not run";
+  EXPECT_EQ(root_splats(speculative), root_splats(sequential));
+  EXPECT_EQ(speculative.nodes.size(), sequential.nodes.size());
+  EXPECT_TRUE(payload(speculative) == payload(sequential));
 }
 
 TEST(Build, OneAndTwoThreadsGiveByteIdenticalStores) {

@@ -6,8 +6,9 @@
 // not fall with the tolerance: such a node is refitted coarser until it earns its place (LodParams).
 #include "preprocess/lod_builder.h"
 
+#include "preprocess/refit_schedule.h"
+
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -213,52 +214,18 @@ struct Builder {
     return root;
   }
 
-  // The refitting schedule of LodParams::reduction. Deterministic: it depends only on the counts.
-  // A fit given `max_splats` = best's count stops there, and is then discarded whatever its end (best is
-  // over budget, so such a fit is neither within budget nor smaller than best); without that cap it would
-  // be discarded just the same. So the fits can also run at once, uncapped (`speculate`): the same
-  // choices from the same fits, more work, less time where cores would idle.
+  // The refitting schedule of LodParams::reduction (refit_schedule.h), over one k-d tree and neighbour
+  // graph of the representatives.
   NodeOutput fit_inner(const NodeKey& key, const PointSet& reps, double tolerance, double spacing, double size,
                        std::size_t child_splats) {
     const CoverIndex index(reps.positions, params.cover.neighbors);  // the same for every refit below
-    const double budget = double(child_splats) / params.reduction;
-    auto within = [&](const NodeOutput& n) { return double(n.splats.size()) <= budget; };
-    const bool refits = params.reduction > 0.0 && 2.0 * tolerance <= size;
-    NodeOutput best, wider;
-    if (speculate && refits) {
-      tbb::parallel_invoke([&] { best = fit(key, reps, tolerance, spacing, true, &index); },
-                           [&] { wider = fit(key, reps, 2.0 * tolerance, spacing, true, &index); });
-    } else {
-      best = fit(key, reps, tolerance, spacing, true, &index);
-    }
-    if (!refits || within(best)) return best;
-    // From here `best` is over budget, and a fit replaces it only with fewer splats: one that reaches
-    // best's count is discarded whatever its end, so it stops there (the same choices, less work).
-    if (!speculate) wider = fit(key, reps, 2.0 * tolerance, spacing, true, &index, best.splats.size());
-    if (wider.splats.size() < best.splats.size()) best = std::move(wider);
-    if (within(best)) return best;
-    // Without sharp features the count falls as the tolerance grows: bisect for the smallest scale
-    // within budget (2 first, then 1 or 4, then 8: at most three fits instead of four).
-    static constexpr double kScales[] = {1.0, 2.0, 4.0, 8.0};
-    int lo = 0, hi = 3;
-    while (hi >= 0 && kScales[hi] * tolerance > size) --hi;
-    std::optional<NodeOutput> ahead[4];  // speculate: every scale the bisection may visit, fitted at once
-    if (speculate && hi >= 0)
-      tbb::parallel_for(0, hi + 1, [&](int i) { ahead[i] = fit(key, reps, kScales[i] * tolerance, spacing, false, &index); });
-    std::optional<NodeOutput> smallest;
-    while (lo <= hi) {
-      const int mid = (lo + hi) / 2;
-      NodeOutput loose = ahead[mid] ? std::move(*ahead[mid])
-                                    : fit(key, reps, kScales[mid] * tolerance, spacing, false, &index, best.splats.size());
-      if (within(loose)) {
-        smallest = std::move(loose);
-        hi = mid - 1;
-      } else {
-        if (loose.splats.size() < best.splats.size()) best = std::move(loose);
-        lo = mid + 1;
-      }
-    }
-    return smallest ? std::move(*smallest) : std::move(best);
+    return detail::refit_schedule<NodeOutput>(
+        [&](double scale, bool creases, std::size_t cap) {
+          return fit(key, reps, scale * tolerance, spacing, creases, &index, cap);
+        },
+        [](const NodeOutput& n) { return n.splats.size(); }, double(child_splats) / params.reduction,
+        params.reduction > 0.0 && 2.0 * tolerance <= size, [&](double scale) { return !(scale * tolerance > size); },
+        speculate);
   }
 };
 

@@ -381,9 +381,8 @@ std::map<std::string, std::vector<std::uint8_t>> files_of(const std::string& dir
 TEST(Build, SpeculativeRefitsChooseWhatTheSequentialScheduleChooses) {
   PointSet city;
   ProceduralSampler(ProceduralSurface::city, 7).sample(0, 40000, city);
-  Bounds box;
-  for (const glm::dvec3& p : city.positions) box.extend(p);
-  const glm::dvec3 extent = box.max - box.min;
+  const Bounds box = bounds_of(city.positions);
+  const glm::dvec3 extent = box.extent();
   const StoreCube cube{box.min, 1.001 * std::max({extent.x, extent.y, extent.z})};
   LodParams params;
   params.epsilon = cube.size / 1000.0;

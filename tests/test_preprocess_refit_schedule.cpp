@@ -22,6 +22,13 @@ struct FakeFit {
 
 int scale_index(double scale) { return scale == 1.0 ? 0 : scale == 2.0 ? 1 : scale == 4.0 ? 2 : 3; }
 
+// The fit of `splats` splats (uncapped) at `scale`, as a cover given `cap` leaves it (CoverParams::max_splats).
+FakeFit fake_fit(std::size_t splats, double scale, bool creases, std::size_t cap) {
+  FakeFit f{splats, scale_index(scale) * 2 + (creases ? 1 : 0), false};
+  if (cap > 0 && f.splats > cap) f.splats = cap, f.stopped = true;
+  return f;
+}
+
 }  // namespace
 
 TEST(RefitSchedule, SpeculativeKeepsTheFitTheSequentialScheduleKeeps) {
@@ -37,9 +44,8 @@ TEST(RefitSchedule, SpeculativeKeepsTheFitTheSequentialScheduleKeeps) {
     const int largest = int(rng() % 5) - 1;  // the largest allowed scale index; -1: none
     std::atomic<std::size_t> stopped{0};
     auto fit = [&](double scale, bool creases, std::size_t cap) {
-      const int s = scale_index(scale);
-      FakeFit f{full[s][creases ? 1 : 0], s * 2 + (creases ? 1 : 0), false};
-      if (cap > 0 && f.splats > cap) f.splats = cap, f.stopped = true, ++stopped;
+      const FakeFit f = fake_fit(full[scale_index(scale)][creases ? 1 : 0], scale, creases, cap);
+      if (f.stopped) ++stopped;
       return f;
     };
     auto count = [](const FakeFit& f) { return f.splats; };
@@ -67,9 +73,7 @@ TEST(RefitSchedule, KeepsWhatTheRulesSay) {
     auto run = [&](std::size_t f1, std::size_t f2, const std::size_t (&loose)[4], int largest, bool refits = true) {
       auto fit = [&](double scale, bool creases, std::size_t cap) {
         const int s = scale_index(scale);
-        FakeFit f{creases ? (s == 0 ? f1 : f2) : loose[s], s * 2 + (creases ? 1 : 0), false};
-        if (cap > 0 && f.splats > cap) f.splats = cap, f.stopped = true;
-        return f;
+        return fake_fit(creases ? (s == 0 ? f1 : f2) : loose[s], scale, creases, cap);
       };
       return ps::detail::refit_schedule<FakeFit>(
           fit, [](const FakeFit& f) { return f.splats; }, 10.0, refits,

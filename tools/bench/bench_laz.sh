@@ -13,7 +13,8 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 lion=$repo/data/lion
 [[ -d $lion/lion_takanawa_laz/data ]] || { echo "bench_laz: run tools/fetch-data.sh first" >&2; exit 1; }
 helper=$repo/tools/laz/laz-decode.js
-node=${PHONGSPLAT_NODE:-$(command -v node || command -v nodejs)}
+node=${PHONGSPLAT_NODE:-$(command -v node || command -v nodejs || true)}
+[[ -n $node ]] || { echo "bench_laz: no node or nodejs on PATH (or set PHONGSPLAT_NODE)" >&2; exit 1; }
 version=$("$node" --version)
 # The helper alone: one server decoding the largest LAZ at hand REPEAT times (the first request also pays
 # for Node.js's start), output thrown away; the same for one request of one point gives the start cost.

@@ -28,10 +28,11 @@
 // (backpressure) and memory stays bounded.
 //
 // Only the file's first 64 KiB (its header and VLRs), the chunk table and one chunk at a time are read
-// (fs.readSync at their offsets), never the whole file of more than 64 KiB. Each chunk is decoded by laz-perf's ChunkDecoder from
-// exactly its bytes plus zero padding; afterwards the decoder's read cursor must stand exactly at
-// the chunk's end (LASzip's encoder ends every chunk so the decoder reads all of it and no more),
-// which catches lying chunk tables and corrupt chunks the decoder itself does not complain about.
+// (fs.readSync at their offsets): never the whole of a file larger than that. Each chunk is decoded by
+// laz-perf's ChunkDecoder from exactly its bytes plus zero padding; afterwards the decoder's read
+// cursor must stand exactly at the chunk's end (LASzip's encoder ends every chunk so the decoder reads
+// all of it and no more), which catches lying chunk tables and corrupt chunks the decoder itself does
+// not complain about.
 'use strict';
 const fs = require('fs');
 

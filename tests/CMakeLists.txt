@@ -6,7 +6,7 @@ include(GoogleTest)
 # (test_app_* drive the phongsplat binary and may use everything below it).
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 # The hostile-input tests (readers, store checks, options, extremes, the kept fuzz inputs): labelled
-# hostile_input, the part of the suite CI also runs in the sanitizer build (tools/test-sanitized.sh --ci).
+# hostile_input: tools/test-sanitized.sh --hostile-only runs just these in the sanitizer build (a quick check).
 set(hostile_input_tests test_io_readers test_io_laz test_io_mesh test_io_json test_io_store test_io_store_reader test_io_atomic_file test_preprocess_vdb_grids test_preprocess_verify test_preprocess_chunking test_app_options test_app_extremes test_app_fuzz_regressions)
 foreach(src ${test_sources})
   get_filename_component(name ${src} NAME_WE)

@@ -15,9 +15,7 @@ targets=("$@")
 build=$repo/build-fuzz
 # FUZZ_NO_BUILD=1: run the targets already built (while another build uses the tree).
 if [[ ${FUZZ_NO_BUILD:-} != 1 ]]; then
-CC=clang CXX=clang++ cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" -DPHONGSPLAT_FUZZ=ON \
-  -DPHONGSPLAT_SANITIZE=address,undefined,float-cast-overflow -DPHONGSPLAT_BUILD_BENCH=OFF -DPHONGSPLAT_BUILD_TESTS=ON >/dev/null
+bash "$repo/tools/configure-sanitized.sh" >/dev/null
 cmake --build "$build" -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
 fi
 # allocator_may_return_null: an allocation too big to make throws std::bad_alloc, as in a normal build,

@@ -1,7 +1,7 @@
 #!/bin/bash
 # The whole test suite from nothing: installs the Debian packages, fetches the real datasets, builds,
-# runs every test; then the hostile-input tests again in a clang ASan + UBSan build, and each fuzz target
-# for 10 seconds (tools/test-sanitized.sh --ci; the whole suite sanitized is tools/test-sanitized.sh).
+# runs every test; then every test again in a clang ASan + UBSan build, and each fuzz target for 10 seconds
+# (tools/test-sanitized.sh).
 # usage: tools/test.sh [BUILD_DIR]   (default build-test; as root on a fresh machine)
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -11,4 +11,4 @@ bash "$repo/tools/fetch-data.sh"
 cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" -j "$(nproc)"
 (cd "$build" && ctest --output-on-failure -j "$(nproc)" --timeout 900)
-bash "$repo/tools/test-sanitized.sh" --ci 10
+bash "$repo/tools/test-sanitized.sh" 10

@@ -96,6 +96,10 @@ TEST(Soak, RandomWalkNeverExceedsABudget) {
     long long held_after_warmup = 0, most_held = 0;
     for (std::size_t i = 0; i < walk.size(); ++i) {
       s.frame(test::view_of(walk[i], 160, 120), plan);
+      // Threaded: frames do not wait for reads, so on a loaded machine (ctest -j, a sanitizer build) the
+      // walk could outrun loaders that never got a core, and stream nothing. A frame still missing nodes
+      // gives them a millisecond.
+      if (!deterministic && !plan.stats.complete) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       if (i == 100) held_after_warmup = g_live_bytes.load();
       if (i > 100) most_held = std::max(most_held, g_live_bytes.load());
       const stream::StreamStats& st = plan.stats;

@@ -41,22 +41,25 @@ std::vector<std::uint32_t> octree_order(const std::vector<glm::dvec3>& positions
   return order;
 }
 
+// `v` permuted into `order` (one array at a time, so at most one extra copy exists at once).
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order) {
+  if (v.empty()) return;
+  std::vector<T> out(v.size());
+  for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
+  v = std::move(out);
+}
+
 // The samples permuted into `order` (default: Morton order of their bounding box, morton_order).
 PointSet permuted(PointSet s, const std::vector<std::uint32_t>* given = nullptr) {
   if (s.empty()) return s;
-  const std::vector<std::uint32_t> order = given ? *given : morton_order(s.positions);
-  PointSet out;
-  out.positions.resize(s.size());
-  for (std::size_t i = 0; i < order.size(); ++i) out.positions[i] = s.positions[order[i]];
-  if (s.has_normals()) {
-    out.normals.resize(s.size());
-    for (std::size_t i = 0; i < order.size(); ++i) out.normals[i] = s.normals[order[i]];
-  }
-  if (s.has_colors()) {
-    out.colors.resize(s.size());
-    for (std::size_t i = 0; i < order.size(); ++i) out.colors[i] = s.colors[order[i]];
-  }
-  return out;
+  std::vector<std::uint32_t> computed;
+  if (!given) computed = morton_order(s.positions);
+  const std::vector<std::uint32_t>& order = given ? *given : computed;
+  permute(s.positions, order);
+  permute(s.normals, order);
+  permute(s.colors, order);
+  return s;
 }
 
 }  // namespace
@@ -104,11 +107,12 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
     const std::vector<std::uint32_t> order = octree_order(samples.positions, cube);
     samples = permuted(std::move(samples), &order);
   }
-  const PointSet lent = permuted(std::move(halo));
+  PointSet lent = permuted(std::move(halo));
   std::vector<glm::dvec3> around;
   around.reserve(own + lent.size());
   around.insert(around.end(), samples.positions.begin(), samples.positions.end());
   around.insert(around.end(), lent.positions.begin(), lent.positions.end());
+  lent.positions = {}, lent.colors = {};  // the halo's positions live on in `around`; its normals until copied
   const KdTree around_tree(around);
   std::vector<std::uint32_t> lists;  // normal estimation's k-NN lists, for the leaves' neighbour graphs
   NormalEstimation estimation;
@@ -116,10 +120,12 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
     std::vector<glm::vec3> normals(around.size(), glm::vec3(0.0f));
     if (samples.has_normals()) std::copy(samples.normals.begin(), samples.normals.end(), normals.begin());
     if (lent.has_normals()) std::copy(lent.normals.begin(), lent.normals.end(), normals.begin() + std::ptrdiff_t(own));
+    lent = PointSet{};  // nothing of the halo is needed past here but `around`
     if (exterior.known())
       estimation.side = [&exterior](const glm::dvec3& p, const glm::dvec3& n) { return exterior.side(p, n); };
-    estimate_normals(around, normals, estimation, &around_tree, &lists);
-    samples.normals.assign(normals.begin(), normals.begin() + std::ptrdiff_t(own));
+    // Nothing estimated: every sample had its normal, and samples.normals already holds them.
+    if (estimate_normals(around, normals, estimation, &around_tree, &lists).estimated > 0)
+      samples.normals.assign(normals.begin(), normals.begin() + std::ptrdiff_t(own));
   }
   // Every node's cover sees the chunk's samples and its halo around its own: node faces inside the chunk,
   // and the chunk's faces as far as the halo reaches, are not edges of the data.

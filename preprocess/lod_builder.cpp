@@ -154,19 +154,33 @@ struct Builder {
     }
     // Partition into the eight children, keeping each child's samples in input order. Samples in octree
     // order (octants never decreasing) leave each child a contiguous range of the context too.
+    // Each child's arrays sized exactly before they are filled (growing them by doubling left up to
+    // twice their size in slack while the parent's samples were still held: the chunk's peak memory).
     PointSet child_samples[8];
     std::size_t child_first[8];
+    std::vector<std::uint8_t> octants(samples.size());
+    std::size_t counts[8] = {};
     int last_octant = 0;
     for (std::size_t i = 0; i < samples.size(); ++i) {
       // The same cell rule as StoreCube::key_at, so lookups by position find the node that holds a sample.
       const int octant = cube.key_at(samples.positions[i], key.level + 1).octant_in_parent();
       if (octant < last_octant) first = kNoRange;
       last_octant = octant;
-      PointSet& c = child_samples[octant];
+      octants[i] = std::uint8_t(octant);
+      ++counts[octant];
+    }
+    for (int o = 0; o < 8; ++o) {
+      child_samples[o].positions.reserve(counts[o]);
+      if (samples.has_normals()) child_samples[o].normals.reserve(counts[o]);
+      if (samples.has_colors()) child_samples[o].colors.reserve(counts[o]);
+    }
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      PointSet& c = child_samples[octants[i]];
       c.positions.push_back(samples.positions[i]);
       if (samples.has_normals()) c.normals.push_back(samples.normals[i]);
       if (samples.has_colors()) c.colors.push_back(samples.colors[i]);
     }
+    octants = {};
     for (std::size_t o = 0, at = first; o < 8; ++o) {
       child_first[o] = first == kNoRange ? kNoRange : at;
       if (first != kNoRange) at += child_samples[o].size();

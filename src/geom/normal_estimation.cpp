@@ -198,6 +198,8 @@ NormalEstimationStats estimate_normals(const std::vector<glm::dvec3>& point_posi
   NormalEstimationStats stats;
   if (n == 0) return stats;
   if (normals.empty()) normals.assign(n, glm::vec3(0.0f));
+  // Every normal given: nothing to estimate, and none of the per-sample arrays below is needed.
+  if (params.only_missing && std::all_of(normals.begin(), normals.end(), is_known)) return stats;
 
   if (tree && tree->size() != n) throw std::invalid_argument("estimate_normals: the tree is not over these positions");
   // Everything below works on the samples permuted into Morton order ("ranks"), or in their own order

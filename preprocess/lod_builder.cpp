@@ -155,7 +155,7 @@ struct Builder {
     // Partition into the eight children, keeping each child's samples in input order. Samples in octree
     // order (octants never decreasing) leave each child a contiguous range of the context too.
     // Each child's arrays sized exactly before they are filled (growing them by doubling left up to
-    // twice their size in slack while the parent's samples were still held: the chunk's peak memory).
+    // twice their size in slack, while the parent's samples are still held).
     PointSet child_samples[8];
     std::size_t child_first[8];
     std::vector<std::uint8_t> octants(samples.size());

@@ -16,13 +16,7 @@
 
 #include <malloc.h>
 
-#if defined(__SANITIZE_ADDRESS__)  // gcc's -fsanitize=address
-#define PHONGSPLAT_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)  // clang's
-#define PHONGSPLAT_ASAN 1
-#endif
-#endif
+#include "geom/sanitizers.h"
 
 #include <atomic>
 #include <chrono>
@@ -497,8 +491,8 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
             // The chunk's buffers were freed across the threads' malloc arenas, which keep them: hand
             // them back, so that resident memory stays what the chunks in flight hold (the 10M city's
             // peak was 27% above the serial builder's without this).
-#ifndef PHONGSPLAT_ASAN  // AddressSanitizer owns the heap: glibc's arenas, which malloc_trim walks, are
-            malloc_trim(0);  // never set up then (it crashed there, SEGV in mtrim, in a resumed build)
+#ifndef PHONGSPLAT_SANITIZED  // a sanitizer owns the heap: glibc's arenas, which malloc_trim walks, are
+            malloc_trim(0);       // not it (under ASan it crashed there, SEGV in mtrim, in a resumed build)
 #endif
           } else if (estimates_normals) {  // finished by an earlier run: count what it estimated
             const PointSet own = read_raw(points_dir + "/" + chunk_name(i) + ".raw", true);

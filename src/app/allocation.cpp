@@ -26,14 +26,7 @@
 #include <cstdlib>
 #include <new>
 
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || __has_feature(thread_sanitizer)
-#define PHONGSPLAT_SANITIZED 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define PHONGSPLAT_SANITIZED 1
-#endif
+#include "geom/sanitizers.h"
 
 #ifndef PHONGSPLAT_SANITIZED
 namespace {

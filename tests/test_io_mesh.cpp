@@ -413,8 +413,56 @@ TEST(SampleMesh, ZeroAreaMeshIsAnInputError) {
   m.vertices = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
   m.triangles = {{0, 1, 2}};
   expect_input_error([&] { ps::sample_mesh(m, {}, "flat.off"); }, "flat.off", "positive");
-  const std::string path = write_scratch_file("nofaces.off", "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n");
+  // Faces, all of them degenerate: still a mesh, and nothing to sample.
+  const std::string path = write_scratch_file("flat.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n");
   expect_input_error([&] { ps::open_point_source(path); }, path, "positive");
+}
+
+// CGAL writes point sets as OFF with no faces ("5210 0 0", data/points_3/kitten.off): their vertices
+// are the points, in file order, with NOFF normals (made unit) and colours where the file has them.
+TEST(MeshVertices, OffWithoutFacesIsAPointSet) {
+  const std::string plain = write_scratch_file("pts.off", "OFF\n3 0 0\n\n1 2 3\n-4 5.5 6\n7 8 -9e3\n");
+  auto src = ps::open_point_source(plain);
+  EXPECT_EQ(src->info().format, "off-points");
+  EXPECT_EQ(src->info().declared_count, 3u);
+  EXPECT_FALSE(src->info().has_normals);
+  EXPECT_FALSE(src->info().has_colors);
+  PointSet p = ps::read_all(*src);
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p.positions[0], glm::dvec3(1, 2, 3));
+  EXPECT_EQ(p.positions[1], glm::dvec3(-4, 5.5, 6));
+  EXPECT_EQ(p.positions[2], glm::dvec3(7, 8, -9000));
+  EXPECT_FALSE(p.has_normals());
+
+  // Normals (one of them zero: unknown, counted) and colours, in batches of two.
+  const std::string noff = write_scratch_file(
+      "pts_n.off", "CNOFF 3 0 0\n0 0 0  0 0 2  255 0 0\n1 0 0  3 0 0  0 128 0\n0 1 0  0 0 0  0 0 255\n");
+  src = ps::open_point_source(noff);
+  EXPECT_TRUE(src->info().has_normals);
+  EXPECT_TRUE(src->info().has_colors);
+  PointSet batch, all;
+  while (src->read(batch, 2) > 0) all.append(batch);
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all.colors[1], glm::u8vec3(0, 128, 0));
+  EXPECT_EQ(all.normals[0], glm::vec3(0, 0, 1));
+  EXPECT_EQ(all.normals[1], glm::vec3(1, 0, 0));
+  EXPECT_EQ(all.normals[2], glm::vec3(0, 0, 0));
+  EXPECT_EQ(src->stats().normals_invalid, 1u);
+  EXPECT_EQ(src->stats().accepted, 3u);
+}
+
+TEST(MeshVertices, ObjWithoutFacesIsAPointSetAndNonFiniteVerticesAreSkipped) {
+  const std::string path = write_scratch_file("pts.obj", "# points\nv 0 0 0\nv 1 nan 0\nv 2 0 1\nvn 0 0 1\n");
+  auto src = ps::open_point_source(path);
+  EXPECT_EQ(src->info().format, "obj-points");
+  const PointSet p = ps::read_all(*src);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p.positions[1], glm::dvec3(2, 0, 1));
+  EXPECT_EQ(src->stats().records, 3u);
+  EXPECT_EQ(src->stats().skipped_nonfinite, 1u);
+  // No vertex at all is still an error, not an empty point set.
+  const std::string empty = write_scratch_file("none.off", "OFF\n0 0 0\n");
+  expect_input_error([&] { ps::open_point_source(empty); }, empty, "positive");
 }
 
 TEST(SampleMesh, OpenPointSourceSamplesObj) {

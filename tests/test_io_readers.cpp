@@ -595,6 +595,30 @@ TEST(LasReader, MalformedRejected) {
   }
 }
 
+// Formats with RGB whose writers never filled it (every channel 0) are read as if they had none; one
+// coloured record among the probed ones keeps the colours, zeros included.
+TEST(LasReader, UnfilledColoursAreNoColours) {
+  LasSpec spec;
+  spec.format = 2;
+  spec.record_length = 26;
+  std::vector<LasPoint> pts;
+  for (int i = 0; i < 50; ++i) pts.push_back({i, 2 * i, 3 * i});
+  auto src = ps::open_point_source(write_scratch_file("unfilled.las", las_bytes(spec, pts)));
+  EXPECT_FALSE(src->info().has_colors);
+  PointSet p = ps::read_all(*src);
+  ASSERT_EQ(p.size(), 50u);
+  EXPECT_TRUE(p.colors.empty());
+  EXPECT_EQ(p.positions[49], glm::dvec3(49 * 0.01, 98 * 0.01, 147 * 0.01));
+
+  pts[20].b = 7;  // one blue channel: 8-bit colours, every other record black
+  src = ps::open_point_source(write_scratch_file("one_coloured.las", las_bytes(spec, pts)));
+  EXPECT_TRUE(src->info().has_colors);
+  p = ps::read_all(*src);
+  ASSERT_EQ(p.colors.size(), 50u);
+  EXPECT_EQ(p.colors[20], glm::u8vec3(0, 0, 7));
+  EXPECT_EQ(p.colors[21], glm::u8vec3(0, 0, 0));
+}
+
 // A LAS 1.4 header may declare up to 2^64 - 1 points. The colour-depth probe computed record offsets
 // from that count unchecked: with this count and record length the second probe's offset wrapped to
 // 2 bytes before the stream's buffer (read there, the bytes "LA" of the signature, 0x414c > 255, made
@@ -704,7 +728,9 @@ TEST(RealData, UrbanLas12Format3) {
   ASSERT_TRUE(have_data(path));
   auto src = ps::open_point_source(path);
   EXPECT_EQ(src->info().declared_count, 13511u);
-  EXPECT_TRUE(src->info().has_colors);
+  // Point format 3, but the RGB of all 13,511 records is 0 (counted with a script reading the records at
+  // offset 28): read without colours, not as a black scan.
+  EXPECT_FALSE(src->info().has_colors);
   const PointSet p = ps::read_all(*src);
   ASSERT_EQ(p.size(), 13511u);
   EXPECT_NEAR(p.positions[0].x, 548966.43899999699, 1e-9);

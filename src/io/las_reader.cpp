@@ -39,6 +39,19 @@ constexpr std::array<std::uint16_t, 11> kMinRecordLength{20, 28, 26, 34, 57, 63,
 constexpr std::array<int, 11> kRgbOffset{-1, -1, 20, 28, -1, 28, -1, 30, 30, -1, 30};
 constexpr std::uint64_t kColorProbes = 4096;
 
+/// What probed LAS records' colour channels hold (see las_reader.h): 16-bit values once any exceeds
+/// 255, else 8-bit ones, unless every channel probed is 0. Ordered: a probe keeps the largest it meets.
+enum class ColorDepth { unset, narrow, wide };
+
+ColorDepth color_depth(const char* rgb) {
+  ColorDepth d = ColorDepth::unset;
+  for (int k = 0; k < 3; ++k) {
+    const std::uint16_t v = le<std::uint16_t>(rgb + 2 * k);
+    d = std::max(d, v > 255 ? ColorDepth::wide : v > 0 ? ColorDepth::narrow : ColorDepth::unset);
+  }
+  return d;
+}
+
 class LasReader final : public PointSource {
  public:
   /// `probe`: decide the colour depth now (a reader only for the header passes false).
@@ -103,7 +116,11 @@ class LasReader final : public PointSource {
     const std::uint64_t data_bytes = in_.file_size() > data_offset ? in_.file_size() - data_offset : 0;
     info_.plausible_count = std::min<std::uint64_t>(count_, compressed_ ? data_bytes : data_bytes / record_length_);
     info_.has_colors = rgb_offset_ >= 0;
-    if (info_.has_colors && probe) color_shift_ = (compressed_ ? probe_color_depth_laz() : probe_color_depth()) ? 0 : 8;
+    if (info_.has_colors && probe) {
+      const ColorDepth depth = compressed_ ? probe_color_depth_laz() : probe_color_depth();
+      info_.has_colors = depth != ColorDepth::unset;
+      color_shift_ = depth == ColorDepth::wide ? 8 : 0;
+    }
     if (compressed_) return;  // the helper is asked for the records at the first read
     if (!in_.skip(data_offset))
       in_.fail_at(in_.offset(), 0, "file ends before the point data, which starts at byte " + std::to_string(data_offset));
@@ -163,19 +180,18 @@ class LasReader final : public PointSource {
   // probe_color_depth over the same records (so a LAZ and its LAS twin read the same colours), which the
   // helper picks out, decoding each chunk only up to its last probe. All of them are read, so that the
   // helper finishes its answer and serves again.
-  bool probe_color_depth_laz() {
+  ColorDepth probe_color_depth_laz() {
     const std::uint64_t probes = std::min(count_, kColorProbes);
-    if (probes == 0) return false;
+    if (probes == 0) return ColorDepth::narrow;
     LazProcess picked(info_.path, LazProcess::Select::pick, count_ / probes, probes);
     std::vector<char> r(std::size_t(probes) * record_length_);
     if (!picked.read(r.data(), r.size()))
       throw InputError(info_.path, 0, 0, "LAZ records for the colour probe (the helper gave none)");
     char extra;
     if (picked.read(&extra, 1)) throw InputError(info_.path, 0, 0, "the colour probe's records (the helper gave more)");
-    for (std::uint64_t i = 0; i < probes; ++i)
-      for (int k = 0; k < 3; ++k)
-        if (le<std::uint16_t>(r.data() + i * record_length_ + std::size_t(rgb_offset_) + 2 * k) > 255) return false;
-    return true;
+    ColorDepth depth = ColorDepth::unset;
+    for (std::uint64_t i = 0; i < probes; ++i) depth = std::max(depth, color_depth(r.data() + i * record_length_ + std::size_t(rgb_offset_)));
+    return depth;
   }
 
  public:
@@ -186,22 +202,21 @@ class LasReader final : public PointSource {
 
  private:
 
-  // True when every probed colour channel fits in 8 bits (see las_reader.h).
-  bool probe_color_depth() {
+  ColorDepth probe_color_depth() {
     // Only the records the file holds: the count is the header's word (up to 2^64 - 1 in LAS 1.4), and
     // offsets computed from it unchecked wrapped around (reading before the buffer).
     const std::uint64_t held = in_.file_size() > data_offset_ ? (in_.file_size() - data_offset_) / record_length_ : 0;
     const std::uint64_t records = std::min(count_, held);
     const std::uint64_t probes = std::min(records, kColorProbes);
-    if (probes == 0) return false;
+    if (probes == 0) return ColorDepth::narrow;
     const std::uint64_t step = records / probes;
-    for (std::uint64_t i = 0; i < probes; ++i) {
+    ColorDepth depth = ColorDepth::unset;
+    for (std::uint64_t i = 0; i < probes && depth != ColorDepth::wide; ++i) {
       std::array<char, 6> rgb;
       if (!in_.read_at(data_offset_ + i * step * record_length_ + std::uint64_t(rgb_offset_), rgb.data(), 6)) break;
-      for (int k = 0; k < 3; ++k)
-        if (le<std::uint16_t>(rgb.data() + 2 * k) > 255) return false;
+      depth = std::max(depth, color_depth(rgb.data()));
     }
-    return true;
+    return depth;
   }
 
   ByteStream in_;

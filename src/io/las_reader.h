@@ -8,7 +8,10 @@
 // everything else (header checks, scale and offset, the colour probe's records) is as for LAS.
 // Colours: LAS stores 16-bit channels, but many writers put 8-bit values in them. When opening, up to
 // 4096 records spread evenly over the file are probed: if none of their channels exceeds 255 the values
-// are taken as 8-bit (and clamped to 255), otherwise each channel is scaled by value >> 8.
+// are taken as 8-bit (and clamped to 255), otherwise each channel is scaled by value >> 8. When every
+// channel of every probed record is 0 the format's RGB fields were never filled (many writers leave
+// them so): the file is read without colours (has_colors false), as a format without RGB would be,
+// rather than as a black scan.
 // LAS carries no normals (has_normals is false).
 #pragma once
 

@@ -15,6 +15,9 @@ namespace ps {
 struct Mesh {
   std::vector<glm::dvec3> vertices;
   std::vector<glm::u8vec3> colors;  ///< empty or one per vertex
+  /// Empty, or one per vertex where the file gives them (NOFF): read for files without faces, which
+  /// are point sets written as meshes (CGAL writes point sets as OFF), and unused for sampling.
+  std::vector<glm::vec3> vertex_normals;
   std::vector<std::array<std::uint32_t, 3>> triangles;
   /// One normal per triangle corner (3 per triangle): the angle-weighted average of the normals of the
   /// faces around that vertex that meet this corner's face at less than the crease angle. On smooth
@@ -30,6 +33,10 @@ void compute_corner_normals(Mesh& mesh, double crease_angle_deg);
 
 /// Total surface area.
 double mesh_area(const Mesh& mesh);
+
+/// A file without a single face is a point set written in a mesh format: its vertices (with their
+/// normals and colours where given) as a PointSource, so that every command reads it as points.
+std::unique_ptr<PointSource> mesh_vertices(Mesh mesh, std::string path);
 
 /// Streams area-weighted uniform samples of the surface, with normals interpolated from the corner
 /// normals (barycentric) and colours interpolated from vertex colours when present.

@@ -59,6 +59,7 @@ class OffParser {
     // A vertex line holds at least "0 0 0\n": reserve no more than the rest of the file can hold.
     mesh.vertices.reserve(std::size_t(std::min<std::uint64_t>(std::uint64_t(nv), in_.bytes_left() / 6)));
     if (colors_) mesh.colors.reserve(mesh.vertices.capacity());
+    if (normals_) mesh.vertex_normals.reserve(mesh.vertices.capacity());
     for (std::int64_t i = 0; i < nv; ++i) {
       if (!content_line(line))
         fail_end("file ends after " + std::to_string(i) + " of " + std::to_string(nv) + " vertices", false);
@@ -68,6 +69,7 @@ class OffParser {
       if (normals_)
         for (int k = 0; k < 3; ++k) number(c, n[k], "a vertex normal component");
       mesh.vertices.push_back(p);
+      if (normals_) mesh.vertex_normals.push_back(detail::unit_or_zero(n));
       if (colors_) mesh.colors.push_back(color(c));
     }
     std::vector<std::uint32_t> poly;

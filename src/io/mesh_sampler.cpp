@@ -1,4 +1,5 @@
-// Area-weighted uniform sampling of a triangle mesh as a PointSource (see mesh.h). Jittered systematic
+// Meshes as PointSources (see mesh.h): a file without faces hands out its vertices; a mesh is sampled.
+// Area-weighted uniform sampling of a triangle mesh: Jittered systematic
 // sampling over the cumulative area: sample k lies at area position (k + r_k) * A / N with r_k uniform
 // in [0, 1), so every triangle gets its share of the N samples up to one (no clumps, no gaps) and the
 // triangles are visited in order, which keeps the state to two counters. Within a triangle the point is
@@ -115,7 +116,49 @@ class MeshSampler final : public PointSource {
   ReadStats stats_;
 };
 
+/// The vertices of a file without faces, in file order, through the same checks as every reader.
+class VertexReader final : public PointSource {
+ public:
+  VertexReader(Mesh mesh, std::string path) : mesh_(std::move(mesh)) {
+    const std::size_t nv = mesh_.vertices.size();
+    if (!mesh_.colors.empty() && mesh_.colors.size() != nv)
+      throw std::invalid_argument("mesh_vertices: mesh.colors must be empty or hold one colour per vertex");
+    if (!mesh_.vertex_normals.empty() && mesh_.vertex_normals.size() != nv)
+      throw std::invalid_argument("mesh_vertices: mesh.vertex_normals must be empty or hold one normal per vertex");
+    info_.path = std::move(path);
+    const std::string ext = detail::lower_extension(info_.path);
+    info_.format = (ext.empty() ? std::string("unknown") : ext.substr(1)) + "-points";
+    info_.declared_count = nv;
+    info_.plausible_count = nv;  // already read
+    info_.has_normals = !mesh_.vertex_normals.empty();
+    info_.has_colors = !mesh_.colors.empty();
+  }
+
+  const SourceInfo& info() const override { return info_; }
+  const ReadStats& stats() const override { return stats_; }
+
+  std::size_t read(PointSet& batch, std::size_t max_points) override {
+    batch.clear();
+    const std::size_t end = std::min(mesh_.vertices.size(), next_ + max_points);
+    for (; next_ < end; ++next_)
+      detail::emit_point(batch, stats_, info_.has_normals, info_.has_colors, mesh_.vertices[next_],
+                         info_.has_normals ? glm::dvec3(mesh_.vertex_normals[next_]) : glm::dvec3(0.0),
+                         info_.has_colors ? mesh_.colors[next_] : glm::u8vec3(0));
+    return batch.size();
+  }
+
+ private:
+  Mesh mesh_;
+  std::size_t next_ = 0;
+  SourceInfo info_;
+  ReadStats stats_;
+};
+
 }  // namespace
+
+std::unique_ptr<PointSource> mesh_vertices(Mesh mesh, std::string path) {
+  return std::make_unique<VertexReader>(std::move(mesh), std::move(path));
+}
 
 std::unique_ptr<PointSource> sample_mesh(Mesh mesh, const MeshSampling& sampling, std::string path) {
   return std::make_unique<MeshSampler>(std::move(mesh), sampling, std::move(path));

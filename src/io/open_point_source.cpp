@@ -1,6 +1,7 @@
 // Input dispatch: the reader is chosen by the file name's extension, and each reader checks the
 // file's magic/header itself (PLY "ply", LAS "LASF", OFF "[C][N]OFF"; XYZ and OBJ have none).
-// PLY files whose header has a non-empty face element with a vertex index list are meshes.
+// PLY files whose header has a non-empty face element with a vertex index list are meshes; an OFF or
+// OBJ file without a single face is a point set (its vertices).
 #include "io/byte_stream.h"
 #include "io/las_reader.h"
 #include "io/mesh.h"
@@ -23,7 +24,12 @@ std::unique_ptr<PointSource> open_point_source(const std::string& path, const Me
   }
   if (ext == ".xyz" || ext == ".pwn" || ext == ".xyzn") return detail::open_xyz(path);
   if (ext == ".las" || ext == ".laz") return detail::open_las(path);  // LAZ (and COPC): the header says
-  if (ext == ".off" || ext == ".obj") return sample_mesh(read_mesh(path), mesh, path);
+  if (ext == ".off" || ext == ".obj") {
+    Mesh m = read_mesh(path);
+    // Not one face: a point set in a mesh format (CGAL writes point sets as OFF, "nv 0 0").
+    if (m.triangles.empty() && !m.vertices.empty()) return mesh_vertices(std::move(m), path);
+    return sample_mesh(std::move(m), mesh, path);
+  }
   throw InputError(path, 0, 0,
                    "unknown input format '" + ext + "' (expected .ply, .xyz, .pwn, .xyzn, .las, .off or .obj)");
 }

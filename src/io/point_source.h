@@ -52,7 +52,8 @@ struct MeshSampling {
 
 /// Opens `path`, choosing the reader by extension (.ply .xyz .pwn .xyzn .las .off .obj; case-insensitive)
 /// and checking the file's magic. A PLY whose face element holds at least one face (with a vertex index
-/// list) is treated as a mesh and sampled.
+/// list) is treated as a mesh and sampled; so is an OFF or OBJ file, unless it has no face at all: then
+/// its vertices are the points (with NOFF normals and vertex colours where given).
 /// Throws InputError when the file cannot be opened or is not what its name says.
 std::unique_ptr<PointSource> open_point_source(const std::string& path, const MeshSampling& mesh = {});
 

@@ -23,12 +23,16 @@ while IFS= read -r -d '' f; do
   timeout 600 "$ps" build "$f" -o "$store" --quiet > "$out/$name.build.json" 2> "$out/$name.err"
   rb=$? rv=- rr=-
   t1=$(date +%s.%N)
+  err=$(head -n1 "$out/$name.err")
   if [[ $rb == 0 ]]; then
-    timeout 300 "$ps" verify "$store" > /dev/null 2>> "$out/$name.err"; rv=$?
-    timeout 300 "$ps" render "$store" -o "$out/$name.png" --size 320x240 --quiet 2>> "$out/$name.err"; rr=$?
+    timeout 300 "$ps" verify "$store" > "$out/$name.verify.txt" 2>&1; rv=$?
+    [[ $rv == 0 ]] || err=$(grep -v '^verify: [0-9]* / [0-9]* nodes' "$out/$name.verify.txt" | head -n1)
+    timeout 300 "$ps" render "$store" -o "$out/$name.png" --size 320x240 --quiet > /dev/null 2> "$out/$name.err"
+    rr=$?
+    [[ $rr == 0 ]] || err=$(head -n1 "$out/$name.err")
   fi
+  err=${err:0:200}
   splats=$(grep -o '"splats":[0-9]*' "$out/$name.build.json" | head -n1 | cut -d: -f2)
-  err=$(head -n1 "$out/$name.err" | cut -c1-200)
   secs=$(echo "$t1 - $t0" | bc)
   total=$((total + 1))
   [[ $rb == 0 && $rv == 0 && $rr == 0 ]] || failed=$((failed + 1))

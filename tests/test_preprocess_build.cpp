@@ -236,6 +236,54 @@ TEST(Build, LevelsShrinkWhereCreasesBoundFlatFaces) {
   expect_levels_shrink("fandisk", read_all(*source));
 }
 
+// An open box corner (libcgal-demo's patch-30.off: faces meeting at creases, open edges all round). Its
+// coarse splats met one face's crease as two groups of witnesses and held the same line twice, which
+// left no slot for the boundary: the root hung half-discs over the open edges, 1.25% of its area beyond
+// its error (plus the samples' gap) from every sample, and 14 of the store's 117 splats with two lines
+// held one side twice. Now no
+// splat of any level holds two lines within 5 degrees of each other (the oracle: the angle between
+// their (a, b), computed here), and the root keeps to the samples. (Its levels 1 and 2 keep 1.1% and
+// 1.4% of their area beyond, and level 1 holds half of level 2's splats: flat faces that creases bound,
+// as LevelsShrinkWhereCreasesBoundFlatFaces; neither changed, so neither is asserted here.)
+TEST(Build, LevelsOfAnOpenBoxCornerKeepToItsEdges) {
+  const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/patch-30.off";
+  ASSERT_TRUE(fs::exists(mesh)) << mesh << " is missing: run tools/fetch-data.sh";
+  MeshSampling sampling;
+  sampling.samples = 100000;
+  auto source = open_point_source(mesh, sampling);
+  const PointSet samples = read_all(*source);
+  const std::string input = tmp("patch30.xyz");
+  write_xyz(input, samples);
+  BuildOptions o;
+  o.inputs = {input};
+  o.output = tmp("patch30.store");
+  o.memory_bytes = 16ull << 20;
+  o.force = true;
+  build_store(o);
+  const Store store(o.output);
+  ASSERT_GE(store.depth(), 2);
+  std::size_t clipped = 0, doubled = 0;
+  for (const NodeRecord& n : store.nodes())
+    for (const Splat& sp : store.read_splats(n)) {
+      if (!sp.clip[0].active() || !sp.clip[1].active()) continue;
+      ++clipped;
+      const double angle = std::acos(std::clamp(
+          (double(sp.clip[0].a) * sp.clip[1].a + double(sp.clip[0].b) * sp.clip[1].b) /
+              std::hypot(double(sp.clip[0].a), double(sp.clip[0].b)) / std::hypot(double(sp.clip[1].a), double(sp.clip[1].b)),
+          -1.0, 1.0));
+      doubled += angle < 5.0 * std::numbers::pi / 180.0;
+    }
+  std::cout << clipped << " splats with two clip lines, " << doubled << " of them the same side twice\n";
+  EXPECT_GT(clipped, 50u) << "the fixture has corners";
+  EXPECT_EQ(doubled, 0u);
+  double err = 0.0;
+  const std::vector<Splat> root = store.read_cut(0, &err);
+  const Overhang over = OverhangMeter(samples).measure(root, err * 1.05);
+  std::cout << "root: " << root.size() << " splats, error " << err << ", " << 100.0 * over.area_beyond / over.area
+            << "% of the area beyond\n";
+  EXPECT_LE(over.area_beyond, 0.005 * over.area);
+}
+
 TEST(Build, OccupancyGridAgreesWithTheLeaves) {
   const Fixture& f = torus_store();
   const Store store(f.store);

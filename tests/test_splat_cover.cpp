@@ -1,6 +1,7 @@
 // Covering whole point sets with splats: every sample within epsilon, creases clipped, determinism.
 #include "geom/analytic_surfaces.h"
 #include "geom/random.h"
+#include "splat/clip_lines.h"
 #include "splat/cover.h"
 
 #include "splat_oracle.h"
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <numbers>
 #include <stdexcept>
 
 namespace ps {
@@ -146,6 +148,27 @@ TEST(Cover, CubeCreasesAreClippedAndNothingPokesPastAnEdge) {
     });
   }
   EXPECT_EQ(poking, 0u) << "splats whose kept part crosses a cube edge";
+}
+
+// Two slots a splat: a line that cuts the side one already cuts (within 5 degrees) shares its slot, the
+// deeper of the two kept, so the other slot stays free for another crease or a boundary.
+TEST(ClipLines, OneSlotASide) {
+  auto line = [](double deg, double c) {
+    const double t = deg * std::numbers::pi / 180.0;
+    return ClipLine{float(std::cos(t)), float(std::sin(t)), float(c)};
+  };
+  Splat s;
+  EXPECT_TRUE(add_clip_line(s, line(0, 0.5)));
+  EXPECT_TRUE(add_clip_line(s, line(2, 0.3)));   // deeper, 2 degrees off: takes the slot
+  EXPECT_TRUE(add_clip_line(s, line(-3, 0.6)));  // shallower, same side: nothing changes
+  EXPECT_EQ(s.clip_count(), 1);
+  EXPECT_FLOAT_EQ(s.clip[0].c, 0.3f);
+  EXPECT_FLOAT_EQ(s.clip[0].b, float(std::sin(2 * std::numbers::pi / 180.0)));
+  EXPECT_TRUE(add_clip_line(s, line(12, 0.1)));  // 10 degrees from it: another line
+  EXPECT_EQ(s.clip_count(), 2);
+  EXPECT_FALSE(add_clip_line(s, line(90, 0.2)));  // a third side: the shallowest of the three goes
+  EXPECT_FLOAT_EQ(s.clip[0].c, 0.2f);
+  EXPECT_FLOAT_EQ(s.clip[1].c, 0.1f);
 }
 
 TEST(Cover, DeterministicAndWorksWithoutNormals) {

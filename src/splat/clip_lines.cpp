@@ -48,6 +48,15 @@ std::optional<ClipLine> crease_clip_line(const Splat& splat, const glm::dvec3& o
 }
 
 bool add_clip_line(Splat& splat, const ClipLine& line) {
+  // (a, b) is a unit vector in the splat's (u, v) disc. A line within 5 degrees of a held one cuts the
+  // same side (each keeps every own sample, so either may stand for both): the deeper one takes the
+  // slot, and the other slot stays free for a second crease or a boundary.
+  constexpr double kSameSide = 0.996;  // cos 5 degrees
+  for (auto& slot : splat.clip)
+    if (slot.active() && double(slot.a) * line.a + double(slot.b) * line.b > kSameSide) {
+      if (line.c < slot.c) slot = line;
+      return true;
+    }
   for (auto& slot : splat.clip)
     if (!slot.active()) {
       slot = line;

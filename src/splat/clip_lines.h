@@ -20,7 +20,9 @@ std::optional<ClipLine> crease_clip_line(const Splat& splat, const glm::dvec3& o
                                          const glm::dvec3& other_normal, std::span<const glm::dvec3> own_samples);
 
 /// Adds `line` to the first free clip slot of `splat`; when both are taken, keeps the two lines that
-/// cut deepest (smallest c). Returns false when a line (this one or an older one) had to be dropped.
+/// cut deepest (smallest c). A line within 5 degrees of one held (the same side cut again, as two
+/// witness groups of one face give) replaces it when it cuts deeper and is otherwise dropped, using
+/// no slot. Returns false when a line (this one or an older one) had to be dropped for want of a slot.
 bool add_clip_line(Splat& splat, const ClipLine& line);
 
 }  // namespace ps

@@ -6,9 +6,12 @@
 #include "splat/compact_splat.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
+#include <stdexcept>
 
 namespace ps {
 namespace {
@@ -156,6 +159,32 @@ std::vector<NodeRecord> read_chunk_nodes(const std::string& dir, const std::stri
   return decode_node_records(read_file_bytes(path), path, cube);
 }
 
+namespace {
+
+// The splats a node was fitted with: its payload less the copies that lend a splat to another octant
+// (lod_builder.cpp, group_by_octant), which are the same splat decoded. What the parent's budget counts,
+// as when the subtree is built in memory.
+std::size_t fitted_splats(const std::string& bin, const NodeRecord& r, const StoreCube& cube) {
+  std::ifstream in(bin, std::ios::binary);
+  std::vector<CompactSplat> packed(r.splat_count);
+  in.seekg(std::streamoff(r.offset));
+  if (!in.read(reinterpret_cast<char*>(packed.data()), std::streamsize(packed.size() * sizeof(CompactSplat))))
+    throw std::runtime_error(bin + ": cannot read the chunk root's " + std::to_string(r.splat_count) + " splats");
+  const Bounds box = cube.box(r.key);
+  const NodeFrame frame{box.min, box.max};
+  std::vector<std::array<double, 9>> geometry;
+  geometry.reserve(packed.size());
+  for (const CompactSplat& c : packed) {
+    const Splat s = decode_splat(c, frame);
+    geometry.push_back({s.center.x, s.center.y, s.center.z, s.axis_u.x, s.axis_u.y, s.axis_u.z, s.axis_v.x,
+                        s.axis_v.y, s.axis_v.z});
+  }
+  std::sort(geometry.begin(), geometry.end());
+  return std::size_t(std::unique(geometry.begin(), geometry.end()) - geometry.begin());
+}
+
+}  // namespace
+
 SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name, const StoreCube& cube,
                             const LodParams& params) {
   SubtreeRoot root;
@@ -164,8 +193,9 @@ SubtreeRoot read_chunk_root(const std::string& dir, const std::string& name, con
   std::vector<NodeRecord> nodes = read_chunk_nodes(dir, name, cube);
   std::sort(nodes.begin(), nodes.end(), [](const NodeRecord& a, const NodeRecord& c) { return a.key < c.key; });
   if (!nodes.empty()) {
-    root.tolerance = nodes.front().geometric_error;
-    root.splats = nodes.front().splat_count;
+    const NodeRecord& r = nodes.front();
+    root.tolerance = r.geometric_error;
+    root.splats = fitted_splats(dir + "/" + name + ".bin", r, cube);
     root.natural = natural_tolerance(nodes, nodes.front().key, cube, params);
   }
   return root;

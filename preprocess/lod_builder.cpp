@@ -8,6 +8,9 @@
 
 #include "preprocess/refit_schedule.h"
 
+#include "geom/kdtree.h"
+#include "splat/splat.h"
+
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -88,21 +91,34 @@ struct Builder {
     return node;
   }
 
+  // The child octant of `key` that holds `p` (StoreCube::key_at's cell rule; beyond the node's cell, the
+  // nearer half on that axis).
+  int octant_of(const NodeKey& key, const glm::dvec3& p) const {
+    const glm::uvec3 first(2 * key.x, 2 * key.y, 2 * key.z);
+    const NodeKey cell = cube.key_at(p, key.level + 1);
+    const glm::uvec3 index(cell.x, cell.y, cell.z);
+    int octant = 0;
+    for (int a = 0; a < 3; ++a) octant |= int(std::clamp(index[a], first[a], first[a] + 1) - first[a]) << a;
+    return octant;
+  }
+
   // The store's octant rule (NodeRecord::octant_count): a splat belongs to the child octant its centre
   // lies in (StoreCube::key_at's cell rule, the one the samples were split by; a centre beyond the
   // node's cell counts in the nearer half on that axis). In an inner node, a splat whose octant has no
   // child goes to the existing child whose cell is nearest to its centre (ties: the lowest octant), so
   // that a node whose children are all drawn draws nothing. Then a stable sort by octant.
-  void group_by_octant(NodeOutput& node) const {
+  // The runtime draws an inner node one octant at a time (the octants whose child is not drawn), so each
+  // octant's splats must cover, on their own, the node's samples in that child's cell: a splat centred
+  // across the cell's face often covers samples beside it, which then showed as holes in a mixed cut
+  // (patch-30.off's root: 21% of its samples covered only by another octant's splats). For an inner node
+  // the samples it was fitted to are given, and a splat of another octant that covers some of an octant's
+  // otherwise uncovered samples is added to that octant too (a copy in its range).
+  void group_by_octant(NodeOutput& node, const PointSet* samples = nullptr) const {
     const NodeKey& key = node.key;
-    const glm::uvec3 first(2 * key.x, 2 * key.y, 2 * key.z);
     node.octants.resize(node.splats.size());
     for (std::size_t i = 0; i < node.splats.size(); ++i) {
       const glm::dvec3& c = node.splats[i].center;
-      const NodeKey cell = cube.key_at(c, key.level + 1);
-      const glm::uvec3 index(cell.x, cell.y, cell.z);
-      int octant = 0;
-      for (int a = 0; a < 3; ++a) octant |= int(std::clamp(index[a], first[a], first[a] + 1) - first[a]) << a;
+      int octant = octant_of(key, c);
       if (node.child_mask && !(node.child_mask >> octant & 1)) {
         double nearest = std::numeric_limits<double>::infinity();
         for (int o = 0; o < 8; ++o) {
@@ -115,6 +131,7 @@ struct Builder {
       }
       node.octants[i] = std::uint8_t(octant);
     }
+    if (samples && node.child_mask) complete_octant_covers(node, *samples);
     std::vector<std::size_t> order(node.splats.size());
     std::iota(order.begin(), order.end(), std::size_t(0));
     std::stable_sort(order.begin(), order.end(),
@@ -125,6 +142,56 @@ struct Builder {
       splats[i] = node.splats[order[i]], octants[i] = node.octants[order[i]];
     node.splats = std::move(splats);
     node.octants = std::move(octants);
+  }
+
+  // See group_by_octant: copies splats into the octants whose samples they alone cover. A sample counts
+  // as covered as the cover counts it (within the node's tolerance of the plane, inside the clipped
+  // ellipse); its octant is the child cell it lies in (the split's rule). Splats are tried in order, each
+  // copied into every octant where it covers a sample no splat of that octant covers yet.
+  void complete_octant_covers(NodeOutput& node, const PointSet& samples) const {
+    const NodeKey& key = node.key;
+    const double tol = double(node.geometric_error) * (1.0 + 1e-6);
+    const std::size_t original = node.splats.size();
+    std::vector<std::uint8_t> sample_octant(samples.size());
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      sample_octant[i] = std::uint8_t(this->octant_of(key, samples.positions[i]));
+    // covered[i]: sample i is covered by a splat of its own octant.
+    std::vector<std::uint8_t> covered(samples.size(), 0);
+    const KdTree tree(samples.positions);
+    std::vector<Neighbor> near;
+    auto covers = [&](const Splat& sp, const SplatParams& frame, std::uint32_t i) {
+      const glm::dvec3& p = samples.positions[i];
+      return std::abs(glm::dot(sp.plane_normal(), p - sp.center)) <= tol && frame.covers(frame(p));
+    };
+    auto reach = [](const Splat& sp) { return std::max(sp.radius_u(), sp.radius_v()) * (1.0 + 1e-9); };
+    for (std::size_t k = 0; k < original; ++k) {
+      const Splat& sp = node.splats[k];
+      const SplatParams frame(sp);
+      tree.radius(sp.center, reach(sp), near, false);
+      for (const Neighbor& nb : near)
+        if (!covered[nb.index] && sample_octant[nb.index] == node.octants[k] && covers(sp, frame, nb.index))
+          covered[nb.index] = 1;
+    }
+    for (std::size_t k = 0; k < original; ++k) {
+      const Splat sp = node.splats[k];  // a copy: the vector grows below
+      const SplatParams frame(sp);
+      tree.radius(sp.center, reach(sp), near, false);
+      std::uint8_t needed = 0;
+      for (const Neighbor& nb : near) {
+        const int o = sample_octant[nb.index];
+        if (!covered[nb.index] && o != node.octants[k] && (node.child_mask >> o & 1) && covers(sp, frame, nb.index))
+          needed = std::uint8_t(needed | (1u << o));
+      }
+      if (!needed) continue;
+      for (const Neighbor& nb : near)
+        if (!covered[nb.index] && (needed >> sample_octant[nb.index] & 1) && covers(sp, frame, nb.index))
+          covered[nb.index] = 1;
+      for (int o = 0; o < 8; ++o)
+        if (needed >> o & 1) {
+          node.splats.push_back(sp);
+          node.octants.push_back(std::uint8_t(o));
+        }
+    }
   }
 
   // Returns the representatives of the node and its tolerance (for its parent). `first`: where the
@@ -222,8 +289,9 @@ struct Builder {
     const double natural = std::max(params.level_growth * child_natural, params.lod_tolerance * spacing);
     NodeOutput node = fit_inner(key, reps, std::max(natural, child_tolerance), spacing, size, child_splats);
     node.child_mask = mask;
-    group_by_octant(node);
-    SubtreeRoot root{std::move(reps), node.geometric_error, node.splats.size(), natural};
+    const std::size_t fitted = node.splats.size();  // the parent's budget counts splats, not their copies
+    group_by_octant(node, &reps);
+    SubtreeRoot root{std::move(reps), node.geometric_error, fitted, natural};
     out.push_back(std::move(node));
     return root;
   }

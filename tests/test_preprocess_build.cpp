@@ -378,7 +378,7 @@ TEST(Build, InnerNodeSplatsGoToTheNearestExistingChild) {
   params.leaf_max = 5000;
   params.reduction = 0.0;
   const SubtreeOutput tree = build_subtree(cube, NodeKey{}, samples, params);
-  std::size_t inner = 0, reassigned = 0, wrong = 0;
+  std::size_t inner = 0, reassigned = 0, wrong = 0, copied = 0;
   for (const NodeOutput& n : tree.nodes) {
     ASSERT_EQ(n.octants.size(), n.splats.size());
     EXPECT_TRUE(std::is_sorted(n.octants.begin(), n.octants.end())) << n.key.name();
@@ -404,10 +404,24 @@ TEST(Build, InnerNodeSplatsGoToTheNearestExistingChild) {
           if (d2 < best) best = d2, expected = o;
         }
       }
-      wrong += n.octants[i] != expected;
+      // A splat may also be copied into other octants whose samples only it covers (group_by_octant):
+      // one of its occurrences is in the expected octant, each in a different octant with a child.
+      int home = 0, copies = 0;
+      std::uint8_t seen = 0;
+      for (std::size_t j = 0; j < n.splats.size(); ++j) {
+        const Splat& o = n.splats[j];
+        if (o.center != c || o.axis_u != n.splats[i].axis_u || o.axis_v != n.splats[i].axis_v) continue;
+        home += n.octants[j] == expected;
+        copies += n.octants[j] != expected;
+        wrong += (seen >> n.octants[j] & 1) || !(n.child_mask >> n.octants[j] & 1);
+        seen = std::uint8_t(seen | (1u << n.octants[j]));
+      }
+      wrong += home != 1;
+      copied += copies > 0;
     }
   }
-  std::cout << inner << " splats in inner nodes, " << reassigned << " of them centred in an octant without a child\n";
+  std::cout << inner << " splats in inner nodes, " << reassigned << " of them centred in an octant without a child, "
+            << copied << " with copies in other octants\n";
   EXPECT_GT(reassigned, 0u) << "the fixture no longer exercises the rule";
   EXPECT_EQ(wrong, 0u);
 }

@@ -29,6 +29,7 @@
 #include <map>
 #include <memory>
 #include <numbers>
+#include <stdexcept>
 #include <set>
 
 namespace ps {
@@ -37,6 +38,16 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string tmp(const std::string& name) { return test::scratch("preprocess_" + name); }
+
+/// `count` area-weighted samples (with normals) of libcgal-demo's data/meshes/NAME.off.
+PointSet cgal_mesh_samples(const std::string& name, std::uint64_t count) {
+  const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/" + name + ".off";
+  if (!fs::exists(mesh)) throw std::runtime_error(mesh + " is missing: run tools/fetch-data.sh");
+  MeshSampling sampling;
+  sampling.samples = count;
+  auto source = open_point_source(mesh, sampling);
+  return read_all(*source);
+}
 
 using test::write_xyz;
 
@@ -228,12 +239,7 @@ TEST(Build, LevelsShrinkWhereCreasesBoundFlatFaces) {
   PointSet city;
   ProceduralSampler(ProceduralSurface::city, 3).sample(0, 300000, city);
   expect_levels_shrink("city", city);
-  const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/fandisk.off";
-  ASSERT_TRUE(fs::exists(mesh)) << mesh << " is missing: run tools/fetch-data.sh";
-  MeshSampling sampling;
-  sampling.samples = 300000;
-  auto source = open_point_source(mesh, sampling);
-  expect_levels_shrink("fandisk", read_all(*source));
+  expect_levels_shrink("fandisk", cgal_mesh_samples("fandisk", 300000));
 }
 
 // An open box corner (libcgal-demo's patch-30.off: faces meeting at creases, open edges all round). Its
@@ -246,12 +252,7 @@ TEST(Build, LevelsShrinkWhereCreasesBoundFlatFaces) {
 // 1.4% of their area beyond, and level 1 holds half of level 2's splats: flat faces that creases bound,
 // as LevelsShrinkWhereCreasesBoundFlatFaces; neither changed, so neither is asserted here.)
 TEST(Build, LevelsOfAnOpenBoxCornerKeepToItsEdges) {
-  const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/patch-30.off";
-  ASSERT_TRUE(fs::exists(mesh)) << mesh << " is missing: run tools/fetch-data.sh";
-  MeshSampling sampling;
-  sampling.samples = 100000;
-  auto source = open_point_source(mesh, sampling);
-  const PointSet samples = read_all(*source);
+  const PointSet samples = cgal_mesh_samples("patch-30", 100000);
   const std::string input = tmp("patch30.xyz");
   write_xyz(input, samples);
   BuildOptions o;
@@ -546,12 +547,7 @@ TEST(Build, NormalsEstimatedOutOfCoreOnFandisk) {
   // fandisk samples stripped of their normals; the truth is the sampled (crease-aware) mesh normal of the
   // sample nearest each splat centre, and splats near a sharp edge (true normals within the splat's reach
   // differing by more than 30 degrees) are excepted.
-  const std::string mesh = std::string(PHONGSPLAT_DATA_DIR) + "/cgal/data/meshes/fandisk.off";
-  ASSERT_TRUE(fs::exists(mesh)) << mesh << " is missing: run tools/fetch-data.sh";
-  MeshSampling sampling;
-  sampling.samples = 80000;
-  auto source = open_point_source(mesh, sampling);
-  const PointSet truth = read_all(*source);
+  const PointSet truth = cgal_mesh_samples("fandisk", 80000);
   const std::string input = tmp("fandisk_positions.xyz");
   {
     std::ofstream f(input);

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -80,6 +81,27 @@ TEST(RenderCommand, DepthNormalsAndCameraFile) {
   EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/x.png --camera " + tmp + "/bad_camera.json", &err), 1);
   EXPECT_NE(err.find("bad_camera.json"), std::string::npos);
   EXPECT_NE(err.find("eye"), std::string::npos);
+}
+
+// An OFF file without faces is a point set: rendered as one, fitted on the fly; `--mode mesh` has nothing
+// to draw there and says so (it wrote a blank picture, exit 0).
+TEST(RenderCommand, FacelessOffIsAPointSetAndNoMesh) {
+  const std::string tmp = std::filesystem::path(test::scratch("x")).parent_path().string();
+  const std::string off = tmp + "/faceless.off";
+  {
+    std::ofstream f(off);
+    f << "OFF\n400 0 0\n";
+    for (int i = 0; i < 20; ++i)
+      for (int j = 0; j < 20; ++j) f << i * 0.05 << " " << j * 0.05 << " " << 0.1 * std::sin(i * 0.3) << "\n";
+  }
+  ASSERT_EQ(run("render " + off + " --quiet --size 120x90 --view 0,60 -o " + tmp + "/faceless.png"), 0);
+  EXPECT_GT(foreground(render::read_png(tmp + "/faceless.png")), 500u);
+  std::string err;
+  fs::remove(tmp + "/faceless_mesh.png");
+  EXPECT_EQ(run("render " + off + " --quiet --mode mesh -o " + tmp + "/faceless_mesh.png", &err), 1);
+  EXPECT_NE(err.find("faceless.off"), std::string::npos) << err;
+  EXPECT_NE(err.find("no faces"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(tmp + "/faceless_mesh.png"));
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "app/scene.h"
 
 #include "app/fit_pipeline.h"
+#include "io/input_error.h"
 #include "io/mesh.h"
 #include "io/splat_ply.h"
 
@@ -19,6 +20,8 @@ Scene load_scene(const std::string& input, const RenderOptions& options) {
   Scene scene;
   if (options.mesh_mode) {
     Mesh mesh = read_mesh(input);
+    if (mesh.triangles.empty())  // a point set in a mesh format (an OFF or OBJ without faces)
+      throw InputError(input, "no faces to draw with --mode mesh (a point set: render it without --mode mesh)");
     compute_corner_normals(mesh, 45.0);
     scene.bounds = bounds_of(mesh.vertices);
     scene.mesh_renderer = std::make_unique<render::MeshRenderer>();

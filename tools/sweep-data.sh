@@ -33,7 +33,7 @@ while IFS= read -r -d '' f; do
   fi
   err=${err:0:200}
   splats=$(grep -o '"splats":[0-9]*' "$out/$name.build.json" | head -n1 | cut -d: -f2)
-  secs=$(echo "$t1 - $t0" | bc)
+  secs=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }')  # awk is in every Debian; bc is not
   total=$((total + 1))
   [[ $rb == 0 && $rv == 0 && $rr == 0 ]] || failed=$((failed + 1))
   printf "%s\t%s\t%s\t%s\t%.1f\t%s\t%s\n" "$f" "$rb" "$rv" "$rr" "$secs" "${splats:-}" "$err" >> "$tsv"

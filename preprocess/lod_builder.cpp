@@ -153,42 +153,40 @@ struct Builder {
     const double tol = double(node.geometric_error) * (1.0 + 1e-6);
     const std::size_t original = node.splats.size();
     std::vector<std::uint8_t> sample_octant(samples.size());
-    for (std::size_t i = 0; i < samples.size(); ++i)
-      sample_octant[i] = std::uint8_t(this->octant_of(key, samples.positions[i]));
-    // covered[i]: sample i is covered by a splat of its own octant.
-    std::vector<std::uint8_t> covered(samples.size(), 0);
+    for (std::size_t i = 0; i < samples.size(); ++i) sample_octant[i] = std::uint8_t(octant_of(key, samples.positions[i]));
+    // One search per splat: the samples it covers, splat k's at hits[first[k], first[k + 1]). covered[i]:
+    // sample i is covered by a splat of its own octant.
     const KdTree tree(samples.positions);
     std::vector<Neighbor> near;
-    auto covers = [&](const Splat& sp, const SplatParams& frame, std::uint32_t i) {
-      const glm::dvec3& p = samples.positions[i];
-      return std::abs(glm::dot(sp.plane_normal(), p - sp.center)) <= tol && frame.covers(frame(p));
-    };
-    auto reach = [](const Splat& sp) { return std::max(sp.radius_u(), sp.radius_v()) * (1.0 + 1e-9); };
+    std::vector<std::uint32_t> hits;
+    std::vector<std::size_t> first(original + 1, 0);
+    std::vector<std::uint8_t> covered(samples.size(), 0);
     for (std::size_t k = 0; k < original; ++k) {
       const Splat& sp = node.splats[k];
       const SplatParams frame(sp);
-      tree.radius(sp.center, reach(sp), near, false);
-      for (const Neighbor& nb : near)
-        if (!covered[nb.index] && sample_octant[nb.index] == node.octants[k] && covers(sp, frame, nb.index))
-          covered[nb.index] = 1;
+      const glm::dvec3 np = sp.plane_normal();
+      tree.radius(sp.center, std::max(sp.radius_u(), sp.radius_v()) * (1.0 + 1e-9), near, false);
+      for (const Neighbor& nb : near) {
+        const glm::dvec3& p = samples.positions[nb.index];
+        if (!(std::abs(glm::dot(np, p - sp.center)) <= tol && frame.covers(frame(p)))) continue;
+        hits.push_back(nb.index);
+        if (sample_octant[nb.index] == node.octants[k]) covered[nb.index] = 1;
+      }
+      first[k + 1] = hits.size();
     }
     for (std::size_t k = 0; k < original; ++k) {
-      const Splat sp = node.splats[k];  // a copy: the vector grows below
-      const SplatParams frame(sp);
-      tree.radius(sp.center, reach(sp), near, false);
       std::uint8_t needed = 0;
-      for (const Neighbor& nb : near) {
-        const int o = sample_octant[nb.index];
-        if (!covered[nb.index] && o != node.octants[k] && (node.child_mask >> o & 1) && covers(sp, frame, nb.index))
-          needed = std::uint8_t(needed | (1u << o));
+      for (std::size_t h = first[k]; h < first[k + 1]; ++h) {
+        const int o = sample_octant[hits[h]];
+        if (!covered[hits[h]] && o != node.octants[k] && (node.child_mask >> o & 1)) needed = std::uint8_t(needed | (1u << o));
       }
       if (!needed) continue;
-      for (const Neighbor& nb : near)
-        if (!covered[nb.index] && (needed >> sample_octant[nb.index] & 1) && covers(sp, frame, nb.index))
-          covered[nb.index] = 1;
+      for (std::size_t h = first[k]; h < first[k + 1]; ++h)
+        if (needed >> sample_octant[hits[h]] & 1) covered[hits[h]] = 1;
+      const Splat copy = node.splats[k];  // the vector grows below
       for (int o = 0; o < 8; ++o)
         if (needed >> o & 1) {
-          node.splats.push_back(sp);
+          node.splats.push_back(copy);
           node.octants.push_back(std::uint8_t(o));
         }
     }

@@ -360,8 +360,11 @@ namespace {
 
 TEST(BuildCommand, NodeFacesAreNotEdgesOfTheData) {
   // A flat 30 x 30 square, jittered grid of step 0.1 with exact normals, built in many chunks and leaves:
-  // a leaf's cover sees the samples around its own (the rest of its chunk, the chunk's halo), so only
-  // splats at the square's outer rim may carry (boundary) clip lines, none at the faces between nodes.
+  // a leaf's cover sees the samples around its own (the rest of its chunk, the chunk's halo), so no clip
+  // line cuts a splat anywhere inside its chunk's cell (node faces there are no edges of the data) except
+  // at the square's outer rim. Past the chunk's cell and halo its builder has seen nothing, and a line may
+  // stand there (the neighbouring chunk's own splats cover what lies beyond). Judged by the samples: every
+  // one inside the chunk's cell that projects into a splat's ellipse must be kept by its clip lines.
   PointSet s;
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> jitter(-0.03, 0.03);
@@ -375,21 +378,43 @@ TEST(BuildCommand, NodeFacesAreNotEdgesOfTheData) {
   ASSERT_EQ(run("build " + xyz + " -o " + store + " --memory 16M --epsilon 0.01 --quiet --force"), 0);
   const Store st(store);
   ASSERT_GT(st.meta()["counts"]["chunks"].number(), 4.0);
-  std::size_t leaves = 0, splats = 0, inner_clipped = 0;
+  // A chunk's cell: its shallowest node (payload file c + 1 holds chunk c's nodes).
+  std::map<std::uint32_t, NodeKey> chunk_root;
+  for (const NodeRecord& node : st.nodes())
+    if (node.file > 0) {
+      auto it = chunk_root.find(node.file);
+      if (it == chunk_root.end() || node.key.level < it->second.level) chunk_root[node.file] = node.key;
+    }
+  std::size_t leaves = 0, splats = 0, clipped_inside = 0, clipped = 0;
   for (const NodeRecord& node : st.nodes()) {
     if (!node.is_leaf()) continue;
     ++leaves;
+    ASSERT_TRUE(chunk_root.count(node.file)) << node.key.name();
+    Bounds cell = st.cube().box(chunk_root[node.file]);
+    cell.min.z = -1.0, cell.max.z = 1.0;  // the square's plane, whatever the cube's z extent
     for (const Splat& sp : st.read_splats(node)) {
       ++splats;
       const glm::dvec3 c = sp.center;
       const double rim = std::max(sp.radius_u(), sp.radius_v()) + 0.3;
-      const bool at_rim = c.x < rim || c.y < rim || c.x > 29.9 - rim || c.y > 29.9 - rim;
-      inner_clipped += !at_rim && sp.clip_count() > 0;
+      if (c.x < rim || c.y < rim || c.x > 29.9 - rim || c.y > 29.9 - rim || sp.clip_count() == 0) continue;
+      ++clipped;
+      bool cut_inside = false;
+      const glm::dvec3 au(sp.axis_u), av(sp.axis_v);
+      for (const glm::dvec3& p : s.positions) {
+        if (!cell.contains(p)) continue;
+        const double u = glm::dot(p - c, au) / glm::dot(au, au), v = glm::dot(p - c, av) / glm::dot(av, av);
+        if (u * u + v * v <= 1.0 && !sp.kept_by_clips(u, v)) {
+          cut_inside = true;
+          break;
+        }
+      }
+      clipped_inside += cut_inside;
     }
   }
-  std::cout << leaves << " leaves, " << splats << " splats, " << inner_clipped << " clip-lined away from the rim\n";
+  std::cout << leaves << " leaves, " << splats << " splats, " << clipped << " clip-lined away from the rim, "
+            << clipped_inside << " of them cut inside their chunk's cell\n";
   EXPECT_GT(leaves, 8u);
-  EXPECT_LE(double(inner_clipped), 0.002 * double(splats));
+  EXPECT_EQ(clipped_inside, 0u);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Covering whole point sets with splats: every sample within epsilon, creases clipped, determinism.
 #include "geom/analytic_surfaces.h"
+#include "geom/kdtree.h"
 #include "geom/random.h"
 #include "splat/clip_lines.h"
 #include "splat/cover.h"
@@ -126,6 +127,55 @@ TEST(Cover, SplatsAtTheEdgeOfTheDataAreClippedThere) {
   // Unclipped, the ellipses spill 19% of their area over the edges (measured with these lines disabled);
   // two lines per splat cannot cut three edges, nor a corner's wedge exactly.
   EXPECT_LT(outside, 0.05);
+}
+
+// A set whose surface goes on past its own samples, in the context, but ends there inside the reach of its
+// splats (a side face running on past its node's cell up to a crease, a chunk's surface past its halo):
+// the boundary lines stand past the context's samples, where the data ends, not past the set's own (that
+// would cut into surface the context shows) and not nowhere (which let the splats hang over the end).
+TEST(Cover, LinesStandWhereTheContextsSamplesEnd) {
+  const PointSet square = flat_square(6);
+  constexpr double kBand = 0.03;
+  PointSet own;  // x <= 0; the context adds the band 0 < x <= kBand and nothing beyond
+  std::vector<glm::dvec3> around;
+  for (std::size_t i = 0; i < square.size(); ++i) {
+    const glm::dvec3& p = square.positions[i];
+    if (p.x <= 0.0) own.positions.push_back(p), own.normals.push_back(square.normals[i]);
+  }
+  around = own.positions;
+  for (const glm::dvec3& p : square.positions)
+    if (p.x > 0.0 && p.x <= kBand) around.push_back(p);
+  const KdTree tree(around);
+  CoverParams params;
+  params.epsilon = 1e-4;
+  params.max_radius = 0.5;  // splats of a curved surface's size, not the whole half square
+  const Cover c = cover_point_set(own, params, {}, CoverContext{&around, &tree});
+  expect_all_covered(own, c.splats, 1e-4);
+  const double spacing = 2.0 / 100.0;  // 10000 samples over 2 x 2
+  std::size_t cut_the_context = 0;
+  double past = 0.0, total = 0.0, farthest = -1.0;  // kept area beyond the end (as area_outside_square)
+  for (const Splat& s : c.splats) {
+    for (const glm::dvec3& q : kept_points(s)) {
+      total += s.radius_u() * s.radius_v();
+      if (std::abs(q.y) > 0.5) continue;  // not the corners (two lines cannot cut three edges)
+      farthest = std::max(farthest, q.x);
+      if (q.x > kBand + spacing) past += s.radius_u() * s.radius_v();
+    }
+    // Every sample of the band under a splat's ellipse is kept by its lines (the oracle's own ellipse test).
+    for (std::size_t i = own.size(); i < around.size(); ++i) {
+      const glm::dvec3 d = around[i] - s.center;
+      const double u = glm::dot(d, glm::dvec3(s.axis_u)) / glm::dot(glm::dvec3(s.axis_u), glm::dvec3(s.axis_u));
+      const double v = glm::dot(d, glm::dvec3(s.axis_v)) / glm::dot(glm::dvec3(s.axis_v), glm::dvec3(s.axis_v));
+      cut_the_context += u * u + v * v <= 1.0 && !s.kept_by_clips(u, v);
+    }
+  }
+  std::cout << c.splats.size() << " splats, " << c.stats.boundary_clip_lines << " boundary lines; kept area past x = "
+            << kBand + spacing << ": " << 100.0 * past / total << "%, farthest " << farthest << ", band samples cut: " << cut_the_context << "\n";
+  // With a line dropped wherever anything lay beyond it (the rule before): 2.1% past, farthest 0.187;
+  // with the context ignored, lines past the set's own samples: 67 band samples cut.
+  EXPECT_LT(past / total, 0.01);
+  EXPECT_LT(farthest, kBand + 5.0 * spacing);
+  EXPECT_EQ(cut_the_context, 0u);
 }
 
 TEST(Cover, CubeCreasesAreClippedAndNothingPokesPastAnEdge) {

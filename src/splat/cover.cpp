@@ -285,8 +285,9 @@ class CoverBuilder {
   // the line that cuts off the largest empty part of the footprint, kept when it removes at least kMinCut
   // of what the ellipse keeps. The line is the support line of the samples under the footprint (the
   // cluster's and every other one mark_covered may count, within a radius of the plane), moved out by
-  // the margin, so coverage and the gap-closing overlap are unchanged; and it must have nothing beyond it
-  // out to 1.5 radii either, or the surface goes on there and the gap is only between samples.
+  // the margin, so coverage and the gap-closing overlap are unchanged; and past every sample around it in
+  // the slab out to 1.5 radii too (where they reach the rim, the surface goes on and the gap is only
+  // between samples: no line).
   int add_boundary_clips(Splat& s, double margin) {
     constexpr int kDirections = 64;  // 5.6 degrees apart: a straight edge is cut within 2.8 degrees
     constexpr double kMinCut = 0.05;
@@ -386,8 +387,18 @@ class CoverBuilder {
       for (int k = 0; k < kDirections; ++k) {
         if (inside[k] < -1.0) continue;  // nothing under the footprint (cannot happen for a fitted cluster)
         const glm::dvec2 d = dirs[std::size_t(k)];
-        const double c = inside[k] + margin_in_uv(d);
-        if (c >= 1.0 || around[k] > c) continue;
+        // A margin past everything under the footprint, and past everything around it in the slab (the
+        // context's too): where the surface goes on, that is beyond the rim (no line). Where the samples
+        // end inside the ellipse, the line stands past them, even when they are the context's beyond the
+        // set's own: a splat stands only for surface its builder has seen. Samples it need not cover get
+        // a quarter margin (their own splats close the gaps there; with a whole one the 2M terrain's level
+        // 1 kept 0.275% of its area beyond error + gap, with a quarter 0.197%, before 0.214%). (A line with anything beyond it used to be dropped instead: a side
+        // face's splats in a cell that ends just below a crease poked over it by most of a radius, and a
+        // chunk's coarse splats reached far past its halo, where its builder cannot know whether the
+        // surface goes on; the neighbour's own splats cover what lies there.)
+        const double m = margin_in_uv(d);
+        const double c = std::max(inside[k] + m, around[k] + 0.25 * m);
+        if (c >= 1.0) continue;
         const ClipLine line{float(-d.x), float(-d.y), float(c)};
         std::size_t cut = 0;
         for (const glm::dvec2& uv : probe_) cut += !line.keeps(uv.x, uv.y);
@@ -400,8 +411,9 @@ class CoverBuilder {
     support_along(uv_around_, dirs, around);
     std::size_t best_cut = 0;
     ClipLine best_line;
-    // The context's samples only remove candidate lines (more samples: `around` can only grow), so where
-    // the set's own leave no line that cuts enough, none is added and the (wide) context search is skipped:
+    // The context's samples only move candidate lines out (more samples: `around` can only grow, each line
+    // cuts less), so where the set's own leave no line that cuts enough, none is added and the (wide)
+    // context search is skipped:
     // 80% of these splats on the generated city and terrain, the same clip lines. (With one search,
     // `around` holds the context's already: the same lines.)
     if (best_cut_line(best_cut, best_line) < 0 || double(best_cut) < kMinCut * double(probe_.size())) return added;

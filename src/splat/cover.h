@@ -108,9 +108,10 @@ class CoverIndex {
 /// they do (their sign-aligned mean normal within the crease angle of its own), and the disk is not
 /// truncated by a boundary. The disk's samples
 /// get one splat (fit_splat), clipped where samples across a crease edge show the other side's plane, and
-/// with the clip lines left free, where the ellipse reaches over a boundary of the data (no sample within
-/// epsilon of its plane beyond the line, which sits a margin outside the last ones; `context` samples
-/// count as data there too).
+/// with the clip lines left free, where the ellipse reaches over a boundary of the data (the line sits a
+/// margin outside the last samples near its plane, the set's own and the `context`'s: where those run on
+/// to the rim there is no line, and where the context's end, at a crease just past the set or at the edge
+/// of what the context holds, the line stands there).
 /// Splats may overlap (the samples of neighbouring clusters are shared, as in the paper).
 /// `points.normals` may be empty (flat splats, no creases) or hold zero (unknown) normals; colours are
 /// averaged per cluster when present. Deterministic. `progress(done, total)` is called now and then.

@@ -170,7 +170,8 @@ TEST(Cover, LinesStandWhereTheContextsSamplesEnd) {
     }
   }
   std::cout << c.splats.size() << " splats, " << c.stats.boundary_clip_lines << " boundary lines; kept area past x = "
-            << kBand + spacing << ": " << 100.0 * past / total << "%, farthest " << farthest << ", band samples cut: " << cut_the_context << "\n";
+            << kBand + spacing << ": " << 100.0 * past / total << "%, farthest " << farthest
+            << ", band samples cut: " << cut_the_context << "\n";
   // With a line dropped wherever anything lay beyond it (the rule before): 2.1% past, farthest 0.187;
   // with the context ignored, lines past the set's own samples: 67 band samples cut.
   EXPECT_LT(past / total, 0.01);

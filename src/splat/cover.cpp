@@ -392,10 +392,11 @@ class CoverBuilder {
         // end inside the ellipse, the line stands past them, even when they are the context's beyond the
         // set's own: a splat stands only for surface its builder has seen. Samples it need not cover get
         // a quarter margin (their own splats close the gaps there; with a whole one the 2M terrain's level
-        // 1 kept 0.275% of its area beyond error + gap, with a quarter 0.197%, before 0.214%). (A line with anything beyond it used to be dropped instead: a side
-        // face's splats in a cell that ends just below a crease poked over it by most of a radius, and a
-        // chunk's coarse splats reached far past its halo, where its builder cannot know whether the
-        // surface goes on; the neighbour's own splats cover what lies there.)
+        // 1 kept 0.275% of its area beyond error + gap, with a quarter 0.197%, before 0.214%).
+        // (A line with anything beyond it used to be dropped instead: a side face's splats in a cell that
+        // ends just below a crease poked over it by most of a radius, and a chunk's coarse splats reached
+        // far past its halo, where its builder cannot know whether the surface goes on; the neighbour's
+        // own splats cover what lies there.)
         const double m = margin_in_uv(d);
         const double c = std::max(inside[k] + m, around[k] + 0.25 * m);
         if (c >= 1.0) continue;

@@ -9,6 +9,7 @@
 #include "io/store_reader.h"
 
 #include "las_fixture.h"
+#include "splat_oracle.h"
 #include "test_tmp.h"
 #include "xyz_fixture.h"
 
@@ -17,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -398,17 +400,10 @@ TEST(BuildCommand, NodeFacesAreNotEdgesOfTheData) {
       const double rim = std::max(sp.radius_u(), sp.radius_v()) + 0.3;
       if (c.x < rim || c.y < rim || c.x > 29.9 - rim || c.y > 29.9 - rim || sp.clip_count() == 0) continue;
       ++clipped;
-      bool cut_inside = false;
-      const glm::dvec3 au(sp.axis_u), av(sp.axis_v);
-      for (const glm::dvec3& p : s.positions) {
-        if (!cell.contains(p)) continue;
-        const double u = glm::dot(p - c, au) / glm::dot(au, au), v = glm::dot(p - c, av) / glm::dot(av, av);
-        if (u * u + v * v <= 1.0 && !sp.kept_by_clips(u, v)) {
-          cut_inside = true;
-          break;
-        }
-      }
-      clipped_inside += cut_inside;
+      clipped_inside += std::any_of(s.positions.begin(), s.positions.end(), [&](const glm::dvec3& p) {
+        const test::OracleFootprint f = test::oracle_footprint(sp, p);  // splat_oracle.h
+        return cell.contains(p) && f.valid && f.level <= 1.0 && f.clipped;
+      });
     }
   }
   std::cout << leaves << " leaves, " << splats << " splats, " << clipped << " clip-lined away from the rim, "

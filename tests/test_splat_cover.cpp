@@ -161,12 +161,10 @@ TEST(Cover, LinesStandWhereTheContextsSamplesEnd) {
       farthest = std::max(farthest, q.x);
       if (q.x > kBand + spacing) past += s.radius_u() * s.radius_v();
     }
-    // Every sample of the band under a splat's ellipse is kept by its lines (the oracle's own ellipse test).
+    // Every sample of the band under a splat's ellipse is kept by its lines (judged by splat_oracle.h).
     for (std::size_t i = own.size(); i < around.size(); ++i) {
-      const glm::dvec3 d = around[i] - s.center;
-      const double u = glm::dot(d, glm::dvec3(s.axis_u)) / glm::dot(glm::dvec3(s.axis_u), glm::dvec3(s.axis_u));
-      const double v = glm::dot(d, glm::dvec3(s.axis_v)) / glm::dot(glm::dvec3(s.axis_v), glm::dvec3(s.axis_v));
-      cut_the_context += u * u + v * v <= 1.0 && !s.kept_by_clips(u, v);
+      const test::OracleFootprint f = test::oracle_footprint(s, around[i]);
+      cut_the_context += f.valid && f.level <= 1.0 && f.clipped;
     }
   }
   std::cout << c.splats.size() << " splats, " << c.stats.boundary_clip_lines << " boundary lines; kept area past x = "

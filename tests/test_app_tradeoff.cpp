@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -164,6 +166,92 @@ TEST(Tradeoff, StoreSweepOfSseAndBudget) {
                               "tradeoff_sse")
                 .status,
             2);
+}
+
+// A UV sphere of radius r about c as an OFF mesh (rings x segments quads, split into triangles).
+void write_sphere_off(const std::string& path, double r, const glm::dvec3& c) {
+  constexpr int rings = 24, segments = 48;
+  std::ofstream off(path);
+  off.precision(17);
+  off << "OFF\n" << (rings - 1) * segments + 2 << " " << 2 * segments * (rings - 1) << " 0\n";
+  off << c.x << " " << c.y << " " << c.z + r << "\n";
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double t = M_PI * i / rings, p = 2.0 * M_PI * j / segments;
+      off << c.x + r * std::sin(t) * std::cos(p) << " " << c.y + r * std::sin(t) * std::sin(p) << " "
+          << c.z + r * std::cos(t) << "\n";
+    }
+  off << c.x << " " << c.y << " " << c.z - r << "\n";
+  auto at = [](int ring, int seg) { return 1 + (ring - 1) * segments + (seg % segments); };
+  const int south = (rings - 1) * segments + 1;
+  for (int j = 0; j < segments; ++j) off << "3 0 " << at(1, j) << " " << at(1, j + 1) << "\n";
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j)
+      off << "3 " << at(i, j) << " " << at(i + 1, j) << " " << at(i + 1, j + 1) << "\n3 " << at(i, j) << " "
+          << at(i + 1, j + 1) << " " << at(i, j + 1) << "\n";
+  for (int j = 0; j < segments; ++j) off << "3 " << south << " " << at(rings - 1, j + 1) << " " << at(rings - 1, j) << "\n";
+}
+
+TEST(Tradeoff, StoreAgainstTheMeshItWasBuiltFrom) {
+  // A store built from a sphere mesh, measured against that mesh (ground truth), against the same sphere
+  // shrunk to 0.8 of its radius (the silhouettes then differ by the annulus, 1 - 0.8^2 of the store's
+  // disc: 0.36 / 0.64 = 0.56 of the reference's pixels in a parallel projection, a few percent more in
+  // perspective; the store's own reference would show none), and against one far away.
+  const std::string dir = test::scratch_for_test("store_mesh");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write_sphere_off(dir + "/sphere.off", 1.0, glm::dvec3(3.0, -2.0, 5.0));
+  write_sphere_off(dir + "/smaller.off", 0.8, glm::dvec3(3.0, -2.0, 5.0));
+  write_sphere_off(dir + "/elsewhere.off", 1.0, glm::dvec3(30.0, -2.0, 5.0));
+  const std::string bin = std::string(PHONGSPLAT_BINARY);
+  const std::string store = dir + "/sphere.store";
+  const auto b = test::run_command(bin + " build " + dir + "/sphere.off --samples 40000 -o " + store + " --quiet", "build");
+  ASSERT_EQ(b.status, 0) << b.err;
+  auto sweep = [&](const std::string& reference, const std::string& extra, const std::string& tag) {
+    return test::run_command(bin + " tradeoff " + store + " -o " + dir + "/" + tag + " --reference-input " + reference +
+                                 " --views 2 --size 160x160 --sse 1 --modes phong --repeat 1 --quiet " + extra,
+                             tag);
+  };
+  auto overall = [&](const std::string& tag) {
+    const auto csv = test::read_csv(dir + "/" + tag + "/results.csv");
+    std::map<std::string, double> row;
+    for (std::size_t i = 0; i < csv.at("mode").size(); ++i)
+      if (csv.at("view")[i] == "all")
+        for (const char* k : {"psnr_db", "silhouette_fraction", "median_normal_deg"}) row[k] = std::stod(csv.at(k)[i]);
+    return row;
+  };
+  auto report = [&](const std::string& tag) {
+    std::ifstream in(dir + "/" + tag + "/report.md");
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const auto same = sweep(dir + "/sphere.off", "", "same");
+  ASSERT_EQ(same.status, 0) << same.err;
+  EXPECT_NE(report("same").find("reference: mesh " + dir + "/sphere.off"), std::string::npos);
+  const auto s = overall("same");
+  EXPECT_TRUE(std::isfinite(s.at("psnr_db"))) << "a store is not its mesh: the error is not zero";
+  EXPECT_GT(s.at("psnr_db"), 25.0);
+  EXPECT_LT(s.at("silhouette_fraction"), 0.05);
+  EXPECT_LT(s.at("median_normal_deg"), 3.0);
+
+  const auto smaller = sweep(dir + "/smaller.off", "", "smaller");
+  ASSERT_EQ(smaller.status, 0) << smaller.err;
+  EXPECT_NEAR(overall("smaller").at("silhouette_fraction"), 1.0 / 0.64 - 1.0, 0.08)
+      << "pixels of the store outside the smaller sphere, over the smaller sphere's pixels";
+
+  const auto fit = sweep(dir + "/sphere.off", "--reference finest --samples 40000", "finest");
+  ASSERT_EQ(fit.status, 0) << fit.err;
+  EXPECT_NE(report("finest").find("reference: finest fit of " + dir + "/sphere.off"), std::string::npos);
+  EXPECT_LT(overall("finest").at("silhouette_fraction"), 0.05);
+
+  const auto far = sweep(dir + "/elsewhere.off", "", "elsewhere");
+  EXPECT_EQ(far.status, 1);
+  EXPECT_NE(far.err.find("elsewhere.off: a reference of the store's data"), std::string::npos) << far.err;
+
+  // Options that do not apply to a store, or to a store with a reference from outside it.
+  EXPECT_EQ(sweep(dir + "/sphere.off", "--reference-sse 0.5", "bad1").status, 2);
+  const std::string plain = bin + " tradeoff " + store + " -o " + dir + "/bad --quiet ";
+  EXPECT_EQ(test::run_command(plain + "--epsilons 0.01", "bad2").status, 2);
+  EXPECT_EQ(test::run_command(plain + "--reference finest", "bad3").status, 2);
 }
 
 TEST(Tradeoff, BadOptionsAreUsageErrors) {

@@ -63,7 +63,10 @@ constexpr const char* kHelp =
     "  --quiet                 no progress on stderr\n"
     "STORE (from `phongsplat build`): every mode at every --sse (default 4,2,1,0.5) and splat budget (default\n"
     "none; e.g. 20k,100k,none), each picture the deterministic runtime's converged frame; the reference is the\n"
-    "converged frame at --reference-sse PX (default 0.1), no budget, Phong splats. splats = splats drawn.\n"
+    "converged frame at --reference-sse PX (default 0.1), no budget, Phong splats, or with --reference-input\n"
+    "FILE ground truth: FILE's mesh drawn as a mesh (or with --reference finest, and for a point set, FILE fitted\n"
+    "at a quarter of the store's epsilon), from the same views, in the input's coordinates (it must overlap\n"
+    "the store's bounds). splats = splats drawn.\n"
     "  -h, --help              this text\n";
 
 std::vector<std::string> split(const std::string& text, char sep) {
@@ -204,7 +207,15 @@ int cmd_tradeoff(const Arguments& args) {
     throw UsageError("--modes and --epsilons need at least one entry");
   std::sort(o.epsilons.begin(), o.epsilons.end());
 
-  if (!store && (sse_list || budget_list)) throw UsageError("--sse and --budgets need a STORE");
+  if (!store && (sse_list || budget_list || reference_sse))
+    throw UsageError("--sse, --budgets and --reference-sse need a STORE");
+  if (store && app.get_option("--epsilons")->count())
+    throw UsageError("--epsilons are a fit's settings: a STORE's are --sse and --budgets");
+  if (store && o.reference_input.empty() && app.get_option("--reference")->count())
+    throw UsageError("--reference chooses how --reference-input is drawn: a STORE without it is its own reference "
+                     "(--reference-sse)");
+  if (store && !o.reference_input.empty() && reference_sse)
+    throw UsageError("--reference-sse is the store's own reference: not with --reference-input");
   auto context = render::create_headless_context();
   auto say = [&](const std::string& line) {
     if (!o.quiet) std::fprintf(stderr, "tradeoff: %s\n", line.c_str());

@@ -50,6 +50,43 @@ void record(TradeoffResult& result, TradeoffRow row, const render::RenderTarget&
   result.rows.push_back(row);
 }
 
+ReferencePictures render_reference(const std::string& file, const PointSet* samples, double epsilon,
+                                   const TradeoffOptions& o, const std::vector<render::Camera>& cameras,
+                                   render::RenderTarget& target) {
+  ReferencePictures out;
+  render::RenderSettings settings = o.render.settings;
+  const bool is_mesh = open_point_source(file, o.render.sampling)->info().format.rfind("mesh", 0) == 0;
+  if (is_mesh && o.mesh_reference) {
+    Mesh mesh = read_mesh(file);
+    compute_corner_normals(mesh, o.render.sampling.crease_angle_deg);
+    render::MeshRenderer mesh_renderer;
+    const render::MeshBatch batch(mesh);
+    for (const render::Camera& cam : cameras) {
+      mesh_renderer.render(cam, batch, target, settings);
+      out.views.push_back(read_view(target));
+    }
+    out.mesh = true;
+    out.primitives = batch.triangles();
+    out.bounds = bounds_of(mesh.vertices);
+    return out;
+  }
+  const LoadedSamples loaded = samples ? LoadedSamples{} : load_samples(file, o.render.sampling, 0, true);
+  const PointSet& points = samples ? *samples : loaded.points;
+  CoverParams params;
+  const Cover cover = fit_samples(points, params, epsilon, true);
+  const render::SplatBatch batch(cover.splats);
+  const render::SplatBatch* batches[] = {&batch};
+  render::SplatRenderer splat_renderer;
+  settings.mode = render::ShadingMode::phong;
+  for (const render::Camera& cam : cameras) {
+    splat_renderer.render(cam, batches, target, settings);
+    out.views.push_back(read_view(target));
+  }
+  out.primitives = cover.splats.size();
+  out.bounds = bounds_of(points.positions);
+  return out;
+}
+
 std::string number(double v, int digits) {
   if (!std::isfinite(v)) return v > 0 ? "inf" : "nan";
   char text[64];
@@ -68,7 +105,6 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
   };
   TradeoffResult result;
   const std::string ref_input = o.reference_input.empty() ? input : o.reference_input;
-  const bool is_mesh = open_point_source(ref_input, o.render.sampling)->info().format.rfind("mesh", 0) == 0;
   const LoadedSamples in = load_samples(input, o.render.sampling, 0, o.quiet);
   const PointSet& points = in.points;
   result.samples = points.size();
@@ -86,36 +122,15 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& o,
   render::SplatRenderer splat_renderer;
   render::RenderSettings settings = o.render.settings;
 
-  // The reference: the mesh itself (per-pixel Phong shading of its crease-aware corner normals), or the
-  // samples fitted finer than any setting of the sweep, drawn with Phong splats.
-  std::vector<RenderedView> reference;
-  if (is_mesh && o.mesh_reference) {
-    Mesh mesh = read_mesh(ref_input);
-    compute_corner_normals(mesh, o.render.sampling.crease_angle_deg);
-    render::MeshRenderer mesh_renderer;
-    const render::MeshBatch batch(mesh);
-    for (const render::Camera& cam : cameras) {
-      mesh_renderer.render(cam, batch, target, settings);
-      reference.push_back(read_view(target));
-    }
-    result.reference = "mesh (" + std::to_string(batch.triangles()) + " triangles)";
-  } else {
-    const double smallest = settings_rel.front();
-    const LoadedSamples other = o.reference_input.empty() ? LoadedSamples{} : load_samples(ref_input, o.render.sampling, 0, true);
-    const PointSet& ref_points = o.reference_input.empty() ? points : other.points;
-    CoverParams params;
-    const Cover cover = fit_samples(ref_points, params, smallest * o.reference_factor * result.diagonal, true);
-    const render::SplatBatch batch(cover.splats);
-    const render::SplatBatch* batches[] = {&batch};
-    settings.mode = render::ShadingMode::phong;
-    for (const render::Camera& cam : cameras) {
-      splat_renderer.render(cam, batches, target, settings);
-      reference.push_back(read_view(target));
-    }
-    result.reference = "finest fit (epsilon " + number(smallest * o.reference_factor, 3) + " x diagonal, " +
-                       std::to_string(cover.splats.size()) + " Phong splats" +
-                       (o.reference_input.empty() ? "" : " of " + o.reference_input) + ")";
-  }
+  // The reference: the mesh itself, or the samples fitted finer than any setting of the sweep.
+  const double finest = settings_rel.front() * o.reference_factor;
+  const ReferencePictures ref = render_reference(ref_input, o.reference_input.empty() ? &points : nullptr,
+                                                 finest * result.diagonal, o, cameras, target);
+  const std::vector<RenderedView>& reference = ref.views;
+  result.reference = ref.mesh ? "mesh (" + std::to_string(ref.primitives) + " triangles)"
+                              : "finest fit (epsilon " + number(finest, 3) + " x diagonal, " +
+                                    std::to_string(ref.primitives) + " Phong splats" +
+                                    (o.reference_input.empty() ? "" : " of " + o.reference_input) + ")";
   result.reference_image = reference.front().color;
   say("reference: " + result.reference);
 

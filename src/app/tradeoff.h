@@ -65,7 +65,9 @@ TradeoffResult run_tradeoff(const std::string& input, const TradeoffOptions& opt
 
 /// The same for a store (`phongsplat build`): every mode at every --sse and splat budget (0 = none),
 /// each picture the deterministic runtime's converged frame, timed over `repeat` frames once converged;
-/// the reference is the converged frame at `reference_sse` with no budget, in Phong mode.
+/// the reference is the converged frame at `reference_sse` with no budget, in Phong mode, or with
+/// options.reference_input that file (a mesh: drawn as such unless !mesh_reference; a point set: fitted
+/// at reference_factor times the store's epsilon), which must overlap the store's bounds (InputError).
 TradeoffResult run_store_tradeoff(const std::string& store, const TradeoffOptions& options,
                                   const std::vector<double>& sse, const std::vector<std::uint64_t>& budgets,
                                   double reference_sse, const std::function<void(const std::string&)>& progress);
@@ -80,6 +82,19 @@ double timed_median_ms(int repeat, const std::function<void()>& draw);
 /// heat map, and appends the row.
 void record(TradeoffResult& result, TradeoffRow row, const render::RenderTarget& target,
             const RenderedView& reference, int inset);
+/// What render_reference drew.
+struct ReferencePictures {
+  std::vector<RenderedView> views;  ///< one per camera
+  bool mesh = false;                ///< the mesh's triangles (else a fit's Phong splats)
+  std::size_t primitives = 0;       ///< triangles or splats
+  Bounds bounds;                    ///< of the mesh's vertices or the fitted samples
+};
+/// The reference pictures from `cameras`: `file`'s mesh drawn by the ground-truth renderer (per-pixel
+/// Phong shading of its crease-aware corner normals) when `file` is a mesh and options.mesh_reference;
+/// else `samples` (`file`'s, loaded here when null) fitted within `epsilon` and drawn with Phong splats.
+ReferencePictures render_reference(const std::string& file, const PointSet* samples, double epsilon,
+                                   const TradeoffOptions& options, const std::vector<render::Camera>& cameras,
+                                   render::RenderTarget& target);
 /// `v` with `digits` significant digits ("inf", "nan" where not finite).
 std::string number(double v, int digits = 4);
 }  // namespace tradeoff_detail

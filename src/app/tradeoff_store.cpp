@@ -2,6 +2,7 @@
 // time, each picture the deterministic runtime's converged frame (tradeoff.h).
 #include "app/store_view.h"
 #include "app/tradeoff.h"
+#include "io/input_error.h"
 #include "io/store_reader.h"
 #include "render/stream_renderer.h"
 #include "stream/hierarchy.h"
@@ -32,6 +33,13 @@ Converged converge(const Store& store, stream::StreamConfig config, const render
   return c;
 }
 
+std::string box_text(const Bounds& b) {
+  char text[160];
+  std::snprintf(text, sizeof text, "%.6g %.6g %.6g to %.6g %.6g %.6g", b.min.x, b.min.y, b.min.z, b.max.x, b.max.y,
+                b.max.z);
+  return text;
+}
+
 }  // namespace
 
 using namespace tradeoff_detail;
@@ -55,17 +63,32 @@ TradeoffResult run_store_tradeoff(const std::string& path, const TradeoffOptions
   render::RenderSettings settings = o.render.settings;
 
   std::vector<RenderedView> reference;
-  std::uint64_t reference_splats = 0;
-  settings.mode = render::ShadingMode::phong;
-  for (const render::Camera& cam : cameras) {
-    stream::StreamConfig config;
-    config.sse_px = reference_sse;
-    Converged c = converge(store, config, cam, w, h);
-    reference_splats = std::max(reference_splats, c.renderer->render(cam, target, settings).stream.splats_drawn);
-    reference.push_back(read_view(target));
+  if (!o.reference_input.empty()) {
+    // Ground truth from outside the store, in the input's coordinates as the store's views are.
+    ReferencePictures ref = render_reference(o.reference_input, nullptr, o.reference_factor * epsilon, o, cameras, target);
+    const Bounds& b = ref.bounds;
+    const double slack = 1e-3 * result.diagonal;
+    if (b.empty() || glm::any(glm::greaterThan(b.min, bounds.max + slack)) ||
+        glm::any(glm::lessThan(b.max, bounds.min - slack)))
+      throw InputError(o.reference_input, "a reference of the store's data: its bounds (" + box_text(b) +
+                                              ") do not meet the store's (" + box_text(bounds) + ")");
+    reference = std::move(ref.views);
+    result.reference = ref.mesh ? "mesh " + o.reference_input + " (" + std::to_string(ref.primitives) + " triangles)"
+                                : "finest fit of " + o.reference_input + " (epsilon " + number(o.reference_factor * epsilon, 4) +
+                                      ", " + std::to_string(ref.primitives) + " Phong splats)";
+  } else {
+    std::uint64_t reference_splats = 0;
+    settings.mode = render::ShadingMode::phong;
+    for (const render::Camera& cam : cameras) {
+      stream::StreamConfig config;
+      config.sse_px = reference_sse;
+      Converged c = converge(store, config, cam, w, h);
+      reference_splats = std::max(reference_splats, c.renderer->render(cam, target, settings).stream.splats_drawn);
+      reference.push_back(read_view(target));
+    }
+    result.reference = "the store's converged frame at --sse " + number(reference_sse, 6) + ", no budget (up to " +
+                       std::to_string(reference_splats) + " Phong splats)";
   }
-  result.reference = "the store's converged frame at --sse " + number(reference_sse, 6) + ", no budget (up to " +
-                     std::to_string(reference_splats) + " Phong splats)";
   result.reference_image = reference.front().color;
   say("reference: " + result.reference);
 

@@ -15,6 +15,7 @@
 #include <set>
 #include <mutex>
 #include <optional>
+#include <limits>
 
 namespace ps {
 namespace {
@@ -26,7 +27,11 @@ struct LevelCount {
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // The decoded splats of one node against its record (the payload's CRC-32 already matched).
-std::string check_splats(const NodeRecord& n, const std::vector<Splat>& splats, const std::vector<std::uint8_t>& octants) {
+// `slack`: the rounding of the frame they were decoded in, per axis (the builder bounds them in the cube's
+// own frame, where the origin is 0; decoded at the store's origin, 1e7 m say, a centre and a bound can
+// each round by an ulp of the coordinates, 2e-9 m there).
+std::string check_splats(const NodeRecord& n, const std::vector<Splat>& splats, const std::vector<std::uint8_t>& octants,
+                         const glm::dvec3& slack) {
   std::array<std::uint32_t, 8> counts{};
   for (std::size_t i = 0; i < splats.size(); ++i) {
     const Splat& s = splats[i];
@@ -41,7 +46,7 @@ std::string check_splats(const NodeRecord& n, const std::vector<Splat>& splats, 
     const glm::dvec3 u(s.axis_u), v(s.axis_v);
     const glm::dvec3 half = glm::sqrt(u * u + v * v);
     for (int k = 0; k < 3; ++k)
-      if (s.center[k] - half[k] < n.bounds.min[k] || s.center[k] + half[k] > n.bounds.max[k])
+      if (s.center[k] - half[k] < n.bounds.min[k] - slack[k] || s.center[k] + half[k] > n.bounds.max[k] + slack[k])
         return which + "an ellipse inside the node's recorded bounds (axis " + std::to_string(k) + ": " +
                std::to_string(s.center[k] - half[k]) + " .. " + std::to_string(s.center[k] + half[k]) + " outside " +
                std::to_string(n.bounds.min[k]) + " .. " + std::to_string(n.bounds.max[k]) + ")";
@@ -207,7 +212,9 @@ VerifyReport verify_store(const std::string& dir, const std::function<void(std::
           std::copy_n(bytes.data() + k * kCompactSplatBytes, kCompactSplatBytes, c.bytes);
           decoded[k] = decode_splat(c, frame, &octants[k]);
         }
-        const std::string why = check_splats(n, decoded, octants);
+        // Four ulps of the largest coordinate of the cell, per axis.
+        const glm::dvec3 slack = 4.0 * std::numeric_limits<double>::epsilon() * glm::max(glm::abs(box.min), glm::abs(box.max));
+        const std::string why = check_splats(n, decoded, octants, slack);
         if (!why.empty()) found[i] = store.payload_path(n.file) + ": node " + n.key.name() + ": expected " + why;
         splats[i] = n.splat_count;
       }

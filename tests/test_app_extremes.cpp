@@ -157,6 +157,19 @@ TEST(Extremes, PointsOnAPlaneBuildAndAreCovered) {
   EXPECT_EQ(uncovered(s, some, eps), 0u);
 }
 
+TEST(Extremes, ATorusTenMillionUnitsOutVerifiesIntact) {
+  // Coordinates of 1e7 (a UTM northing in metres): the builder bounds each node in the cube's own frame
+  // and verify decoded at the store's origin, where a splat's extent and its node's bound each round by an
+  // ulp of 1e7 (2e-9): a fresh store of this torus verified with 2 "damaged" nodes.
+  const double R = 1.0, r = 0.35, off = 1e7;
+  const std::string torus = write_points("torus.xyz", 40000, [&](std::size_t i) {
+    const double t = 2.0 * M_PI * double(i % 200) / 200.0 + 0.013 * double(i / 200), p = 2.0 * M_PI * double(i / 200) / 200.0;
+    return std::tuple{off + (R + r * std::cos(t)) * std::cos(p), off + (R + r * std::cos(t)) * std::sin(p),
+                      off + r * std::sin(t)};
+  });
+  expect_store(build(torus, "--threads 1"), 40000);
+}
+
 TEST(Extremes, CoordinatesOf1e300AreAClearError) {
   const std::string far = write_points("far.xyz", 1000, [](std::size_t i) {
     return std::tuple{1e300 * (1.0 + 1e-3 * double(i % 10)), 1e300 * (1.0 + 1e-3 * double(i / 10 % 10)), 1e300};

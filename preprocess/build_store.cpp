@@ -295,6 +295,36 @@ void join_rank_parts(BuildRanks& ranks, const std::string& dir, std::size_t chun
     }
 }
 
+// --force replaces a store, nothing else: an -o that is an input, holds one (or the build's own work
+// folder would), or exists and is neither a store (its meta.json says "phongsplat-store") nor an empty
+// folder is refused before anything is deleted. A user's folder or the input itself was removed before.
+void refuse_to_replace(const std::string& output, const InputSet& inputs) {
+  std::error_code ec;
+  const fs::path out = fs::weakly_canonical(fs::absolute(output), ec);
+  auto within = [](const fs::path& inner, const fs::path& outer) {  // inner is outer or below it
+    auto o = outer.begin(), i = inner.begin();
+    for (; o != outer.end(); ++o, ++i)
+      if (i == inner.end() || *i != *o) return false;
+    return true;
+  };
+  for (const std::string& f : inputs.files) {
+    std::error_code fe;
+    const fs::path in = fs::weakly_canonical(fs::absolute(f), fe);
+    if (!fe && !ec && (within(in, out) || within(in, fs::path(out.string() + ".building"))))
+      throw std::runtime_error("-o " + output + " is or holds the input " + f +
+                               ", which the build would delete: choose another store path");
+  }
+  if (!fs::exists(output, ec)) return;
+  if (fs::is_directory(output, ec) && fs::is_empty(output, ec)) return;
+  std::ifstream meta(output + "/meta.json");
+  std::string head(256, '\0');
+  meta.read(head.data(), std::streamsize(head.size()));
+  head.resize(std::size_t(meta.gcount()));
+  if (head.find("\"phongsplat-store\"") == std::string::npos)
+    throw std::runtime_error("-o " + output + " exists and is not a phongsplat store (no meta.json of one): --force "
+                             "replaces stores only; remove it yourself or choose another path");
+}
+
 }  // namespace
 
 std::uint64_t chunk_capacity(std::uint64_t memory_bytes) {
@@ -312,6 +342,7 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
   const std::string output = out_path.string();
   if (fs::exists(output) && !options.force)
     throw std::runtime_error(output + " exists; remove it or pass --force to replace it");
+  refuse_to_replace(output, inputs);
   std::unique_ptr<BuildRanks> alone = options.ranks ? nullptr : single_rank();
   BuildRanks& ranks = options.ranks ? *options.ranks : *alone;
   const bool leader = ranks.leader(), several = ranks.size() > 1;

@@ -57,6 +57,34 @@ const std::string& input() {
 
 const std::string kArgs = " --memory 16M --epsilon 2e-3 --quiet";
 
+TEST(BuildCommand, ForceReplacesStoresAndNothingElse) {
+  // --force replaced whatever -o named: a user's folder, or the input itself (the build then deleted it).
+  const std::string dir = test::scratch_for_test("force");
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/notes");
+  const std::string xyz = dir + "/in.xyz", note = dir + "/notes/keep.txt";
+  test::write_xyz(xyz, sample_analytic(AnalyticSurface::sphere, 3000, 2));
+  std::ofstream(note) << "mine\n";
+  const std::string small = " --memory 16M --epsilon 0.01 --quiet --force";
+  auto fails = [&](const std::string& args, const std::string& message) {
+    const auto r = test::run_command(std::string(PHONGSPLAT_BINARY) + " build " + args + small, "force");
+    EXPECT_EQ(r.status, 1) << args;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+  };
+  fails(xyz + " -o " + dir + "/notes", "is not a phongsplat store");
+  EXPECT_EQ(test::slurp(note), "mine\n");
+  fails(xyz + " -o " + xyz, "is or holds the input");
+  fails(dir + " -o " + dir, "is or holds the input");
+  fails(xyz + " -o " + dir + "/../" + fs::path(dir).filename().string(), "is or holds the input");
+  EXPECT_TRUE(fs::is_regular_file(xyz));
+  EXPECT_EQ(test::slurp(note), "mine\n");
+  // A store, or an empty folder, is replaced.
+  fs::create_directories(dir + "/empty");
+  EXPECT_EQ(run("build " + xyz + " -o " + dir + "/empty" + small), 0);
+  EXPECT_EQ(run("build " + xyz + " -o " + dir + "/empty" + small), 0);
+  EXPECT_TRUE(fs::exists(dir + "/empty/meta.json"));
+}
+
 TEST(BuildCommand, ThreadsDoNotChangeTheStore) {
   const std::string a = tmp("t1.store"), b = tmp("t2.store");
   ASSERT_EQ(run("build " + input() + " -o " + a + kArgs + " --threads 1 --force"), 0);

@@ -6,6 +6,7 @@
 #include "splat/compact_splat.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -119,8 +120,9 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
   const KdTree around_tree(around);
   std::vector<std::uint32_t> lists;  // normal estimation's k-NN lists, for the leaves' neighbour graphs
   NormalEstimation estimation;
+  // Every sample's normal, the halo's too: the covers' context witnesses creases with them.
+  std::vector<glm::vec3> normals(around.size(), glm::vec3(0.0f));
   {
-    std::vector<glm::vec3> normals(around.size(), glm::vec3(0.0f));
     if (samples.has_normals()) std::copy(samples.normals.begin(), samples.normals.end(), normals.begin());
     if (lent.has_normals()) std::copy(lent.normals.begin(), lent.normals.end(), normals.begin() + std::ptrdiff_t(own));
     lent = PointSet{};  // nothing of the halo is needed past here but `around`
@@ -131,9 +133,22 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
       samples.normals.assign(normals.begin(), normals.begin() + std::ptrdiff_t(own));
   }
   // Every node's cover sees the chunk's samples and its halo around its own: node faces inside the chunk,
-  // and the chunk's faces as far as the halo reaches, are not edges of the data.
+  // and the chunk's faces as far as the halo reaches, are not edges of the data, and creases along them
+  // are witnessed by the samples beyond: for the leaves, all of them; for the nodes above, every
+  // kWitnessStride-th (a coarse splat's footprint holds thousands: searching and judging them all made
+  // a 1M city's build 11% slower, the sparse sample 1%).
   // The own samples lead `around` in octree order: the leaves borrow the tree and the lists.
-  const CoverContext context{&around, &around_tree, &lists, int(std::min<std::size_t>(estimation.k, around.size()))};
+  constexpr std::size_t kWitnessStride = 8;
+  std::vector<std::uint32_t> packed(around.size());  // 4 bytes a sample (12 as floats)
+  for (std::size_t i = 0; i < around.size(); ++i) packed[i] = pack_normal(normals[i]);
+  std::vector<glm::vec3>().swap(normals);
+  std::vector<glm::dvec3> sparse;
+  std::vector<std::uint32_t> sparse_normals;
+  for (std::size_t i = 0; i < around.size(); i += kWitnessStride)
+    sparse.push_back(around[i]), sparse_normals.push_back(packed[i]);
+  const KdTree sparse_tree(sparse);
+  const CoverContext context{&around,  &around_tree, &lists,       int(std::min<std::size_t>(estimation.k, around.size())),
+                             &packed,  &sparse,      &sparse_tree, &sparse_normals};
   SubtreeOutput tree = build_subtree(cube, key, std::move(samples), params, nullptr, context, true, speculative_refits);
   encode_nodes(tree.nodes, cube, file_index, result.nodes, result.payload);
   result.cube = cube;

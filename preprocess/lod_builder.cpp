@@ -74,8 +74,8 @@ struct Builder {
   // their samples within `epsilon`.
   // `max_splats` (0: none): a cover that reaches it stops there (its NodeOutput then holds max_splats
   // splats and is only good for comparing counts).
-  NodeOutput fit(const NodeKey& key, const PointSet& samples, double epsilon, double spacing, bool creases = true,
-                 const CoverIndex* index = nullptr, std::size_t max_splats = 0) {
+  NodeOutput fit(const NodeKey& key, const PointSet& samples, double epsilon, double spacing, bool inner,
+                 bool creases = true, const CoverIndex* index = nullptr, std::size_t max_splats = 0) {
     NodeOutput node;
     node.key = key;
     CoverParams cp = params.cover;
@@ -83,7 +83,11 @@ struct Builder {
     if (!creases) cp.crease_angle_deg = 180.0;  // |cos| >= -1 always: no crease edges, no clip lines
     cp.epsilon = 0.9 * epsilon;
     cp.max_radius = cp.max_radius > 0.0 ? std::min(cp.max_radius, 1000.0 * epsilon) : 1000.0 * epsilon;
-    node.splats = cover_point_set(samples, cp, {}, context, index).splats;
+    // Leaves look for crease witnesses among the context's samples themselves, the nodes above them
+    // (splats over many samples) in its sparse sample.
+    CoverContext around = context;
+    if (!inner) around.witness_positions = nullptr, around.witness_tree = nullptr, around.witness_normals = nullptr;
+    node.splats = cover_point_set(samples, cp, {}, around, index).splats;
     const double extent = cube.size / double(1ull << key.level);
     for (Splat& s : node.splats) reserve_for_quantization(s, extent);
     node.geometric_error = float(epsilon);
@@ -211,7 +215,7 @@ struct Builder {
       std::optional<CoverIndex> borrowed;
       if (first != kNoRange && context.tree && samples.size() >= kBorrowMin)
         borrowed.emplace(samples.positions, params.cover.neighbors, context, first);
-      NodeOutput leaf = fit(key, samples, params.epsilon, spacing, true, borrowed ? &*borrowed : nullptr);
+      NodeOutput leaf = fit(key, samples, params.epsilon, spacing, false, true, borrowed ? &*borrowed : nullptr);
       group_by_octant(leaf);
       const std::size_t count = leaf.splats.size();
       out.push_back(std::move(leaf));
@@ -301,7 +305,7 @@ struct Builder {
     const CoverIndex index(reps.positions, params.cover.neighbors);  // the same for every refit below
     return detail::refit_schedule<NodeOutput>(
         [&](double scale, bool creases, std::size_t cap) {
-          return fit(key, reps, scale * tolerance, spacing, creases, &index, cap);
+          return fit(key, reps, scale * tolerance, spacing, true, creases, &index, cap);
         },
         [](const NodeOutput& n) { return n.splats.size(); }, double(child_splats) / params.reduction,
         params.reduction > 0.0 && 2.0 * tolerance <= size, [&](double scale) { return !(scale * tolerance > size); },

@@ -177,6 +177,104 @@ TEST(Cover, LinesStandWhereTheContextsSamplesEnd) {
   EXPECT_EQ(cut_the_context, 0u);
 }
 
+// CoverContext's packed normals: within 0.01 degrees of the unit normal, any direction (the octahedral
+// map's fold included), and (0, 0, 0) stays unknown.
+TEST(Cover, PackedNormalsKeepTheirDirection) {
+  SplitMix64 rng(5);
+  double worst = 0.0;
+  std::vector<glm::dvec3> cases = {{0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {1, 1, -1}, {-1, -1, -1}};
+  for (int i = 0; i < 20000; ++i) cases.push_back({rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)});
+  for (const glm::dvec3& c : cases) {
+    if (glm::length(c) < 1e-3) continue;
+    const glm::dvec3 n = glm::normalize(c);
+    const glm::dvec3 back = unpack_normal(pack_normal(glm::vec3(n)));
+    EXPECT_NEAR(glm::length(back), 1.0, 1e-12);
+    worst = std::max(worst, std::acos(std::clamp(glm::dot(n, back), -1.0, 1.0)) * 180.0 / std::numbers::pi);
+  }
+  EXPECT_LT(worst, 0.01);
+  EXPECT_EQ(pack_normal(glm::vec3(0.0f)), kUnknownNormal);
+  EXPECT_EQ(unpack_normal(kUnknownNormal), glm::dvec3(0.0));
+  EXPECT_EQ(pack_normal(glm::vec3(NAN, 0.0f, 1.0f)), kUnknownNormal);
+}
+
+// A convex crease along the set's border (a store node's face): the set is the floor z = 0, x <= 0; the
+// face beyond, folded down by 60 degrees (past the 40-degree crease angle), is only in the context. Its
+// samples with their normals witness the crease, and no floor splat keeps anything past it; with the
+// context's positions alone (no normals) the floor's splats reach over the fold, as a store's did
+// wherever a crease ran along a node face (libcgal-demo's octahedron, whose eight faces are the eight
+// octants: 25% of its silhouette pixels wrong).
+TEST(Cover, CreasesAlongTheSetsBorderAreWitnessedByTheContext) {
+  const double fold = 60.0 * std::numbers::pi / 180.0;
+  const glm::dvec3 down(std::cos(fold), 0.0, -std::sin(fold)), beyond_normal(std::sin(fold), 0.0, std::cos(fold));
+  SplitMix64 rng(11);
+  PointSet own;
+  std::vector<glm::dvec3> around;
+  std::vector<std::uint32_t> normals;
+  for (int i = 0; i < 6000; ++i) {
+    own.positions.push_back({rng.uniform(-1, 0), rng.uniform(-1, 1), 0.0});
+    own.normals.push_back({0, 0, 1});
+    around.push_back(own.positions.back());
+    normals.push_back(pack_normal(own.normals.back()));
+  }
+  for (int i = 0; i < 6000; ++i) {
+    around.push_back(rng.uniform(1e-6, 1.0) * down + glm::dvec3(0.0, rng.uniform(-1, 1), 0.0));
+    normals.push_back(pack_normal(glm::vec3(beyond_normal)));
+  }
+  const KdTree tree(around);
+  CoverParams params;
+  params.epsilon = 1e-4;
+  params.max_radius = 0.5;
+  // Splats whose kept part reaches past the fold (x > 1e-3), and the farthest x kept: judged on a grid over
+  // each ellipse by splat_oracle.h, which shares no code with the cover.
+  auto past_the_fold = [](const Cover& c, double& farthest) {
+    std::size_t poking = 0;
+    farthest = -1.0;
+    for (const Splat& s : c.splats) {
+      bool pokes = false;
+      for (int a = -20; a <= 20; ++a)
+        for (int b = -20; b <= 20; ++b) {
+          const glm::dvec3 q = s.center + a / 20.0 * glm::dvec3(s.axis_u) + b / 20.0 * glm::dvec3(s.axis_v);
+          const test::OracleFootprint f = test::oracle_footprint(s, q);
+          if (!f.valid || f.level > 1.0 || f.clipped || std::abs(q.y) > 0.9) continue;
+          farthest = std::max(farthest, q.x);
+          pokes |= q.x > 1e-3;
+        }
+      poking += pokes;
+    }
+    return poking;
+  };
+  const Cover with = cover_point_set(own, params, {}, CoverContext{&around, &tree, nullptr, 0, &normals});
+  const Cover without = cover_point_set(own, params, {}, CoverContext{&around, &tree});
+  expect_all_covered(own, with.splats, 1e-4);
+  double far_with = 0.0, far_without = 0.0;
+  const std::size_t poking_with = past_the_fold(with, far_with), poking_without = past_the_fold(without, far_without);
+  std::cout << with.splats.size() << " splats, " << poking_with << " past the fold (farthest x " << far_with
+            << "); without the context's normals " << without.splats.size() << ", " << poking_without << " (" << far_without
+            << ")\n";
+  EXPECT_EQ(poking_with, 0u);
+  EXPECT_LT(far_with, 1e-3);
+  EXPECT_GT(poking_without, 0u) << "the case must need the context's witnesses";
+}
+
+// A crease angle of 0 makes every other normal a witness of another side: the grouping of witnesses
+// into sides once never ended there (|n . n| rounds below cos 0 = 1 for a tilted face's normal, so the
+// first witness did not join its own side). A cube turned off the axes, one exact normal a face.
+TEST(Cover, ACreaseAngleOfZeroFinishesAndCoversEverySample) {
+  PointSet pts = sample_analytic(AnalyticSurface::cube, 3000, 4);
+  const double a = 0.3, b = 0.7;
+  const glm::dmat3 rz(std::cos(a), std::sin(a), 0, -std::sin(a), std::cos(a), 0, 0, 0, 1);
+  const glm::dmat3 rx(1, 0, 0, 0, std::cos(b), std::sin(b), 0, -std::sin(b), std::cos(b));
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    pts.positions[i] = rx * rz * pts.positions[i];
+    pts.normals[i] = glm::vec3(rx * rz * glm::dvec3(pts.normals[i]));
+  }
+  CoverParams params;
+  params.epsilon = 1e-2;
+  params.crease_angle_deg = 0.0;
+  const Cover c = cover_point_set(pts, params);
+  expect_all_covered(pts, c.splats, 1e-2);
+}
+
 TEST(Cover, CubeCreasesAreClippedAndNothingPokesPastAnEdge) {
   const PointSet pts = sample_analytic(AnalyticSurface::cube, 24000, 8);
   CoverParams params;

@@ -22,6 +22,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <unordered_map>
 #include <stdexcept>
 #include <utility>
 
@@ -64,6 +65,17 @@ class CoverBuilder {
     // A sample can witness another side of a crease only if its normal agrees with at least a quarter of
     // its neighbours (a sample at a cube corner agrees with about a third): in noisy scans the odd normal
     // out is noise, not a sharp feature.
+    set_bounds_ = bounds_of(points.positions);
+    // Where the context's crease witnesses come from: its sparse sample when given, else the context.
+    if (context.witness_positions && context.witness_tree && context.witness_normals &&
+        context.witness_normals->size() == context.witness_positions->size()) {
+      wpos_ = context.witness_positions, wtree_ = context.witness_tree, wnormals_ = context.witness_normals;
+    } else if (context.normals && context.tree && context.positions &&
+               context.normals->size() == context.positions->size()) {
+      wpos_ = context.positions, wtree_ = context.tree, wnormals_ = context.normals, wlists_ = context.lists;
+      wlist_k_ = context.lists ? std::size_t(std::max(context.list_k, 0)) : 0;
+    }
+    context_witnesses_ = points.has_normals() && params.crease_angle_deg < 180.0 && wtree_;
     witness_.assign(points.size(), 0);
     for (std::size_t i = 0; i < points.size(); ++i) {
       if (unit_[i] == glm::dvec3(0.0)) continue;
@@ -435,14 +447,17 @@ class CoverBuilder {
 
   // Samples of other sides of a sharp feature under the splat's footprint (inside the ellipse, normal
   // beyond the crease angle from the plane's) are grouped by side; each group gives a plane (centroid,
-  // principal normal axis) and so a clip line. Returns false when more lines cut the ellipse than the
-  // splat can hold.
+  // principal normal axis) and so a clip line. The set's own samples witness, and where the footprint
+  // reaches past the set's bounding box, the context's beyond it (CoverContext::normals). Returns false
+  // when more lines cut the ellipse than the splat can hold.
   bool add_crease_clips(Splat& s, std::size_t m) {
-    other_.clear();
     const glm::dvec3 np = s.plane_normal();
     // Unsorted (mark_covered and the boundary clips' bound do not care); only the few witnesses below
     // are put in nearest-first order, which the grouping depends on.
-    index_.radius(s.center, std::max(s.radius_u(), s.radius_v()), found_);  // reused by mark_covered
+    // A set that borrows the context's tree has the context's hits from the same search (the witnesses'
+    // below, when they come from the context itself).
+    const bool one_search = context_witnesses_ && wtree_ == context_.tree && index_.borrows(context_.tree);
+    index_.radius(s.center, std::max(s.radius_u(), s.radius_v()), found_, one_search ? &near_ : nullptr);
     if (!pts_.has_normals()) return true;
     const SplatParams frame(s);
     witnesses_.clear();
@@ -453,37 +468,121 @@ class CoverBuilder {
       const glm::dvec2 uv = frame(pts_.positions[j]);
       if (glm::dot(uv, uv) <= 1.0) witnesses_.push_back(nb);
     }
-    std::sort(witnesses_.begin(), witnesses_.end(), [](const Neighbor& a, const Neighbor& b) {
+    auto nearest_first = [](const Neighbor& a, const Neighbor& b) {
       return a.distance_sq < b.distance_sq || (a.distance_sq == b.distance_sq && a.index < b.index);
-    });
-    for (const Neighbor& nb : witnesses_) other_.push_back(nb.index);
+    };
+    std::sort(witnesses_.begin(), witnesses_.end(), nearest_first);
+    sides_.clear();
+    for (const Neighbor& nb : witnesses_) sides_.push_back({pts_.positions[nb.index], unit_[nb.index]});
+    // Then the context's, after the set's own (so that where it has none, the lines are what they were).
+    const double reach = std::max(s.radius_u(), s.radius_v());
+    const glm::dvec3 r(reach);
+    if (context_witnesses_ && !(set_bounds_.contains(s.center - r) && set_bounds_.contains(s.center + r))) {
+      if (!one_search) wtree_->radius(s.center, reach, near_, false);
+      witnesses_.clear();
+      for (const Neighbor& nb : near_) {
+        const glm::dvec3& p = (*wpos_)[nb.index];
+        if (set_bounds_.contains(p)) continue;  // the set's own, or what its representatives stand for
+        const glm::dvec3 n = context_unit(nb.index);
+        if (n == glm::dvec3(0.0) || std::abs(glm::dot(n, np)) >= cos_crease_) continue;
+        const glm::dvec2 uv = frame(p);
+        if (glm::dot(uv, uv) <= 1.0) witnesses_.push_back(nb);
+      }
+      // At most kContextWitnesses of them, spread evenly over those found (so that each side under the
+      // footprint keeps its share), then those that are witnesses by the set's rule, nearest first: plenty for
+      // the planes of the sides (a coarse splat's footprint holds thousands of the context's samples;
+      // judging and grouping them all cost 13% of a city build).
+      constexpr std::size_t kContextWitnesses = 64;
+      const std::size_t found = witnesses_.size();
+      if (found > kContextWitnesses) {
+        for (std::size_t t = 0; t < kContextWitnesses; ++t) witnesses_[t] = witnesses_[t * found / kContextWitnesses];
+        witnesses_.resize(kContextWitnesses);
+      }
+      std::sort(witnesses_.begin(), witnesses_.end(), nearest_first);
+      for (const Neighbor& nb : witnesses_) {
+        const ContextWitness& w = context_witness(nb.index);
+        if (w.agrees && std::abs(glm::dot(w.normal, np)) < cos_crease_) sides_.push_back({(*wpos_)[nb.index], w.normal});
+      }
+    }
     bool all_held = true;
-    while (!other_.empty()) {
+    std::size_t left = sides_.size();
+    while (left > 0) {
       // One side = similar normal (up to sign) and near the same plane: opposite faces of a thin part
       // share the normal axis but not the plane.
-      const glm::dvec3 axis = unit_[other_[0]], origin = pts_.positions[other_[0]];
+      const glm::dvec3 axis = sides_[0].normal, origin = sides_[0].position;
       const double slab = params_.epsilon + 0.1 * std::max(s.radius_u(), s.radius_v());
       glm::dvec3 centroid(0.0);
       glm::dmat3 ncov(0.0);
       std::size_t count = 0;
-      // The side's members leave other_ in their order (a stable partition without its buffer).
+      // The side's members leave sides_ in their order (a stable partition without its buffer).
       std::size_t kept = 0;
-      for (const std::uint32_t j : other_) {
-        if (std::abs(glm::dot(unit_[j], axis)) < cos_crease_ ||
-            std::abs(glm::dot(axis, pts_.positions[j] - origin)) > slab) {
-          other_[kept++] = j;
+      for (std::size_t w = 0; w < left; ++w) {
+        const Witness& x = sides_[w];
+        // The first is always of its own side, so that every pass takes one at least: at a crease angle
+        // of 0, |n . n| rounds below cos 0 = 1 and the loop never ended.
+        if (w > 0 && (std::abs(glm::dot(x.normal, axis)) < cos_crease_ ||
+                      std::abs(glm::dot(axis, x.position - origin)) > slab)) {
+          sides_[kept++] = x;
           continue;
         }
-        centroid += pts_.positions[j] - s.center;
-        ncov += glm::outerProduct(unit_[j], unit_[j]);
+        centroid += x.position - s.center;
+        ncov += glm::outerProduct(x.normal, x.normal);
         ++count;
       }
-      other_.resize(kept);
+      left = kept;
       const glm::dvec3 plane_point = s.center + centroid / double(count);
       const glm::dvec3 plane_normal = sym_eigen3(ncov).vectors[0];
       if (auto line = crease_clip_line(s, plane_point, plane_normal, pos_)) all_held &= add_clip_line(s, *line);
     }
     return all_held;
+  }
+
+  // Witness candidate i's unit normal (of the context or its sparse sample), (0, 0, 0) where unknown.
+  glm::dvec3 context_unit(std::uint32_t i) const { return unpack_normal((*wnormals_)[i]); }
+
+  // A context sample as a witness, as the set's own are judged: its feature normal (its normal averaged
+  // with its neighbours' that lie within the crease angle, as feature_normals() makes the set's; raw
+  // normals witnessed noise: 10% more clip-lined leaf splats on a noisy sphere) and whether that agrees
+  // with at least a quarter of its neighbours (witness_). Neighbours: the first params.neighbors others
+  // of its row in context.lists where known, else its nearest ones. Computed once a sample, kept.
+  struct ContextWitness {
+    glm::dvec3 normal{0.0};
+    bool agrees = false;
+  };
+  const ContextWitness& context_witness(std::uint32_t i) {
+    const auto known = context_witness_.find(i);
+    if (known != context_witness_.end()) return known->second;
+    const std::size_t k = std::size_t(std::max(params_.neighbors, 1));
+    neighbours_.clear();
+    const bool has_row = wlist_k_ > 0 && wlists_->size() >= (std::size_t(i) + 1) * wlist_k_ &&
+                         (*wlists_)[std::size_t(i) * wlist_k_] != kNone;
+    if (has_row) {
+      const std::uint32_t* row = &(*wlists_)[std::size_t(i) * wlist_k_];
+      for (std::size_t t = 0; t < wlist_k_ && neighbours_.size() < k; ++t)
+        if (row[t] != i && row[t] != kNone) neighbours_.push_back(row[t]);
+    } else {
+      wtree_->knn((*wpos_)[i], k + 1, knn_);  // itself among them
+      for (const Neighbor& nb : knn_)
+        if (nb.index != i && neighbours_.size() < k) neighbours_.push_back(nb.index);
+    }
+    ContextWitness w;
+    const glm::dvec3 raw = context_unit(i);
+    if (raw != glm::dvec3(0.0) && !neighbours_.empty()) {
+      glm::dvec3 sum = raw;
+      for (const std::uint32_t j : neighbours_) {
+        const glm::dvec3 rj = context_unit(j);
+        const double c = glm::dot(raw, rj);
+        if (rj != glm::dvec3(0.0) && std::abs(c) >= cos_crease_) sum += c >= 0.0 ? rj : -rj;
+      }
+      w.normal = glm::normalize(sum);
+      int agree = 0;
+      for (const std::uint32_t j : neighbours_) {
+        const glm::dvec3 rj = context_unit(j);
+        agree += rj == glm::dvec3(0.0) || std::abs(glm::dot(w.normal, rj)) >= cos_crease_;
+      }
+      w.agrees = 4 * agree >= int(neighbours_.size());
+    }
+    return context_witness_.emplace(i, w).first->second;
   }
 
   // Marks every sample within the splat's reach that it covers within epsilon. Returns how many were new.
@@ -520,11 +619,25 @@ class CoverBuilder {
   double cos_crease_;
   std::vector<glm::dvec3> unit_;
   std::vector<std::uint8_t> covered_, witness_;
+  Bounds set_bounds_;               // of the set's positions
+  bool context_witnesses_ = false;  // the context lends crease witnesses (normals given)
+  const std::vector<glm::dvec3>* wpos_ = nullptr;  // where they are looked up: the context or its sparse sample
+  const KdTree* wtree_ = nullptr;
+  const std::vector<std::uint32_t>* wnormals_ = nullptr;
+  const std::vector<std::uint32_t>* wlists_ = nullptr;  // the context's lists (not the sparse sample's)
+  std::size_t wlist_k_ = 0;
+  struct Witness {
+    glm::dvec3 position, normal;  // the normal unit
+  };
+  std::vector<Witness> sides_;      // add_crease_clips' witnesses, the set's then the context's
+  std::unordered_map<std::uint32_t, ContextWitness> context_witness_;  // context_witness's, kept
+  std::vector<Neighbor> knn_;
+  std::vector<std::uint32_t> neighbours_;
   std::vector<std::uint32_t> stamp_, rank_;
   std::uint32_t cur_ = 0;
   using HeapItem = std::pair<double, std::uint32_t>;
   std::vector<HeapItem> heap_;  // grow()'s frontier
-  std::vector<std::uint32_t> visit_, other_;
+  std::vector<std::uint32_t> visit_;
   std::vector<Neighbor> found_, near_, witnesses_;
   std::vector<PrefixSums> sums_;  // sums_[r]: over visit_[0..r]
   std::vector<glm::dvec3> pos_;
@@ -601,9 +714,34 @@ CoverIndex::CoverIndex(const std::vector<glm::dvec3>& positions, int neighbors, 
   });
 }
 
-void CoverIndex::radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out) const {
+std::uint32_t pack_normal(const glm::vec3& n) {
+  const double l1 = std::abs(double(n.x)) + std::abs(double(n.y)) + std::abs(double(n.z));
+  if (!(l1 > 0.0) || !std::isfinite(l1)) return kUnknownNormal;
+  double x = n.x / l1, y = n.y / l1;
+  if (n.z < 0.0f) {  // the lower half folds over the diagonals
+    const double fx = (1.0 - std::abs(y)) * (x >= 0.0 ? 1.0 : -1.0), fy = (1.0 - std::abs(x)) * (y >= 0.0 ? 1.0 : -1.0);
+    x = fx, y = fy;
+  }
+  auto q = [](double v) { return std::uint32_t(std::lround((std::clamp(v, -1.0, 1.0) * 0.5 + 0.5) * 65534.0)); };
+  return q(x) | q(y) << 16;  // at most 65534 << 16 | 65534: never kUnknownNormal
+}
+
+glm::dvec3 unpack_normal(std::uint32_t packed) {
+  if (packed == kUnknownNormal) return glm::dvec3(0.0);
+  const double x = double(packed & 0xffffu) / 65534.0 * 2.0 - 1.0, y = double(packed >> 16) / 65534.0 * 2.0 - 1.0;
+  glm::dvec3 v(x, y, 1.0 - std::abs(x) - std::abs(y));
+  if (v.z < 0.0) {
+    const double fx = (1.0 - std::abs(y)) * (x >= 0.0 ? 1.0 : -1.0), fy = (1.0 - std::abs(x)) * (y >= 0.0 ? 1.0 : -1.0);
+    v.x = fx, v.y = fy;
+  }
+  return glm::normalize(v);
+}
+
+void CoverIndex::radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out,
+                        std::vector<Neighbor>* all) const {
   tree_->radius(query, radius, out, false);
   if (own_) return;
+  if (all) *all = out;
   const std::size_t n = positions_->size();
   std::size_t w = 0;
   for (const Neighbor& nb : out)

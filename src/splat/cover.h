@@ -56,6 +56,13 @@ struct Cover {
   CoverStats stats;
 };
 
+/// A unit normal in 32 bits for CoverContext: the octahedral map (Cigolle et al. 2014), 16 bits a
+/// coordinate (within 0.005 degrees); (0, 0, 0) and non-finite normals pack to kUnknownNormal.
+constexpr std::uint32_t kUnknownNormal = 0xffffffffu;
+std::uint32_t pack_normal(const glm::vec3& n);
+/// The unit normal pack_normal stands for; (0, 0, 0) for kUnknownNormal.
+glm::dvec3 unpack_normal(std::uint32_t packed);
+
 /// Samples around the set being covered that it need not cover (in a store build: the rest of the chunk
 /// and its halo, around one node's samples): where they continue the surface past the set's own samples,
 /// the footprint is not at an edge of the data and gets no boundary clip line there. A node's border is
@@ -69,6 +76,19 @@ struct CoverContext {
   /// `positions` borrows its neighbour graph from them (CoverIndex's shared form).
   const std::vector<std::uint32_t>* lists = nullptr;
   int list_k = 0;
+  /// Optional: a normal per position, packed (pack_normal; kUnknownNormal where unknown). Then samples of
+  /// the context outside the set's bounding box that lie under a splat's footprint with a normal beyond
+  /// the crease angle from its plane (and agreeing with a quarter of their neighbours, from `lists` where
+  /// a row is known, as the set's own witnesses must) witness a crease too: where a crease runs along or
+  /// just past the set's border, its other side is only in the context, and without them the splats
+  /// reached over it unclipped.
+  const std::vector<std::uint32_t>* normals = nullptr;
+  /// Optional: a sparser sample of the context (positions, their k-d tree, packed normals) where crease
+  /// witnesses are looked up instead, for sets whose splats span many of the context's samples (a store
+  /// node above the leaves); agreement is then judged by the `neighbors` nearest in it.
+  const std::vector<glm::dvec3>* witness_positions = nullptr;
+  const KdTree* witness_tree = nullptr;
+  const std::vector<std::uint32_t>* witness_normals = nullptr;
 };
 
 /// The neighbour structures of a point set that a cover grows over (its k-d tree and k-nearest-neighbour
@@ -89,7 +109,10 @@ class CoverIndex {
   const NeighborGraph& graph() const { return graph_; }
   /// The positions within `radius` of `query` (inclusive), as indices into positions(), in no particular
   /// (but deterministic) order. `out` is overwritten.
-  void radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out) const;
+  /// `all`, when given and the index borrows (second form): the same search's hits among the whole
+  /// context, as indices into context.positions (the set's own among them).
+  void radius(const glm::dvec3& query, double radius, std::vector<Neighbor>& out,
+              std::vector<Neighbor>* all = nullptr) const;
   /// Whether this is the borrowed form over `tree`; then positions() are its range from first().
   bool borrows(const KdTree* tree) const { return !own_ && tree_ == tree; }
   std::size_t first() const { return first_; }

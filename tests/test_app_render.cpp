@@ -81,6 +81,20 @@ TEST(RenderCommand, DepthNormalsAndCameraFile) {
   EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/x.png --camera " + tmp + "/bad_camera.json", &err), 1);
   EXPECT_NE(err.find("bad_camera.json"), std::string::npos);
   EXPECT_NE(err.find("eye"), std::string::npos);
+  // An up vector of zero length gave a blank picture and exit 0.
+  {
+    std::ofstream cam(tmp + "/up_zero.json");
+    cam << R"({"eye": [0, 0, 5], "target": [0, 0, 0], "up": [0, 0, 0]})";
+  }
+  fs::remove(tmp + "/up0.png");
+  EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/up0.png --samples 20000 --camera " + tmp + "/up_zero.json", &err), 1);
+  EXPECT_NE(err.find("camera up is not a direction"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(tmp + "/up0.png"));
+  // An extra output that cannot be written fails the command before anything is written (the PNG was).
+  fs::remove(tmp + "/first.png");
+  EXPECT_EQ(run("render " + mesh + " -o " + tmp + "/first.png --samples 20000 --depth " + tmp + "/missing/d.pfm", &err), 1);
+  EXPECT_NE(err.find("--depth " + tmp + "/missing/d.pfm: expected a writable folder"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(tmp + "/first.png"));
 }
 
 // An OFF file without faces is a point set: rendered as one, fitted on the fly; `--mode mesh` has nothing

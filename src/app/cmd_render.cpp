@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <filesystem>
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -73,6 +75,24 @@ void write_stats(const std::string& path, const render::FrameStats& st, const st
   write_file_atomic(path, text.data(), text.size());
 }
 
+// Every file the command will write, checked before anything is drawn: a folder that does not exist or
+// cannot be written fails the command with nothing written (before, `--depth /missing/d.pfm` failed after
+// the PNG was written).
+void check_outputs_writable(const std::vector<std::pair<const char*, std::optional<std::string>>>& outputs) {
+  namespace fs = std::filesystem;
+  for (const auto& [option, path] : outputs) {
+    if (!path) continue;
+    std::error_code ec;
+    if (fs::is_directory(*path, ec))
+      throw std::runtime_error(std::string(option) + " " + *path + ": a file to write, not a folder");
+    fs::path dir = fs::path(*path).parent_path();
+    if (dir.empty()) dir = ".";
+    if (!fs::is_directory(dir, ec) || access(dir.c_str(), W_OK) != 0)
+      throw std::runtime_error(std::string(option) + " " + *path + ": expected a writable folder " + dir.string() +
+                               " to write it in");
+  }
+}
+
 }  // namespace
 
 void write_surface_outputs(const render::RenderTarget& target, const std::optional<std::string>& depth,
@@ -122,6 +142,7 @@ int cmd_render(const Arguments& args) {
   if (inputs.size() != 1) throw UsageError("expected exactly one INPUT, got " + std::to_string(inputs.size()));
   if (depth_path && depth_path->size() > 4 && depth_path->substr(depth_path->size() - 4) == ".exr")
     throw UsageError("--depth: EXR is not supported, write .pfm");
+  check_outputs_writable({{"-o", output}, {"--stats", stats_path}, {"--depth", depth_path}, {"--normals", normals_path}});
   if (is_store(inputs[0])) {
     job.store = inputs[0];
     job.output = output;

@@ -18,7 +18,9 @@ glm::dmat3 Camera::rotation() const {
   if (!(len > 0.0)) throw std::invalid_argument("camera eye equals target");
   const glm::dvec3 z = back / len;
   const glm::dvec3 xr = glm::cross(up, z);
-  if (glm::length(xr) < 1e-12 * glm::length(up)) throw std::invalid_argument("camera up is parallel to the view direction");
+  const double up_len = glm::length(up);
+  if (!(up_len > 0.0) || !std::isfinite(up_len)) throw std::invalid_argument("camera up is not a direction (zero length)");
+  if (!(glm::length(xr) >= 1e-12 * up_len)) throw std::invalid_argument("camera up is parallel to the view direction");
   const glm::dvec3 x = glm::normalize(xr), y = glm::cross(z, x);
   return glm::transpose(glm::dmat3(x, y, z));  // rows x, y, z: world -> eye
 }

@@ -153,7 +153,9 @@ SurfaceScale chunk_surface_scale(const std::string& points_dir, const ChunkPlan&
   // one chunk per thread in memory, as in the chunks phase.
   std::vector<SurfaceScale> measured(pick.size());
   tbb::parallel_for(std::size_t(0), pick.size(), [&](std::size_t i) {
-    measured[i] = measure_surface_scale(read_raw(points_dir + "/" + chunk_name(pick[i]) + ".raw", true), 16, 5000);
+    PointSet chunk = read_raw(points_dir + "/" + chunk_name(pick[i]) + ".raw", true);
+    drop_duplicate_positions(chunk);  // as the chunk's build does
+    measured[i] = measure_surface_scale(chunk, 16, 5000);
   });
   std::vector<double> noise, spacing, angle;
   for (const SurfaceScale& s : measured) {

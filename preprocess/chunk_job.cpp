@@ -99,6 +99,9 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
                         bool speculative_refits) {
   const HugePagesScope huge_pages;  // the chunk's large arrays (preprocess/huge_pages.h)
   ChunkResult result;
+  // Repeated positions (the same position is always in the same chunk): the first of each is kept.
+  drop_duplicate_positions(samples);
+  drop_duplicate_positions(halo);
   const std::size_t own = samples.size();
   result.normals_estimated = samples.has_normals() ? std::size_t(std::count(samples.normals.begin(), samples.normals.end(),
                                                                             glm::vec3(0.0f)))

@@ -85,6 +85,42 @@ TEST(BuildCommand, ForceReplacesStoresAndNothingElse) {
   EXPECT_TRUE(fs::exists(dir + "/empty/meta.json"));
 }
 
+TEST(PointSet, DropDuplicatePositionsKeepsTheFirstOfEach) {
+  PointSet p;
+  p.positions = {{1, 2, 3}, {0.0, 0, 0}, {1, 2, 3}, {-0.0, 0, 0}, {1, 2, 3.0000000000000004}, {0, 0, 0}};
+  p.colors = {{1, 1, 1}, {2, 2, 2}, {3, 3, 3}, {4, 4, 4}, {5, 5, 5}, {6, 6, 6}};
+  EXPECT_EQ(drop_duplicate_positions(p), 3u);
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_EQ(p.positions[0], glm::dvec3(1, 2, 3));
+  EXPECT_EQ(p.positions[1], glm::dvec3(0, 0, 0));
+  EXPECT_EQ(p.positions[2], glm::dvec3(1, 2, 3.0000000000000004));  // one ulp away: another position
+  EXPECT_EQ(p.colors[0], glm::u8vec3(1));
+  EXPECT_EQ(p.colors[1], glm::u8vec3(2));
+  EXPECT_EQ(p.colors[2], glm::u8vec3(5));
+}
+
+TEST(BuildCommand, EverySampleTwiceFitsAndBuildsAsOnce) {
+  // Each sample of a sphere twice (merged scans repeat points): the k-NN graphs folded onto half as many
+  // distinct points, and `fit` gave half the automatic epsilon, 527 splats instead of 251 and holes (28
+  // boundary clip lines on a closed sphere). Both fit and build now drop the repeats first.
+  const std::string dir = test::scratch_for_test("twice");
+  fs::create_directories(dir);
+  const PointSet once = sample_analytic(AnalyticSurface::sphere, 3000, 9);
+  PointSet twice;
+  for (std::size_t i = 0; i < once.size(); ++i)
+    for (int r = 0; r < 2; ++r) twice.positions.push_back(once.positions[i]), twice.normals.push_back(once.normals[i]);
+  test::write_xyz(dir + "/once.xyz", once);
+  test::write_xyz(dir + "/twice.xyz", twice);
+  for (const char* name : {"once", "twice"}) {
+    ASSERT_EQ(run(std::string("fit ") + dir + "/" + name + ".xyz -o " + dir + "/" + name + ".ply --quiet"), 0);
+    ASSERT_EQ(run(std::string("build ") + dir + "/" + name + ".xyz -o " + dir + "/" + name + ".store --memory 16M --quiet --force"), 0);
+  }
+  EXPECT_EQ(test::slurp(dir + "/once.ply"), test::slurp(dir + "/twice.ply"));
+  auto a = files_of(dir + "/once.store"), b = files_of(dir + "/twice.store");
+  a.erase("meta.json"), b.erase("meta.json");
+  EXPECT_TRUE(a == b) << "the stores differ beyond meta.json";
+}
+
 TEST(BuildCommand, ThreadsDoNotChangeTheStore) {
   const std::string a = tmp("t1.store"), b = tmp("t2.store");
   ASSERT_EQ(run("build " + input() + " -o " + a + kArgs + " --threads 1 --force"), 0);

@@ -91,6 +91,7 @@ int cmd_fit(const Arguments& args) {
   line["input"] = inputs[0];
   line["samples_read"] = read.accepted;
   line["samples_skipped"] = read.skipped_nonfinite;
+  line["samples_duplicate"] = in.duplicates;
   line["normals_invalid"] = read.normals_invalid;
   line["normals_estimated"] = nstats.estimated;
   line["splats_written"] = result.splats.size();

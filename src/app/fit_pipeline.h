@@ -16,6 +16,7 @@ struct LoadedSamples {
   ReadStats read;
   NormalEstimationStats normals;
   bool colors_ignored = false;  ///< every colour was (0,0,0): treated as absent
+  std::size_t duplicates = 0;   ///< samples dropped for repeating an earlier one's position
 };
 
 /// Reads every sample of `path` (progress on a terminal unless quiet), then estimates the normals that

@@ -1,5 +1,9 @@
 #include "geom/point_set.h"
 
+#include <algorithm>
+#include <numeric>
+#include <tuple>
+
 namespace ps {
 
 void PointSet::append(const PointSet& other) {
@@ -24,6 +28,38 @@ Bounds bounds_of(const std::vector<glm::dvec3>& positions) {
   Bounds b;
   for (const auto& p : positions) b.extend(p);
   return b;
+}
+
+std::size_t drop_duplicate_positions(PointSet& points) {
+  const std::size_t n = points.size();
+  if (n < 2) return 0;
+  auto key = [&](std::uint32_t i) {  // + 0.0 turns -0 into +0
+    const glm::dvec3& p = points.positions[i];
+    return std::tuple(p.x + 0.0, p.y + 0.0, p.z + 0.0);
+  };
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const auto ka = key(a), kb = key(b);
+    return ka < kb || (ka == kb && a < b);
+  });
+  std::vector<std::uint8_t> drop(n, 0);
+  std::size_t dropped = 0;
+  for (std::size_t r = 1; r < n; ++r)
+    if (key(order[r]) == key(order[r - 1])) drop[order[r]] = 1, ++dropped;  // a later index of the same position
+  if (!dropped) return 0;
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (drop[i]) continue;
+    points.positions[w] = points.positions[i];
+    if (points.has_normals()) points.normals[w] = points.normals[i];
+    if (points.has_colors()) points.colors[w] = points.colors[i];
+    ++w;
+  }
+  points.positions.resize(w);
+  if (points.has_normals()) points.normals.resize(w);
+  if (points.has_colors()) points.colors.resize(w);
+  return dropped;
 }
 
 }  // namespace ps

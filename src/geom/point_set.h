@@ -54,4 +54,11 @@ struct Bounds {
 
 Bounds bounds_of(const std::vector<glm::dvec3>& positions);
 
+/// Drops every sample whose position equals (exactly, -0 = +0) an earlier one's, keeping the first's
+/// normal and colour and the order of the rest; returns how many were dropped. Repeated positions (merged
+/// scans, LAS coordinates quantized to the millimetre) fold every k-nearest-neighbour query onto fewer
+/// distinct points: a sphere with each sample twice got half the automatic epsilon, twice the splats and
+/// holes where the cover took the thinned graph for an edge of the data.
+std::size_t drop_duplicate_positions(PointSet& points);
+
 }  // namespace ps

@@ -99,13 +99,14 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
                         bool speculative_refits) {
   const HugePagesScope huge_pages;  // the chunk's large arrays (preprocess/huge_pages.h)
   ChunkResult result;
+  // Counted over every sample read (as a resumed build counts the chunks it finished before).
+  result.normals_estimated = samples.has_normals() ? std::size_t(std::count(samples.normals.begin(), samples.normals.end(),
+                                                                            glm::vec3(0.0f)))
+                                                   : samples.size();
   // Repeated positions (the same position is always in the same chunk): the first of each is kept.
   drop_duplicate_positions(samples);
   drop_duplicate_positions(halo);
   const std::size_t own = samples.size();
-  result.normals_estimated = samples.has_normals() ? std::size_t(std::count(samples.normals.begin(), samples.normals.end(),
-                                                                            glm::vec3(0.0f)))
-                                                   : own;
   // Own samples, then the halo's, each in Morton order: one k-d tree over both serves normal estimation
   // (which needs the neighbours across the chunk's faces) and the covers' context, and every search
   // below walks memory in order. The halo only lends its positions and normals; the subtree gets the

@@ -123,6 +123,32 @@ TEST(ReadMesh, OffCubeQuadsAreFanTriangulated) {
   EXPECT_DOUBLE_EQ(ps::mesh_area(m), 6.0);
 }
 
+// A concave face is cut into ears: a fan from its first vertex made an L-shaped hexagon a square with a
+// flap outside it. Judged by area and by each triangle lying in the L (its centroid, and the orientation
+// of the polygon kept: every normal +z); the OBJ refers to its vertices before they are read.
+TEST(ReadMesh, ConcavePolygonsAreCutIntoEarsAndConvexOnesKeepTheFan) {
+  const std::string l_obj = "f 1 2 3 4 5 6\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nv 0 0 0\n";
+  const std::string l_off = "OFF\n6 1 0\n2 0 0\n2 1 0\n1 1 0\n1 2 0\n0 2 0\n0 0 0\n6 0 1 2 3 4 5\n";
+  for (const auto& [name, text] : {std::pair{"l.obj", l_obj}, std::pair{"l.off", l_off}}) {
+    const Mesh m = ps::read_mesh(write_scratch_file(name, text));
+    ASSERT_EQ(m.triangles.size(), 4u) << name;
+    double area = 0.0;
+    for (const auto& t : m.triangles) {
+      const glm::dvec3 a = m.vertices[t[0]], b = m.vertices[t[1]], c = m.vertices[t[2]];
+      const glm::dvec3 n = glm::cross(b - a, c - a);
+      EXPECT_GT(n.z, 0.0) << name << ": the polygon's orientation";
+      area += 0.5 * glm::length(n);
+      const glm::dvec3 g = (a + b + c) / 3.0;
+      EXPECT_FALSE(g.x > 1.0 && g.y > 1.0) << name << ": a triangle in the L's notch";
+    }
+    EXPECT_NEAR(area, 3.0, 1e-12) << name;
+  }
+  const Mesh quad = ps::read_mesh(write_scratch_file("quad.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n"));
+  ASSERT_EQ(quad.triangles.size(), 2u);
+  EXPECT_EQ(quad.triangles[0], (std::array<std::uint32_t, 3>{0, 1, 2}));
+  EXPECT_EQ(quad.triangles[1], (std::array<std::uint32_t, 3>{0, 2, 3}));
+}
+
 TEST(ReadMesh, OffVariants) {
   const Mesh c = ps::read_mesh(write_scratch_file("c.off",
                                                   "COFF 3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 128 0 255\n"

@@ -1,4 +1,4 @@
-// Mesh files, fan-triangulating polygons:
+// Mesh files; polygons are fan-triangulated, concave ones cut into ears (triangulate_concave):
 // - OFF (Geomview): "[ST][C][N]OFF" header (optionally followed by the counts on the same line), then
 //   "nv nf ne", nv vertex lines "x y z [nx ny nz] [r g b [a]] [s t]" and nf face lines "n i0 .. in-1
 //   [colour]"; '#' starts a comment. Colours with a '.' are in [0, 1], otherwise 0-255. The 4D and
@@ -14,6 +14,7 @@
 #include "io/text_scan.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -25,8 +26,82 @@ using detail::LineCursor;
 
 constexpr std::uint64_t kMaxVertices = std::numeric_limits<std::uint32_t>::max();
 
-void add_polygon(Mesh& mesh, const std::vector<std::uint32_t>& poly) {
+// Polygons of more than three vertices, fan-triangulated as read (their n - 2 triangles from
+// first_triangle on), so that a concave one can be triangulated again once every vertex is known.
+struct Polygons {
+  std::vector<std::size_t> first_triangle, begin;  // begin: into vertices
+  std::vector<std::uint32_t> vertices;
+};
+
+void add_polygon(Mesh& mesh, const std::vector<std::uint32_t>& poly, Polygons& polygons) {
+  if (poly.size() > 3) {
+    polygons.first_triangle.push_back(mesh.triangles.size());
+    polygons.begin.push_back(polygons.vertices.size());
+    polygons.vertices.insert(polygons.vertices.end(), poly.begin(), poly.end());
+  }
   for (std::size_t i = 1; i + 1 < poly.size(); ++i) mesh.triangles.push_back({poly[0], poly[i], poly[i + 1]});
+}
+
+// A fan covers a polygon only when it is convex: an L-shaped face became a filled square with a flap.
+// Each concave polygon (in the plane of its Newell normal) is cut into ears instead, n - 2 triangles in
+// place of the fan's, with the polygon's orientation. One that no ear clipping can take apart (it crosses
+// itself) keeps the fan. Convex ones, and so every triangle mesh, are left exactly as read.
+void triangulate_concave(Mesh& mesh, const Polygons& polygons) {
+  std::vector<glm::dvec2> q;
+  std::vector<std::size_t> left;
+  std::vector<std::array<std::uint32_t, 3>> ears;
+  for (std::size_t p = 0; p < polygons.begin.size(); ++p) {
+    const std::size_t b = polygons.begin[p];
+    const std::size_t e = p + 1 < polygons.begin.size() ? polygons.begin[p + 1] : polygons.vertices.size();
+    const std::size_t n = e - b;
+    const std::uint32_t* v = &polygons.vertices[b];
+    auto at = [&](std::size_t i) { return mesh.vertices[v[i]]; };
+    glm::dvec3 normal(0.0);  // Newell's
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::dvec3 a = at(i) - at(0), c = at((i + 1) % n) - at(0);
+      normal += glm::cross(a, c);
+    }
+    const double len = glm::length(normal);
+    if (!(len > 0.0) || !std::isfinite(len)) continue;
+    normal /= len;
+    const glm::dvec3 u = glm::normalize(std::abs(normal.x) < 0.9 ? glm::cross(normal, glm::dvec3(1, 0, 0))
+                                                                 : glm::cross(normal, glm::dvec3(0, 1, 0)));
+    const glm::dvec3 w = glm::cross(normal, u);
+    q.resize(n);
+    for (std::size_t i = 0; i < n; ++i) q[i] = {glm::dot(at(i) - at(0), u), glm::dot(at(i) - at(0), w)};
+    auto turn = [&](std::size_t a, std::size_t c, std::size_t d) {  // > 0: a, c, d counter-clockwise
+      const glm::dvec2 x = q[c] - q[a], y = q[d] - q[a];
+      return x.x * y.y - x.y * y.x;
+    };
+    bool convex = true;
+    for (std::size_t i = 0; i < n && convex; ++i) convex = turn(i, (i + 1) % n, (i + 2) % n) >= 0.0;
+    if (convex) continue;
+    left.resize(n);
+    for (std::size_t i = 0; i < n; ++i) left[i] = i;
+    ears.clear();
+    while (left.size() > 3) {
+      const std::size_t m = left.size();
+      bool clipped = false;
+      for (std::size_t k = 0; k < m && !clipped; ++k) {
+        const std::size_t a = left[(k + m - 1) % m], c = left[k], d = left[(k + 1) % m];
+        if (!(turn(a, c, d) > 0.0)) continue;  // a reflex (or flat) corner is no ear
+        bool empty = true;
+        for (std::size_t t = 0; t < m && empty; ++t) {
+          const std::size_t o = left[t];
+          if (o == a || o == c || o == d) continue;
+          empty = !(turn(a, c, o) >= 0.0 && turn(c, d, o) >= 0.0 && turn(d, a, o) >= 0.0);
+        }
+        if (!empty) continue;
+        ears.push_back({v[a], v[c], v[d]});
+        left.erase(left.begin() + std::ptrdiff_t(k));
+        clipped = true;
+      }
+      if (!clipped) break;  // it crosses itself: no ear left
+    }
+    if (left.size() != 3) continue;
+    ears.push_back({v[left[0]], v[left[1]], v[left[2]]});
+    std::copy(ears.begin(), ears.end(), mesh.triangles.begin() + std::ptrdiff_t(polygons.first_triangle[p]));
+  }
 }
 
 std::string describe_index(double x) {
@@ -56,6 +131,7 @@ class OffParser {
     if (std::uint64_t(nv) > kMaxVertices) fail(c, "expected at most 2^32-1 vertices");
 
     Mesh mesh;
+    Polygons polygons;
     // A vertex line holds at least "0 0 0\n": reserve no more than the rest of the file can hold.
     mesh.vertices.reserve(std::size_t(std::min<std::uint64_t>(std::uint64_t(nv), in_.bytes_left() / 6)));
     if (colors_) mesh.colors.reserve(mesh.vertices.capacity());
@@ -91,8 +167,9 @@ class OffParser {
           fail_col(col, "vertex index " + std::to_string(idx) + " out of range (" + std::to_string(nv) + " vertices)");
         poly.push_back(std::uint32_t(idx));
       }
-      add_polygon(mesh, poly);
+      add_polygon(mesh, poly, polygons);
     }
+    triangulate_concave(mesh, polygons);
     return mesh;
   }
 
@@ -157,6 +234,7 @@ class OffParser {
 Mesh read_obj(const std::string& path) {
   ByteStream in(path);
   Mesh mesh;
+  Polygons polygons;
   std::vector<glm::u8vec3> colors;  // one per vertex once any vertex has a colour
   std::uint64_t colored = 0;
   std::vector<std::uint32_t> poly;
@@ -209,7 +287,7 @@ Mesh read_obj(const std::string& path) {
         poly.push_back(std::uint32_t(resolved));
       }
       if (poly.size() < 3) fail(c, "expected at least 3 vertices in a face, found " + std::to_string(poly.size()));
-      add_polygon(mesh, poly);
+      add_polygon(mesh, poly, polygons);
     }
   }
   if (forward_line && forward_max >= mesh.vertices.size())
@@ -217,6 +295,7 @@ Mesh read_obj(const std::string& path) {
                "vertex index " + std::to_string(forward_max + 1) + " out of range (" +
                    std::to_string(mesh.vertices.size()) + " vertices)");
   if (colored > 0 && colored == mesh.vertices.size()) mesh.colors = std::move(colors);
+  triangulate_concave(mesh, polygons);
   return mesh;
 }
 
@@ -252,6 +331,7 @@ Mesh read_ply_mesh(const std::string& path) {
     }
 
   Mesh mesh;
+  Polygons polygons;
   std::vector<double> items;
   std::vector<std::uint32_t> poly;
   for (std::size_t e = 0; e < header.elements.size(); ++e) {
@@ -283,7 +363,7 @@ Mesh read_ply_mesh(const std::string& path) {
                            " vertices)");
           poly.push_back(std::uint32_t(x));
         }
-        add_polygon(mesh, poly);
+        add_polygon(mesh, poly, polygons);
       }
     } else if (e > std::size_t(std::max(v, f))) {
       break;  // nothing after the vertex and face elements matters
@@ -291,6 +371,7 @@ Mesh read_ply_mesh(const std::string& path) {
       detail::PlyElementReader(in, header, e, {}).skip_all();
     }
   }
+  triangulate_concave(mesh, polygons);
   return mesh;
 }
 

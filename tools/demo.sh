@@ -1,10 +1,11 @@
 #!/bin/bash
 # The main job on the default dataset, from nothing: installs the Debian packages, fetches libcgal-demo's
-# data, builds phongsplat, builds an out-of-core LOD store from fandisk sampled densely (1M samples) and
+# data, builds phongsplat, builds an out-of-core LOD store from fandisk sampled densely (1M samples),
 # renders it through the streaming runtime (one converged image, and a budgeted camera path with one CSV
-# row of stats per frame); builds building.ply into a store and takes a screenshot of the viewer on it (HUD
-# included, under a virtual display); then fits Phong splats to fandisk (mesh, sharp creases), building.ply (point
-# set with normals) and urban.las (aerial lidar without normals, normals estimated) and renders them.
+# row of stats per frame) and measures it against the mesh (`tradeoff STORE --reference-input`); builds
+# building.ply into a store and takes a screenshot of the viewer on it (HUD included, under a virtual
+# display); then fits Phong splats to fandisk (mesh, sharp creases), building.ply (point set with
+# normals) and urban.las (aerial lidar without normals, normals estimated) and renders them.
 # usage: tools/demo.sh [OUT_DIR]   (default out/; as root on a fresh machine)
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
@@ -30,6 +31,12 @@ echo "== fandisk, 1M samples -> LOD store -> streaming runtime (deterministic, b
   --stats "$out/fandisk_path_stats.csv" -o "$out/fandisk_path_last.png"
 echo "demo: the path's per-frame stats (splats, bytes, nodes, complete):"
 cut -d, -f1-6,8-10,14 "$out/fandisk_path_stats.csv" | head -6
+# The store against ground truth: the mesh itself drawn by the mesh renderer from four views, each
+# --sse's converged frame compared on the pixels both cover and by silhouette.
+"$ps" tradeoff "$out/fandisk.store" -o "$out/fandisk_store_quality" --reference-input "$data/data/meshes/fandisk.off" \
+  --sse 4,1,0.25 --modes phong --quiet > /dev/null
+echo "demo: the store against the mesh (out/fandisk_store_quality/report.md):"
+grep '^| ' "$out/fandisk_store_quality/report.md" | head -5
 
 echo "== fandisk: mesh -> splats -> flat, gouraud, phong, and the mesh itself (ground truth)"
 "$ps" fit "$data/data/meshes/fandisk.off" -o "$out/fandisk.ply"

@@ -11,7 +11,8 @@
 
 namespace ps {
 
-/// An indexed triangle mesh. Polygons are fan-triangulated when read.
+/// An indexed triangle mesh. Polygons are triangulated when read: convex ones as a fan from their first
+/// vertex, concave ones cut into ears (in the plane of their Newell normal, the same orientation).
 struct Mesh {
   std::vector<glm::dvec3> vertices;
   std::vector<glm::u8vec3> colors;  ///< empty or one per vertex

@@ -62,9 +62,6 @@ class CoverBuilder {
         covered_(points.size(), 0), stamp_(points.size(), 0), rank_(points.size(), kNone) {
     if (points.has_normals()) unit_ = feature_normals();
     else unit_.assign(points.size(), glm::dvec3(0.0));
-    // A sample can witness another side of a crease only if its normal agrees with at least a quarter of
-    // its neighbours (a sample at a cube corner agrees with about a third): in noisy scans the odd normal
-    // out is noise, not a sharp feature.
     set_bounds_ = bounds_of(points.positions);
     // Where the context's crease witnesses come from: its sparse sample when given, else the context.
     if (context.witness_positions && context.witness_tree && context.witness_normals &&
@@ -76,6 +73,9 @@ class CoverBuilder {
       wlist_k_ = context.lists ? std::size_t(std::max(context.list_k, 0)) : 0;
     }
     context_witnesses_ = points.has_normals() && params.crease_angle_deg < 180.0 && wtree_;
+    // A sample can witness another side of a crease only if its normal agrees with at least a quarter of
+    // its neighbours (a sample at a cube corner agrees with about a third): in noisy scans the odd normal
+    // out is noise, not a sharp feature.
     witness_.assign(points.size(), 0);
     for (std::size_t i = 0; i < points.size(); ++i) {
       if (unit_[i] == glm::dvec3(0.0)) continue;

@@ -6,7 +6,6 @@
 #include "splat/compact_splat.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -139,8 +138,8 @@ ChunkResult build_chunk(PointSet samples, PointSet halo, const NodeKey& key, con
   // Every node's cover sees the chunk's samples and its halo around its own: node faces inside the chunk,
   // and the chunk's faces as far as the halo reaches, are not edges of the data, and creases along them
   // are witnessed by the samples beyond: for the leaves, all of them; for the nodes above, every
-  // kWitnessStride-th (a coarse splat's footprint holds thousands: searching and judging them all made
-  // a 1M city's build 11% slower, the sparse sample 1%).
+  // kWitnessStride-th (a coarse splat's footprint holds thousands: searching and judging all of them
+  // there made a 1M city's build 11% slower; with the sparse sample the witnesses cost 3-6% in all).
   // The own samples lead `around` in octree order: the leaves borrow the tree and the lists.
   constexpr std::size_t kWitnessStride = 8;
   std::vector<std::uint32_t> packed(around.size());  // 4 bytes a sample (12 as floats)

@@ -714,16 +714,18 @@ CoverIndex::CoverIndex(const std::vector<glm::dvec3>& positions, int neighbors, 
   });
 }
 
+// The octahedral map's fold of the lower half over the diagonals (its own inverse).
+static glm::dvec2 octahedral_fold(double x, double y) {
+  return {(1.0 - std::abs(y)) * (x >= 0.0 ? 1.0 : -1.0), (1.0 - std::abs(x)) * (y >= 0.0 ? 1.0 : -1.0)};
+}
+
 std::uint32_t pack_normal(const glm::vec3& n) {
   const double l1 = std::abs(double(n.x)) + std::abs(double(n.y)) + std::abs(double(n.z));
   if (!(l1 > 0.0) || !std::isfinite(l1)) return kUnknownNormal;
-  double x = n.x / l1, y = n.y / l1;
-  if (n.z < 0.0f) {  // the lower half folds over the diagonals
-    const double fx = (1.0 - std::abs(y)) * (x >= 0.0 ? 1.0 : -1.0), fy = (1.0 - std::abs(x)) * (y >= 0.0 ? 1.0 : -1.0);
-    x = fx, y = fy;
-  }
+  glm::dvec2 xy(n.x / l1, n.y / l1);
+  if (n.z < 0.0f) xy = octahedral_fold(xy.x, xy.y);
   auto q = [](double v) { return std::uint32_t(std::lround((std::clamp(v, -1.0, 1.0) * 0.5 + 0.5) * 65534.0)); };
-  return q(x) | q(y) << 16;  // at most 65534 << 16 | 65534: never kUnknownNormal
+  return q(xy.x) | q(xy.y) << 16;  // at most 65534 << 16 | 65534: never kUnknownNormal
 }
 
 glm::dvec3 unpack_normal(std::uint32_t packed) {
@@ -731,8 +733,8 @@ glm::dvec3 unpack_normal(std::uint32_t packed) {
   const double x = double(packed & 0xffffu) / 65534.0 * 2.0 - 1.0, y = double(packed >> 16) / 65534.0 * 2.0 - 1.0;
   glm::dvec3 v(x, y, 1.0 - std::abs(x) - std::abs(y));
   if (v.z < 0.0) {
-    const double fx = (1.0 - std::abs(y)) * (x >= 0.0 ? 1.0 : -1.0), fy = (1.0 - std::abs(x)) * (y >= 0.0 ? 1.0 : -1.0);
-    v.x = fx, v.y = fy;
+    const glm::dvec2 f = octahedral_fold(x, y);
+    v.x = f.x, v.y = f.y;
   }
   return glm::normalize(v);
 }

@@ -17,7 +17,8 @@ namespace ps {
 
 InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling& sampling) {
   namespace fs = std::filesystem;
-  static const std::vector<std::string> known = {".ply", ".xyz", ".pwn", ".xyzn", ".las", ".laz", ".off", ".obj"};
+  static const std::vector<std::string> known = {".ply", ".xyz", ".pwn", ".xyzn", ".pts", ".las", ".laz", ".off", ".obj"};
+  // (.csv files are read when named, but not gathered from folders: tile folders often hold an index.csv.)
   InputSet out;
   out.sampling = sampling;
   for (const std::string& p : paths) {
@@ -33,7 +34,7 @@ InputSet expand_inputs(const std::vector<std::string>& paths, const MeshSampling
         if (e.is_regular_file(fe) && std::find(known.begin(), known.end(), ext) != known.end())
           found.push_back(e.path().string());
       }
-      if (found.empty()) throw InputError(p, 0, 0, "a folder holding .ply, .xyz, .pwn, .las, .laz, .off or .obj files");
+      if (found.empty()) throw InputError(p, 0, 0, "a folder holding .ply, .xyz, .pwn, .xyzn, .pts, .las, .laz, .off or .obj files");
       std::sort(found.begin(), found.end());
       out.files.insert(out.files.end(), found.begin(), found.end());
     } else if (fs::exists(p, ec)) {

@@ -466,17 +466,86 @@ TEST(XyzReader, FewerColumnsLaterIsAnErrorWithLine) {
 
 TEST(XyzReader, MalformedRejected) {
   const std::vector<BadPly> cases = {
-      {"word", "x y z\n1 2 3\n", "expected a number, found 'x'"},
+      {"word", "x y w\n1 2 3\n", "header line naming the x, y and z columns; found 'x'"},
+      {"twoheaders", "x y z\nx y z\n1 2 3\n", "expected a number, found 'x'"},
+      {"halfnormal", "x,y,z,nx,ny\n1,2,3,0,1\n", "all three normal columns"},
+      {"halfcolour", "x y z red\n1 2 3 4\n", "all three colour columns"},
       {"two", "1 2\n", "expected at least 3 numbers"},
-      {"comma", "1,2,3\n", "found '1,2,3'"},
+      {"commatwo", "1,2\n", "expected at least 3 numbers"},
+      {"emptyfield", "1,,3\n", "expected a number, found ',3'"},
+      {"shortcsv", "1,2,3\n4,5\n", "expected 3 numbers, found 2"},
+      {"decimalcomma", "1,5;2,5;3,5\n", "decimal commas are not read"},
+      {"bomtwice", "\xEF\xBB\xBF" "1 2 3\n\xEF\xBB\xBF" "4 5 6\n", "expected a number"},
       {"later", "1 2 3\n4 five 6\n", "found 'five'"},
-      {"binary", std::string("\x01\x02\x00\x7f garbage", 12), "expected a number"},
+      {"binary", std::string("\x01\x02\x00\x7f garbage", 12), "expected a line of numbers"},
       {"cr", "1 2 3\r4 5 6\r", "lone '\\r'"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.name);
     expect_read_error(write_scratch_file(std::string(c.name) + ".xyz", c.text), c.needle);
   }
+}
+
+TEST(XyzReader, CommasSemicolonsAndAByteOrderMark) {
+  const PointSet comma = read_path(write_scratch_file("c.csv", "\xEF\xBB\xBF" "1,2,3\n4 , 5 ,6\n-7,+8,9.5,extra\n"));
+  ASSERT_EQ(comma.size(), 3u);
+  EXPECT_EQ(comma.positions[0], glm::dvec3(1, 2, 3));
+  EXPECT_EQ(comma.positions[1], glm::dvec3(4, 5, 6));
+  EXPECT_EQ(comma.positions[2], glm::dvec3(-7, 8, 9.5));
+  const PointSet semi = read_path(write_scratch_file("s.xyz", "1;2;3;0;0;5\n4;5;6;0;3;4\n"));
+  ASSERT_EQ(semi.size(), 2u);
+  EXPECT_EQ(semi.positions[1], glm::dvec3(4, 5, 6));
+  EXPECT_EQ(semi.normals[0], glm::vec3(0, 0, 1));
+  EXPECT_EQ(semi.normals[1], glm::vec3(0, float(0.6), float(0.8)));
+  const PointSet remark = read_path(write_scratch_file("r.xyz", "1 2 3 # first, of two\n4 5 6\n"));
+  ASSERT_EQ(remark.size(), 2u);
+  EXPECT_EQ(remark.positions[0], glm::dvec3(1, 2, 3));
+  const PointSet bom = read_path(write_scratch_file("b.xyz", "\xEF\xBB\xBF# made by an editor\n1 2 3\n"));
+  ASSERT_EQ(bom.size(), 1u);
+}
+
+TEST(XyzReader, AHeaderLineNamesTheColumns) {
+  // CloudCompare's order: colours before normals; a scalar field between; names in any case.
+  const std::string text = "//X,Y,Z,R,G,B,Intensity,Nx,Ny,Nz\n1,2,3,255,128,0,0.5,0,0,2\n4,5,6,0,0,300,7,3,0,4\n";
+  auto src = ps::open_point_source(write_scratch_file("cc.txt.csv", text));
+  EXPECT_TRUE(src->info().has_normals);
+  EXPECT_TRUE(src->info().has_colors);
+  const PointSet p = ps::read_all(*src);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p.positions[1], glm::dvec3(4, 5, 6));
+  EXPECT_EQ(p.normals[0], glm::vec3(0, 0, 1));
+  EXPECT_EQ(p.normals[1], glm::vec3(float(0.6), 0, float(0.8)));
+  EXPECT_EQ(p.colors[0], glm::u8vec3(255, 128, 0));
+  EXPECT_EQ(p.colors[1], glm::u8vec3(0, 0, 255));  // clamped
+  // Columns in another order, blanks between them, no normals.
+  const PointSet zyx = read_path(write_scratch_file("zyx.xyz", "z y x\n3 2 1\n"));
+  ASSERT_EQ(zyx.size(), 1u);
+  EXPECT_EQ(zyx.positions[0], glm::dvec3(1, 2, 3));
+  EXPECT_TRUE(zyx.normals.empty());
+  // A header with six columns names no normals: the last three are not taken for them.
+  auto six = ps::open_point_source(write_scratch_file("six.xyz", "x y z time u v\n1 2 3 4 5 6\n"));
+  EXPECT_FALSE(six->info().has_normals);
+  EXPECT_EQ(ps::read_all(*six).size(), 1u);
+}
+
+TEST(XyzReader, LeicaPtsCountLineAndColumns) {
+  // PTS: a point count, then x y z intensity r g b (7), or x y z r g b (6), or x y z intensity (4).
+  const PointSet seven = read_path(write_scratch_file("a.pts", "2\n1 2 3 -1200 10 20 30\n4 5 6 0 40 50 60\n"));
+  ASSERT_EQ(seven.size(), 2u);
+  EXPECT_TRUE(seven.normals.empty());
+  EXPECT_EQ(seven.positions[1], glm::dvec3(4, 5, 6));
+  EXPECT_EQ(seven.colors[1], glm::u8vec3(40, 50, 60));
+  const PointSet six = read_path(write_scratch_file("b.PTS", "1\n1 2 3 7 8 9\n"));
+  ASSERT_EQ(six.colors.size(), 1u);
+  EXPECT_EQ(six.colors[0], glm::u8vec3(7, 8, 9));
+  const PointSet four = read_path(write_scratch_file("c.pts", "1 2 3 99\n"));
+  ASSERT_EQ(four.size(), 1u);
+  EXPECT_TRUE(four.colors.empty());
+  EXPECT_TRUE(four.normals.empty());
+  // The same six numbers in an .xyz file are a position and a normal, and a count line is skipped there too.
+  const PointSet xyz = read_path(write_scratch_file("d.xyz", "1\n1 2 3 0 0 9\n"));
+  ASSERT_EQ(xyz.normals.size(), 1u);
+  EXPECT_EQ(xyz.normals[0], glm::vec3(0, 0, 1));
 }
 
 // ---- LAS ----------------------------------------------------------------------------------------
@@ -672,7 +741,7 @@ TEST(PlyReader, LyingCountIsNotTrustedForMemory) {
 // ---- dispatch -----------------------------------------------------------------------------------
 
 TEST(OpenPointSource, UnknownExtensionAndMissingFile) {
-  const std::string path = write_scratch_file("points.csv", "1,2,3\n");
+  const std::string path = write_scratch_file("points.txt", "1,2,3\n");
   expect_input_error([&] { ps::open_point_source(path); }, path, "unknown input format");
   const std::string none = scratch_for_test("does_not_exist.ply");
   expect_input_error([&] { ps::open_point_source(none); }, none, "No such file or directory");

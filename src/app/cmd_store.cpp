@@ -28,7 +28,7 @@ constexpr const char* kBuildHelp =
     "Builds an out-of-core level-of-detail store of Phong splats from point sets of any size: an octree\n"
     "whose leaves cover every sample within EPSILON and whose coarser nodes are refitted, with linear normal\n"
     "fields, over representative samples of their children. INPUTs are files or folders of .ply .xyz .pwn\n"
-    ".las .laz .off .obj, mixed freely. Memory stays within --memory whatever the input size.\n"
+    ".pts .las .laz .off .obj (and .csv files named one by one), mixed freely. Memory stays within --memory whatever the input size.\n"
     "\n"
     "options:\n"
     "  -o, --output STORE      the store directory (written as STORE.building, renamed when complete)\n"

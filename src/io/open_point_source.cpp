@@ -22,7 +22,8 @@ std::unique_ptr<PointSource> open_point_source(const std::string& path, const Me
     if (detail::ply_is_mesh(header)) return sample_mesh(read_mesh(path), mesh, path);
     return detail::open_ply_points(std::move(in), std::move(header));
   }
-  if (ext == ".xyz" || ext == ".pwn" || ext == ".xyzn") return detail::open_xyz(path);
+  if (ext == ".xyz" || ext == ".pwn" || ext == ".xyzn" || ext == ".csv") return detail::open_xyz(path);
+  if (ext == ".pts") return detail::open_xyz(path, true);
   if (ext == ".las" || ext == ".laz") return detail::open_las(path);  // LAZ (and COPC): the header says
   if (ext == ".off" || ext == ".obj") {
     Mesh m = read_mesh(path);
@@ -31,7 +32,7 @@ std::unique_ptr<PointSource> open_point_source(const std::string& path, const Me
     return sample_mesh(std::move(m), mesh, path);
   }
   throw InputError(path, 0, 0,
-                   "unknown input format '" + ext + "' (expected .ply, .xyz, .pwn, .xyzn, .las, .off or .obj)");
+                   "unknown input format '" + ext + "' (expected .ply, .xyz, .pwn, .xyzn, .csv, .pts, .las, .laz, .off or .obj)");
 }
 
 PointSet read_all(PointSource& source) {

@@ -50,7 +50,8 @@ struct MeshSampling {
   double crease_angle_deg = 45.0;  ///< faces meeting at a sharper angle keep separate vertex normals
 };
 
-/// Opens `path`, choosing the reader by extension (.ply .xyz .pwn .xyzn .las .off .obj; case-insensitive)
+/// Opens `path`, choosing the reader by extension (.ply .xyz .pwn .xyzn .csv .pts .las .laz .off
+/// .obj; case-insensitive)
 /// and checking the file's magic. A PLY whose face element holds at least one face (with a vertex index
 /// list) is treated as a mesh and sampled; so is an OFF or OBJ file, unless it has no face at all: then
 /// its vertices are the points (with NOFF normals and vertex colours where given).

@@ -49,13 +49,28 @@ class LineCursor {
     return t;
   }
 
+  /// Skips `prefix` when the cursor stands on it (a byte-order mark, a comment marker).
+  bool skip_prefix(std::string_view prefix) {
+    if (std::size_t(end_ - p_) < prefix.size() || std::string_view(p_, prefix.size()) != prefix) return false;
+    p_ += prefix.size();
+    return true;
+  }
+  /// Skips blanks, then `c` when it is next. Returns whether it was.
+  bool take(char c) {
+    skip_blanks();
+    if (p_ == end_ || *p_ != c) return false;
+    ++p_;
+    return true;
+  }
+
   /// Parses the next token as a double. On failure returns false and leaves the cursor on the token.
-  bool number(double& value) {
+  /// A number ends at a blank, the end of the line, or `separator` (when not 0: CSV's ',' or ';').
+  bool number(double& value, char separator = 0) {
     skip_blanks();
     const char* s = p_;
     if (s != end_ && *s == '+' && s + 1 != end_ && *(s + 1) != '-') ++s;
     auto [ptr, ec] = std::from_chars(s, end_, value);
-    if (ptr == s || (ptr != end_ && !is_blank(*ptr))) return false;
+    if (ptr == s || (ptr != end_ && !is_blank(*ptr) && (separator == 0 || *ptr != separator))) return false;
     if (ec == std::errc::result_out_of_range) value = out_of_range_value(s, ptr);
     else if (ec != std::errc()) return false;
     p_ = ptr;

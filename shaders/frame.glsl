@@ -11,6 +11,12 @@ layout(std140, binding = PS_UBO_FRAME) uniform Frame {
   vec4 background;    // linear RGB, alpha
   vec4 light_dir[PS_MAX_LIGHTS];    // eye space, towards the light, unit; w unused
   vec4 light_color[PS_MAX_LIGHTS];  // linear RGB intensity
+  // x: eye-space units per world unit, y: its inverse. Eye space is the world's rotated about the eye and
+  // scaled by a power of two that brings the eye-target distance into [1, 2), so that the squares and
+  // fourth powers of the vertex stage's conic neither underflow nor overflow float for a scan in
+  // nanometres or in light years; a power of two scales every product exactly, so the picture is the same.
+  // Vertex stages multiply eye-space positions and axes by x; depths written out are divided by it.
+  vec4 scale;
 } frame;
 
 vec3 srgb_to_linear(vec3 c) {

@@ -16,5 +16,5 @@ void main() {
   vec3 n = len > 0.0 ? v_normal / len : view;
   if (dot(n, view) < 0.0) n = -n;
   out_color = vec4(shade(n, view, srgb_to_linear(v_color.rgb)), 1.0);
-  out_normal = vec4(n, -v_eye.z);
+  out_normal = vec4(n, -v_eye.z * frame.scale.y);  // eye depth in world units
 }

@@ -14,7 +14,7 @@ out vec4 v_color;
 
 void main() {
   mat3 r = mat3(frame.view_rot);
-  v_eye = r * a_position + origin_eye;
+  v_eye = frame.scale.x * (r * a_position + origin_eye);
   v_normal = r * a_normal;
   v_color = a_color;
   gl_Position = frame.proj * vec4(v_eye, 1.0);

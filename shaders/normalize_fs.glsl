@@ -41,7 +41,7 @@ void main() {
       color = mix(bg, parent, cover.g);
     } else if (blend.a > 0.0) {
       float z_main = n.w / c.a;                                       // eye depth of the surface M shows
-      float z_parent = frame.params.x / texelFetch(blend_depth, p, 0).r;  // reversed Z: near / eye depth
+      float z_parent = frame.params.x * frame.scale.y / texelFetch(blend_depth, p, 0).r;  // reversed Z: near / depth
       // Only fading children at the pixel (cover.r < 1): they replace the parent there, in front or not.
       if (cover.r < 1.0 || z_parent <= z_main * 1.05) color = mix(color, parent, cover.g);
     }

@@ -9,7 +9,7 @@ uniform vec3 origin_eye;
 out vec4 v_color;
 
 void main() {
-  vec3 c = mat3(frame.view_rot) * a_center + origin_eye;
+  vec3 c = frame.scale.x * (mat3(frame.view_rot) * a_center + origin_eye);
   v_color = a_color;
   gl_Position = frame.proj * vec4(c, 1.0);
   gl_PointSize = 1.0;

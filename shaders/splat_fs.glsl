@@ -74,7 +74,7 @@ void main() {
   // the ordinary splats with the blend-only ones (negative f_weight, fading parents) by it.
   bool blend_only = f_weight < 0.0;
   out_color = blend_only ? vec4(0.0) : vec4(lit * w, w);
-  out_normal = blend_only ? vec4(0.0) : vec4(n * w, -q.z * w);
+  out_normal = blend_only ? vec4(0.0) : vec4(n * w, -q.z * frame.scale.y * w);  // eye depth in world units
   out_blend = blend_only ? vec4(lit * w, w) : vec4(0.0);
   out_cover = blend_only ? vec2(0.0, -f_weight) : vec2(f_weight, 0.0);
 #endif

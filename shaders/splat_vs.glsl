@@ -118,14 +118,16 @@ void main() {
 #ifdef COMPACT_INPUT
   NodeDraw node = node_draws.draws[gl_DrawIDARB];
   CompactSplat s = decode_compact_splat(a_words0, a_words1, node.extent.xyz, node.cell_min_eye.w);
-  vec3 c = r * s.center + node.cell_min_eye.xyz, U = r * s.axis_u, V = r * s.axis_v;
+  float k = frame.scale.x;
+  vec3 c = k * (r * s.center + node.cell_min_eye.xyz), U = k * (r * s.axis_u), V = k * (r * s.axis_v);
   vec3 nrm = r * s.normal;
   vec2 tilt = s.tilt;
   vec4 color = vec4(s.color, 1.0);
   vec3 clip0 = s.clip0, clip1 = s.clip1;
   float weight = node.extent.w;
 #else
-  vec3 c = r * a_center + origin_eye, U = r * a_axis_u, V = r * a_axis_v;
+  float k = frame.scale.x;
+  vec3 c = k * (r * a_center + origin_eye), U = k * (r * a_axis_u), V = k * (r * a_axis_v);
   vec3 nrm = r * a_normal;
   vec2 tilt = a_tilt;
   vec4 color = a_color;

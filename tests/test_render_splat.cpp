@@ -264,6 +264,61 @@ TEST(SplatPass, ModelFarFromTheOriginRendersLikeAtTheOrigin) {
   EXPECT_LT(render::psnr(a.color, naive.color), 30.0);
 }
 
+// A scan in nanometres or at astronomical scale: the vertex stage's conic takes fourth powers of eye-space
+// lengths, which underflow or overflow float there (every splat drew as a one-pixel dot at 1e-10 and at
+// 1e12 before eye space was rescaled, frame.glsl).
+TEST(SplatPass, ModelsAtAnyScaleRenderLikeAtUnitScale) {
+  const PointSet pts = sample_analytic(AnalyticSurface::torus, 20000, 2);
+  CoverParams params;
+  params.epsilon = 2e-3;
+  const std::vector<Splat> unit = cover_point_set(pts, params).splats;
+  render::Camera cam = front_camera(4.0);
+  cam.eye = {1.5, 2.5, 3.0};
+  cam.near = 0.0;  // automatic: scales with the distance
+  const Frame a = draw(unit, cam, render::ShadingMode::phong);
+  std::size_t covered = 0;
+  for (std::size_t i = 0; i < a.depth.size(); ++i) covered += a.depth[i] > 0.0f;
+  ASSERT_GT(covered, std::size_t(kW * kH / 10));
+  for (const double scale : {std::ldexp(1.0, -34), std::ldexp(1.0, 40), 1e-10, 1e12}) {
+    SCOPED_TRACE(scale);
+    std::vector<Splat> scaled = unit;
+    for (Splat& s : scaled) {
+      s.center *= scale;
+      s.axis_u = glm::vec3(glm::dvec3(s.axis_u) * scale);
+      s.axis_v = glm::vec3(glm::dvec3(s.axis_v) * scale);
+    }
+    render::Camera c = cam;
+    c.eye *= scale;
+    c.target *= scale;
+    const Frame b = draw(scaled, c, render::ShadingMode::phong);
+    std::size_t same_coverage = 0, depth_off = 0;
+    double worst_rel = 0.0;
+    for (std::size_t i = 0; i < a.depth.size(); ++i) {
+      same_coverage += (a.depth[i] > 0.0f) == (b.depth[i] > 0.0f);
+      const float da = a.surface[4 * i + 3], db = b.surface[4 * i + 3];
+      if (da > 0.0f && db > 0.0f) {
+        const double rel = std::abs(double(db) / scale - double(da)) / double(da);
+        worst_rel = std::max(worst_rel, rel);
+        depth_off += rel > 1e-5;
+      }
+    }
+    const double p = render::psnr(a.color, b.color);
+    std::cout << "scale " << scale << ": PSNR " << p << " dB, coverage differs on " << a.depth.size() - same_coverage
+              << " pixels, worst eye depth " << worst_rel << " relative, " << depth_off << " pixels over 1e-5\n";
+    if (scale == std::ldexp(1.0, std::ilogb(scale))) {
+      // A power of two scales every float operation exactly: the same picture, depths scaled exactly.
+      EXPECT_TRUE(a.color.rgba == b.color.rgba);
+      EXPECT_EQ(worst_rel, 0.0);
+    } else {
+      EXPECT_GT(p, 50.0);
+      EXPECT_LT(a.depth.size() - same_coverage, std::size_t(20));
+      // The blended depth of the few pixels where overlapping splats' weights round differently.
+      EXPECT_LT(depth_off, covered / 1000);
+      EXPECT_LT(worst_rel, 1e-2);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace ps
 

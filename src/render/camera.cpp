@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -27,7 +28,7 @@ glm::dmat3 Camera::rotation() const {
 
 double Camera::near_plane() const {
   if (near > 0.0) return near;
-  return std::max(1e-3 * glm::length(eye - target), 1e-12);
+  return std::max(1e-3 * glm::length(eye - target), std::numeric_limits<double>::min());
 }
 
 glm::dmat4 Camera::projection(double aspect) const {

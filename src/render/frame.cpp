@@ -52,8 +52,14 @@ void FrameContext::begin(const Camera& camera, const RenderTarget& target, const
   camera_ = camera;
   rotation_ = camera.rotation();
   const double aspect = double(target.width()) / double(target.height());
-  const glm::dmat4 proj = camera.projection(aspect);
+  // Eye space in units that bring the eye-target distance into [1, 2) (a power of two: exact).
+  const int exponent = std::ilogb(glm::length(camera.eye - camera.target));
+  const double scale = std::ldexp(1.0, -exponent);
+  Camera scaled = camera;
+  scaled.near = camera.near_plane() * scale;
+  const glm::dmat4 proj = scaled.projection(aspect);
   FrameBlock b{};
+  b.scale = {float(scale), float(1.0 / scale), 0.0f, 0.0f};
   b.proj = glm::mat4(proj);
   b.inv_proj = glm::mat4(glm::inverse(proj));
   b.view_rot = glm::mat4(glm::mat3(rotation_));
@@ -73,7 +79,7 @@ void FrameContext::begin(const Camera& camera, const RenderTarget& target, const
     b.light_dir[count] = glm::vec4(glm::vec3(glm::normalize(rotation_ * l.direction)), 0.0f);
     b.light_color[count++] = glm::vec4(l.color, 0.0f);
   }
-  b.params = {float(camera.near_plane()), s.gaussian_sigma, s.visibility_offset, float(count)};
+  b.params = {float(scaled.near), s.gaussian_sigma, s.visibility_offset, float(count)};
   glNamedBufferSubData(ubo_, 0, sizeof b, &b);
   glBindBufferBase(GL_UNIFORM_BUFFER, PS_UBO_FRAME, ubo_);
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);

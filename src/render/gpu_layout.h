@@ -60,12 +60,14 @@ struct alignas(16) FrameBlock {
   glm::vec4 background;
   glm::vec4 light_dir[PS_MAX_LIGHTS];
   glm::vec4 light_color[PS_MAX_LIGHTS];
+  glm::vec4 scale;  ///< eye-space units per world unit, its inverse, 0, 0 (shaders/frame.glsl)
 };
 static_assert(offsetof(FrameBlock, proj) == PS_FRAME_PROJ && offsetof(FrameBlock, inv_proj) == PS_FRAME_INV_PROJ &&
               offsetof(FrameBlock, view_rot) == PS_FRAME_VIEW_ROT && offsetof(FrameBlock, viewport) == PS_FRAME_VIEWPORT &&
               offsetof(FrameBlock, material) == PS_FRAME_MATERIAL && offsetof(FrameBlock, params) == PS_FRAME_PARAMS &&
               offsetof(FrameBlock, background) == PS_FRAME_BACKGROUND &&
               offsetof(FrameBlock, light_dir) == PS_FRAME_LIGHT_DIR &&
-              offsetof(FrameBlock, light_color) == PS_FRAME_LIGHT_COLOR && sizeof(FrameBlock) == PS_FRAME_SIZE);
+              offsetof(FrameBlock, light_color) == PS_FRAME_LIGHT_COLOR && offsetof(FrameBlock, scale) == PS_FRAME_SCALE &&
+              sizeof(FrameBlock) == PS_FRAME_SIZE);
 
 }  // namespace ps::render

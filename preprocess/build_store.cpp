@@ -384,7 +384,11 @@ BuildReport build_store(const BuildOptions& options, const BuildProgress& progre
                                      [&](std::uint64_t n) { phase.update(n, 0); }));
     phase.finish(scan.points);
   }
-  if (scan.points == 0) throw std::runtime_error("the inputs hold no usable samples");
+  if (scan.points == 0) {
+    const std::string what = inputs.files.size() == 1 ? inputs.files[0] + ": holds"
+                                                      : "the " + std::to_string(inputs.files.size()) + " input files hold";
+    throw std::runtime_error(what + " no usable samples (no points, or none with finite coordinates)");
+  }
   // The store keeps node sizes, errors and splat axes as 32-bit floats and the builder squares lengths in
   // them: a root cube beyond 1e18 units (squared 1e36, under float's 3.4e38 with room for sums) would
   // overflow into a store that does not verify. The cube is also at least 2^-50 of the farthest

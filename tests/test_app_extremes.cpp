@@ -106,10 +106,10 @@ std::size_t uncovered(const Store& store, const std::vector<glm::dvec3>& samples
 
 TEST(Extremes, EmptyFilesAreClearErrors) {
   const std::string xyz = write_text("empty.xyz", "");
-  expect_clear_error(build(xyz, "--epsilon 0.1"), "inputs", "no usable samples");
+  expect_clear_error(build(xyz, "--epsilon 0.1"), xyz, "holds no usable samples");
   const std::string ply = write_text("empty.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\n"
                                                   "property float y\nproperty float z\nend_header\n");
-  expect_clear_error(build(ply, "--epsilon 0.1"), "inputs", "no usable samples");
+  expect_clear_error(build(ply, "--epsilon 0.1"), ply, "holds no usable samples");
   const std::string nothing = write_text("zero_bytes.ply", "");
   expect_clear_error(build(nothing, "--epsilon 0.1"), nothing, "ply");
 }

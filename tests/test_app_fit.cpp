@@ -233,6 +233,36 @@ TEST(SplatPly, RoundTripKeepsDoublePrecisionCentresFarFromTheOrigin) {
   EXPECT_LT(glm::length(back[2].center - splats[2].center), 1e-15);
 }
 
+TEST(SplatPly, TheSamplesBoundsTravelInAHeaderComment) {
+  std::vector<Splat> splats(1);
+  splats[0].center = {1, 2, 3};
+  Bounds given;
+  given.extend({-0.1, 0.2, 1e-17});
+  given.extend({6378137.123456789, 2.5, 3.25});
+  const std::string with = tmp("with_bounds.ply"), without = tmp("without_bounds.ply");
+  write_splat_ply(with, splats, &given);
+  write_splat_ply(without, splats);
+  Bounds back;
+  ASSERT_EQ(read_splat_ply(with, &back).size(), 1u);
+  EXPECT_EQ(back.min, given.min);  // %.17g: every double exactly
+  EXPECT_EQ(back.max, given.max);
+  read_splat_ply(without, &back);
+  EXPECT_TRUE(back.empty());
+  // A foreign or malformed bounds comment is ignored, not an error.
+  const std::string foreign = tmp("foreign_bounds.ply");
+  {
+    std::ifstream in(with, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), {});
+    const std::size_t at = bytes.find("comment bounds ");
+    ASSERT_NE(at, std::string::npos);
+    bytes.insert(at, "comment bounds of the survey: block 7\ncomment bounds 1 1 1 0 0 0\n");
+    std::ofstream(foreign, std::ios::binary) << bytes;
+  }
+  ASSERT_EQ(read_splat_ply(foreign, &back).size(), 1u);
+  EXPECT_EQ(back.min, given.min);
+  EXPECT_EQ(back.max, given.max);
+}
+
 }  // namespace
 }  // namespace ps
 

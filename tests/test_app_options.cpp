@@ -123,7 +123,9 @@ TEST(AppOptions, OutOfRangeAndMalformedValuesNameTheOptionAndTheRange) {
   expect_usage_error("render", missing + " -o x.png --threads 0", {"--threads", "1..64"});
   expect_usage_error("build", missing + " -o s.store --memory 1M", {"--memory", "at least 16M"});
   expect_usage_error("build", missing + " -o s.store --memory 1X", {"--memory", "unit"});
-  expect_usage_error("build", missing + " -o s.store --epsilon 0", {"--epsilon must be positive"});
+  expect_usage_error("build", missing + " -o s.store --epsilon 0", {"--epsilon", "expected a number > 0"});
+  expect_usage_error("fit", missing + o + " --epsilon 0", {"--epsilon", "expected a number > 0 (or auto)"});
+  expect_usage_error("render", missing + " -o x.png --epsilon 0", {"--epsilon", "expected a number > 0"});
   expect_usage_error("tradeoff", missing + " -o dir --epsilons 0.1,2", {"--epsilons", "(0, 1)"});
   expect_usage_error("tradeoff", missing + " -o dir --mode flat", {"--modes"});
 }

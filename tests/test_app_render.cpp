@@ -1,5 +1,6 @@
 // `phongsplat render` end to end on fandisk from libcgal-demo: every mode writes a PNG (kept in
 // <build>/artifacts for CI), Phong splats come closest to the mesh ground truth, options and errors.
+#include "io/splat_ply.h"
 #include "render/image_io.h"
 
 #include "test_tmp.h"
@@ -56,6 +57,38 @@ TEST(RenderCommand, FandiskInEveryModeWritesPngsAndPhongIsClosestToTheMesh) {
   }
   EXPECT_GT(psnr[2], psnr[0]);
   EXPECT_GT(psnr[2], 30.0);
+}
+
+// A splat file is framed by the samples' box it records (fit and export write it), else by its ellipses'
+// extents: one splat used to be framed as a point (its centre), from 1e-12 units away.
+TEST(RenderCommand, ASplatFileIsFramedByItsSamplesOrItsEllipses) {
+  const std::string dir = test::scratch_for_test("framing");
+  fs::create_directories(dir);
+  std::vector<Splat> one(1);
+  one[0].center = {5, -2, 1};
+  one[0].axis_u = {2.0f, 0, 0};
+  one[0].axis_v = {0, 0, 2.0f};  // a disc of radius 2 in the plane y = -2, facing +y
+  one[0].normal = {0, 1, 0};
+  const std::string bare = dir + "/one.ply", boxed = dir + "/one_boxed.ply";
+  write_splat_ply(bare, one);
+  Bounds samples;  // samples over a quarter of the disc's width: framed by them, the disc overfills
+  samples.extend({4.5, -2, 0.5});
+  samples.extend({5.5, -2, 1.5});
+  write_splat_ply(boxed, one, &samples);
+  const std::string view = " --size 200x200 --view 0,60";
+  ASSERT_EQ(run("render " + bare + " -o " + dir + "/bare.png" + view), 0);
+  ASSERT_EQ(run("render " + boxed + " -o " + dir + "/boxed.png" + view), 0);
+  const double all = 200.0 * 200.0;
+  const double bare_share = double(foreground(render::read_png(dir + "/bare.png"))) / all;
+  const double boxed_share = double(foreground(render::read_png(dir + "/boxed.png"))) / all;
+  std::cout << "one splat: " << bare_share << " of the picture by its extent, " << boxed_share
+            << " by a quarter-width sample box\n";
+  // Its box's bounding sphere just fills the picture; the disc seen from 60 degrees above its plane is an
+  // ellipse of axes 2 and 2 sin 60 inside a circle of radius 2 sqrt 2: about pi 2 1.73 / (pi 8) of the
+  // sphere's disc, which itself covers pi / 4 of the square picture.
+  EXPECT_GT(bare_share, 0.15);
+  EXPECT_LT(bare_share, 0.5);
+  EXPECT_GT(boxed_share, 0.9);
 }
 
 TEST(RenderCommand, DepthNormalsAndCameraFile) {

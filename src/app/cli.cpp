@@ -187,13 +187,17 @@ CLI::Option* add_whole(CLI::App& app, const std::string& name, std::optional<lon
 }
 
 CLI::Option* add_number_or_word(CLI::App& app, const std::string& name, std::optional<double>& target,
-                                const std::string& word, double lo, double hi) {
+                                const std::string& word, double lo, double hi, bool positive) {
   return add_parsed<std::optional<double>>(
       app, name, target,
-      [word, lo, hi](const std::string& t) -> std::optional<double> {
+      [word, lo, hi, positive](const std::string& t) -> std::optional<double> {
         if (t == word) return std::nullopt;
         try {
-          return parse_number(t, lo, hi);
+          const double v = parse_number(t, lo, hi);
+          if (positive && v <= lo)
+            throw std::invalid_argument(t + " is outside the range: expected a number > " + number_text(lo) +
+                                        (hi < 1e300 ? " and <= " + number_text(hi) : std::string()));
+          return v;
         } catch (const std::invalid_argument& e) {
           throw std::invalid_argument(std::string(e.what()) + " (or " + word + ")");
         }

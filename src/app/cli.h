@@ -94,8 +94,9 @@ CLI::Option* add_number(CLI::App& app, const std::string& name, std::optional<do
 CLI::Option* add_whole(CLI::App& app, const std::string& name, std::optional<long long>& target, long long lo,
                        long long hi);
 /// A number in [lo, hi] or the word `word` (e.g. `--epsilon 0.01` or `--epsilon auto`, the word saying what
-/// leaving the option out does): `target` stays empty when absent or the word.
+/// leaving the option out does): `target` stays empty when absent or the word. `positive`: lo itself is
+/// refused too (a tolerance of 0).
 CLI::Option* add_number_or_word(CLI::App& app, const std::string& name, std::optional<double>& target,
-                                const std::string& word, double lo, double hi);
+                                const std::string& word, double lo, double hi, bool positive = false);
 
 }  // namespace ps::app

@@ -56,7 +56,7 @@ int cmd_fit(const Arguments& args) {
   bool quiet = false;
   std::vector<std::string> inputs;
   add_text(app, "-o,--output", output);
-  add_number_or_word(app, "--epsilon", epsilon, "auto", 0.0, 1e300);
+  add_number_or_word(app, "--epsilon", epsilon, "auto", 0.0, 1e300, true);
   add_number_or_word(app, "--crease-angle", crease, "auto", 0.0, 180.0);
   add_number(app, "--max-radius", max_radius, 0.0, 1e300);
   add_whole(app, "--samples", samples, 1, 1ll << 40);
@@ -85,7 +85,8 @@ int cmd_fit(const Arguments& args) {
   // --epsilon sees what auto would have picked.
   const SurfaceScale scale = measure_surface_scale(points);
   const Cover result = fit_samples(points, cover, epsilon, quiet, crease, &scale);
-  write_splat_ply(*output, result.splats);
+  const Bounds sample_bounds = bounds_of(points.positions);
+  write_splat_ply(*output, result.splats, &sample_bounds);
 
   // Counts and measurements at full precision (they round-trip); the wall time to the millisecond.
   nlohmann::ordered_json line;

@@ -1,6 +1,7 @@
 // `phongsplat build`, `info` and `export`: the out-of-core LOD store from the command line.
 #include "app/commands.h"
 #include "app/interrupt.h"
+#include "app/store_view.h"
 #include "io/json_io.h"
 #include "io/splat_ply.h"
 #include "io/store_reader.h"
@@ -152,7 +153,7 @@ int cmd_build(const Arguments& args) {
   add_text(app, "--chunk", a.chunk, "RAW");
   add_text(app, "-o,--output", a.output, "STORE");
   add_parsed(app, "--memory", a.memory, parse_memory, "SIZE");
-  add_number_or_word(app, "--epsilon", a.epsilon, "auto", 0.0, 1e300);
+  add_number_or_word(app, "--epsilon", a.epsilon, "auto", 0.0, 1e300, true);
   a.build_only = {add_whole(app, "--threads", a.threads, 1, 1024),
                   add_number_or_word(app, "--crease-angle", a.crease, "auto", 0.0, 180.0),
                   app.add_flag("--resume", a.resume), app.add_flag("--force", a.force),
@@ -328,7 +329,8 @@ int cmd_export(const Arguments& args) {
   const Store store(in[0]);
   if (l > store.depth()) throw UsageError("--level: the store's depths are 0.." + std::to_string(store.depth()));
   const std::vector<Splat> splats = store.read_cut(l);
-  write_splat_ply(*output, splats);
+  const Bounds data_bounds = store_data_bounds(store, Bounds{});
+  write_splat_ply(*output, splats, &data_bounds);
   nlohmann::ordered_json line;
   line["store"] = in[0];
   line["level"] = level;

@@ -20,7 +20,7 @@ LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling
     }
   }
   out.read = source->stats();
-  if (out.points.empty()) throw std::runtime_error(path + ": no usable samples");
+  if (out.points.empty()) throw std::runtime_error(path + ": holds no usable samples (no points, or none with finite coordinates)");
   out.duplicates = drop_duplicate_positions(out.points);
   // Formats with mandatory colour fields (LAS 2/3/7/8) hold zeros when nothing was recorded: all-black
   // colour is "no colour", which gets the neutral material instead.

@@ -58,7 +58,7 @@ void add_render_options(CLI::App& app, RenderOptions& o) {
     o.mesh_mode = !m;
     if (m) o.settings.mode = *m;
   }, "M");
-  add_number_or_word(app, "--epsilon", o.epsilon, "auto", 0.0, 1e300);
+  add_number_or_word(app, "--epsilon", o.epsilon, "auto", 0.0, 1e300, true);
   add_value(app, "--samples", [](const std::string& t) { return std::uint64_t(parse_whole(t, 1, 1ll << 40)); },
             [&o](std::uint64_t n) { o.sampling.samples = n, o.samples_given = true; }, "N");
   app.add_flag("--quiet", o.quiet);

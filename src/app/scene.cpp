@@ -28,16 +28,26 @@ Scene load_scene(const std::string& input, const RenderOptions& options) {
     scene.mesh = std::make_unique<render::MeshBatch>(mesh);
     return scene;
   }
+  // Framed by what the input holds: the samples' box, as the splat files `fit` and `export` write record
+  // it (so that a mesh, its samples and its splats are framed alike), else a splat file's ellipses (their
+  // extents, not just their centres: one large splat is a picture, not a point).
   std::vector<Splat> splats;
   if (is_splat_ply(input)) {
-    splats = read_splat_ply(input);
+    splats = read_splat_ply(input, &scene.bounds);
+    if (scene.bounds.empty())
+      for (const Splat& s : splats) {
+        const glm::dvec3 u(s.axis_u), v(s.axis_v);
+        const glm::dvec3 half = glm::sqrt(u * u + v * v);  // the ellipse's half-extent along each axis
+        scene.bounds.extend(s.center - half);
+        scene.bounds.extend(s.center + half);
+      }
   } else {
     const LoadedSamples in = load_samples(input, options.sampling, 0, options.quiet);
     CoverParams params;
     splats = fit_samples(in.points, params, options.epsilon, options.quiet).splats;
+    scene.bounds = bounds_of(in.points.positions);
   }
   if (splats.empty()) throw std::runtime_error(input + ": no splats to draw");
-  for (const Splat& s : splats) scene.bounds.extend(s.center);
   scene.splat_renderer = std::make_unique<render::SplatRenderer>();
   scene.splats = std::make_unique<render::SplatBatch>(splats);
   return scene;

@@ -131,7 +131,12 @@ PlyHeader read_ply_header(ByteStream& in) {
     const auto at = [&](LineCursor& c) { return in.line_offset() + c.column(); };
     LineCursor c(line);
     const std::string_view key = c.token();
-    if (key.empty() || key == "comment" || key == "obj_info") continue;
+    if (key == "comment") {
+      c.skip_blanks();
+      h.comments.emplace_back(line.substr(c.column()));
+      continue;
+    }
+    if (key.empty() || key == "obj_info") continue;
     if (key == "end_header") break;
     if (key == "format") {
       const std::string_view f = c.token();

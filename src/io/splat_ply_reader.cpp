@@ -2,6 +2,7 @@
 // encoding, properties in any order and of any numeric type, unknown properties ignored.
 #include "io/byte_stream.h"
 #include "io/ply_format.h"
+#include "io/text_scan.h"
 #include "io/splat_ply.h"
 
 #include <array>
@@ -19,9 +20,22 @@ constexpr std::size_t kRequired = 14;
 
 }  // namespace
 
-std::vector<Splat> read_splat_ply(const std::string& path) {
+std::vector<Splat> read_splat_ply(const std::string& path, Bounds* bounds) {
   detail::ByteStream in(path);
   const detail::PlyHeader header = detail::read_ply_header(in);
+  if (bounds) {
+    *bounds = Bounds{};
+    for (const std::string& comment : header.comments) {
+      if (!comment.starts_with("bounds ")) continue;
+      detail::LineCursor c(std::string_view(comment).substr(7));
+      double v[6];
+      bool ok = true;
+      for (double& x : v) ok = ok && c.number(x) && std::isfinite(x);
+      if (!ok || !c.at_end() || v[0] > v[3] || v[1] > v[4] || v[2] > v[5]) continue;  // not ours: ignored
+      bounds->extend({v[0], v[1], v[2]});
+      bounds->extend({v[3], v[4], v[5]});
+    }
+  }
   const int element = header.find("splat");
   if (element < 0) in.fail_at(0, 1, "a PLY with an element 'splat' (a phongsplat splat file)");
   const detail::PlyElement& e = header.elements[std::size_t(element)];

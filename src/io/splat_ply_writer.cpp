@@ -7,6 +7,7 @@
 
 #include "io/atomic_file.h"
 
+#include <cstdio>
 #include <cstring>
 
 namespace ps {
@@ -28,11 +29,17 @@ constexpr std::size_t kRecordBytes = 23 * 4 + 3;
 
 }  // namespace
 
-void write_splat_ply(const std::string& path, const std::vector<Splat>& splats) {
+void write_splat_ply(const std::string& path, const std::vector<Splat>& splats, const Bounds* bounds) {
   AtomicFile f(path);
   std::string header = "ply\nformat binary_little_endian 1.0\n"
-                       "comment phongsplat Phong splats (Botsch, Spernat, Kobbelt 2004); see docs/FORMAT.md\n"
-                       "element splat " + std::to_string(splats.size()) + "\n" + kHeaderBody;
+                       "comment phongsplat Phong splats (Botsch, Spernat, Kobbelt 2004); see docs/FORMAT.md\n";
+  if (bounds && !bounds->empty()) {
+    char line[200];
+    std::snprintf(line, sizeof line, "comment bounds %.17g %.17g %.17g %.17g %.17g %.17g\n", bounds->min.x,
+                  bounds->min.y, bounds->min.z, bounds->max.x, bounds->max.y, bounds->max.z);
+    header += line;
+  }
+  header += "element splat " + std::to_string(splats.size()) + "\n" + kHeaderBody;
   f.write(header);
 
   std::vector<unsigned char> buf;

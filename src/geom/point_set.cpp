@@ -1,8 +1,9 @@
 #include "geom/point_set.h"
 
 #include <algorithm>
-#include <numeric>
-#include <tuple>
+#include <array>
+#include <bit>
+#include <cstdint>
 
 namespace ps {
 
@@ -33,20 +34,39 @@ Bounds bounds_of(const std::vector<glm::dvec3>& positions) {
 std::size_t drop_duplicate_positions(PointSet& points) {
   const std::size_t n = points.size();
   if (n < 2) return 0;
-  auto key = [&](std::uint32_t i) {  // + 0.0 turns -0 into +0
+  // One pass over an open-addressing table of the positions seen (their bit patterns, -0 as +0), so that
+  // each repeat of an earlier position is found in expected constant time (a sort by position cost 2%
+  // of a terrain build).
+  auto bits = [&](std::uint32_t i) {
     const glm::dvec3& p = points.positions[i];
-    return std::tuple(p.x + 0.0, p.y + 0.0, p.z + 0.0);
+    return std::array<std::uint64_t, 3>{std::bit_cast<std::uint64_t>(p.x + 0.0), std::bit_cast<std::uint64_t>(p.y + 0.0),
+                                        std::bit_cast<std::uint64_t>(p.z + 0.0)};
   };
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    const auto ka = key(a), kb = key(b);
-    return ka < kb || (ka == kb && a < b);
-  });
+  auto mix = [](std::uint64_t h) {  // splitmix64's finalizer
+    h ^= h >> 30, h *= 0xbf58476d1ce4e5b9ull;
+    h ^= h >> 27, h *= 0x94d049bb133111ebull;
+    return h ^ (h >> 31);
+  };
+  const std::size_t capacity = std::bit_ceil(2 * n);
+  const std::size_t mask = capacity - 1;
+  constexpr std::uint32_t kEmpty = 0xffffffffu;
+  std::vector<std::uint32_t> table(capacity, kEmpty);
   std::vector<std::uint8_t> drop(n, 0);
   std::size_t dropped = 0;
-  for (std::size_t r = 1; r < n; ++r)
-    if (key(order[r]) == key(order[r - 1])) drop[order[r]] = 1, ++dropped;  // a later index of the same position
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const auto key = bits(i);
+    std::size_t h = mix(key[0] ^ mix(key[1] ^ mix(key[2]))) & mask;
+    for (;; h = (h + 1) & mask) {
+      if (table[h] == kEmpty) {
+        table[h] = i;
+        break;
+      }
+      if (bits(table[h]) == key) {  // a later index of the same position
+        drop[i] = 1, ++dropped;
+        break;
+      }
+    }
+  }
   if (!dropped) return 0;
   std::size_t w = 0;
   for (std::size_t i = 0; i < n; ++i) {

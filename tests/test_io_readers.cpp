@@ -522,6 +522,10 @@ TEST(XyzReader, AHeaderLineNamesTheColumns) {
   ASSERT_EQ(zyx.size(), 1u);
   EXPECT_EQ(zyx.positions[0], glm::dvec3(1, 2, 3));
   EXPECT_TRUE(zyx.normals.empty());
+  // Surveyors' names.
+  const PointSet enh = read_path(write_scratch_file("enh.csv", "Easting;Northing;Elevation;Class\n500000.5;4100000.25;12;2\n"));
+  ASSERT_EQ(enh.size(), 1u);
+  EXPECT_EQ(enh.positions[0], glm::dvec3(500000.5, 4100000.25, 12));
   // A header with six columns names no normals: the last three are not taken for them.
   auto six = ps::open_point_source(write_scratch_file("six.xyz", "x y z time u v\n1 2 3 4 5 6\n"));
   EXPECT_FALSE(six->info().has_normals);

@@ -23,12 +23,13 @@ enum Role { kX, kY, kZ, kNx, kNy, kNz, kR, kG, kB, kRoles };
 int role_of(std::string name) {
   std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   name.erase(std::remove(name.begin(), name.end(), '"'), name.end());
-  static const std::array<std::pair<const char*, int>, 21> names = {{
+  static const std::array<std::pair<const char*, int>, 26> names = {{
       {"x", kX},         {"y", kY},         {"z", kZ},         {"nx", kNx},       {"ny", kNy},
       {"nz", kNz},       {"normal_x", kNx}, {"normal_y", kNy}, {"normal_z", kNz}, {"normalx", kNx},
       {"normaly", kNy},  {"normalz", kNz},  {"r", kR},         {"g", kG},         {"b", kB},
       {"red", kR},       {"green", kG},     {"blue", kB},      {"nrm_x", kNx},    {"nrm_y", kNy},
-      {"nrm_z", kNz},
+      {"nrm_z", kNz},    {"easting", kX},   {"northing", kY},  {"elevation", kZ}, {"height", kZ},
+      {"altitude", kZ},
   }};
   for (const auto& [n, r] : names)
     if (name == n) return r;

@@ -5,7 +5,8 @@
 //   blanks (spaces, tabs); for a header line, ';' when it holds one, else ',' when it holds one. Numbers take a decimal point (a decimal comma is an error
 //   that says so).
 // - a header line, when its first field is not a number (an optional leading "//", as CloudCompare
-//   writes): it names the columns, case-insensitively: x y z (required), nx ny nz (or normal_x ...;
+//   writes): it names the columns, case-insensitively: x y z (required; or easting, northing and
+//   elevation, height or altitude), nx ny nz (or normal_x ...;
 //   all three or none), r g b (or red green blue; all three or none, 0-255); other names are skipped.
 // - a lone whole number before any data (a PTS point count) is skipped.
 // - without a header, the first data line's count of numbers: in .pts files (Leica PTS) 3 = x y z,

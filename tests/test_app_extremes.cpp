@@ -56,13 +56,17 @@ Built build(const std::string& input, const std::string& options) {
   return {phongsplat("build " + input + " -o " + store + " --quiet --memory 64M " + options), store};
 }
 
-// A clear error: exit 1, the message names `file` and says `why`, and no store was left.
-void expect_clear_error(const Built& b, const std::string& file, const std::string& why) {
+// A clear error: exit 1, the message names `file` and says `why`, and no store was left; nor, for an error
+// found before the build's plan is written (`before_plan`: the scan's and the count's), its work folder.
+void expect_clear_error(const Built& b, const std::string& file, const std::string& why, bool before_plan = true) {
   EXPECT_EQ(b.result.status, 1) << b.result.err;
   EXPECT_NE(b.result.err.find(file), std::string::npos) << "the message names " << file << ": " << b.result.err;
   EXPECT_NE(b.result.err.find(why), std::string::npos) << "the message says '" << why << "': " << b.result.err;
   EXPECT_EQ(b.result.err.find("terminate"), std::string::npos) << b.result.err;
   EXPECT_FALSE(fs::exists(b.store)) << "a failed build left a store";
+  if (before_plan) {
+    EXPECT_FALSE(fs::exists(b.store + ".building")) << "a build that failed before its plan left its work folder";
+  }
 }
 
 // A store that verifies, holds `points` samples and at least one splat per level, all finite (verify).
@@ -120,7 +124,8 @@ TEST(Extremes, ASinglePointIsOneSplatOrAskedForItsEpsilon) {
   const Store s = expect_store(given, 1);
   EXPECT_EQ(uncovered(s, {{1.5, -2.0, 3.25}}, 0.1), 0u);
   // Without --epsilon there is no spacing to measure it from: say so.
-  expect_clear_error(build(one, ""), "--epsilon", "no spacing");
+  // (Measured from the distributed chunks: after the plan, whose work folder --resume could reuse.)
+  expect_clear_error(build(one, ""), "--epsilon", "no spacing", false);
 }
 
 TEST(Extremes, AMillionIdenticalPointsAreAClearError) {
@@ -175,6 +180,19 @@ TEST(Extremes, CoordinatesOf1e300AreAClearError) {
     return std::tuple{1e300 * (1.0 + 1e-3 * double(i % 10)), 1e300 * (1.0 + 1e-3 * double(i / 10 % 10)), 1e300};
   });
   expect_clear_error(build(far, "--epsilon 1e297"), far, "coordinates");
+  // fit and render: one coordinate beyond float's range would be an infinity in the splat file.
+  const std::string outlier = write_points("outlier.xyz", 1000, [](std::size_t i) {
+    return std::tuple{i == 500 ? 1e39 : double(i % 10), double(i / 10 % 10), double(i / 100)};
+  });
+  const std::string splats = tmp("outlier_splats.ply");
+  const test::CommandResult fit = phongsplat("fit " + outlier + " -o " + splats + " --epsilon 0.1");
+  EXPECT_EQ(fit.status, 1) << fit.err;
+  EXPECT_NE(fit.err.find(outlier), std::string::npos) << fit.err;
+  EXPECT_NE(fit.err.find("within 1e30"), std::string::npos) << fit.err;
+  EXPECT_FALSE(fs::exists(splats));
+  const test::CommandResult render = phongsplat("render " + far + " -o " + tmp("far.png"));
+  EXPECT_EQ(render.status, 1) << render.err;
+  EXPECT_NE(render.err.find("within 1e30"), std::string::npos) << "not a camera error: " << render.err;
 }
 
 TEST(Extremes, APlyPromisingMoreThanItHoldsIsAClearError) {

@@ -409,7 +409,7 @@ TEST(XyzReader, ThreeColumns) {
 }
 
 TEST(XyzReader, SixColumnsPwnAndXyzn) {
-  for (const char* ext : {"b.xyz", "b.pwn", "b.xyzn", "b.PWN"}) {
+  for (const char* ext : {"b.pwn", "b.xyzn", "b.PWN"}) {  // (in .xyz, whole numbers 0-255 there are colours)
     SCOPED_TRACE(ext);
     const std::string path =
         write_scratch_file(ext, "0.1 0.2 0.3 0 0 2\r\n1 1 1 3 4 0 extra columns\r\n2 2 2 0 0 0\r\n");
@@ -466,18 +466,23 @@ TEST(XyzReader, FewerColumnsLaterIsAnErrorWithLine) {
 
 TEST(XyzReader, MalformedRejected) {
   const std::vector<BadPly> cases = {
-      {"word", "x y w\n1 2 3\n", "header line naming the x, y and z columns; found 'x'"},
+      {"word", "x y w\n1 2 3\n", "header line naming the x, y and z columns; found 'x y w'"},
       {"twoheaders", "x y z\nx y z\n1 2 3\n", "expected a number, found 'x'"},
       {"halfnormal", "x,y,z,nx,ny\n1,2,3,0,1\n", "all three normal columns"},
       {"halfcolour", "x y z red\n1 2 3 4\n", "all three colour columns"},
       {"two", "1 2\n", "expected at least 3 numbers"},
       {"commatwo", "1,2\n", "expected at least 3 numbers"},
-      {"emptyfield", "1,,3\n", "expected a number, found ',3'"},
+      {"emptyfield", "1,,3\n", "expected a number, found an empty field"},
+      {"emptylater", "1,2,3\n1,,3\n", "expected a number, found an empty field"},
+      {"lonecrlater", "1 2 3\n4 5 6\n7 8 9\r10 11 12\r", "lone '\\r'"},
+      {"decimalcommatab", "1,5\t2,5\t3,5\n", "decimal commas are not read"},
+      {"shortnamed", "x y z scalar field nx ny nz\n1 2 3 4 0 0 1\n", "expected 8 columns (as the header line names them), found 7"},
+      {"mixedcolours", "x,y,z,r,gf,b\n1,2,3,4,5,6\n", "colour columns of one kind"},
       {"shortcsv", "1,2,3\n4,5\n", "expected 3 numbers, found 2"},
       {"decimalcomma", "1,5;2,5;3,5\n", "decimal commas are not read"},
       {"bomtwice", "\xEF\xBB\xBF" "1 2 3\n\xEF\xBB\xBF" "4 5 6\n", "expected a number"},
       {"later", "1 2 3\n4 five 6\n", "found 'five'"},
-      {"binary", std::string("\x01\x02\x00\x7f garbage", 12), "expected a line of numbers"},
+      {"binary", std::string("\x01\x02\x00\x7f garbage", 12), "expected a number"},
       {"cr", "1 2 3\r4 5 6\r", "lone '\\r'"},
   };
   for (const auto& c : cases) {
@@ -492,11 +497,12 @@ TEST(XyzReader, CommasSemicolonsAndAByteOrderMark) {
   EXPECT_EQ(comma.positions[0], glm::dvec3(1, 2, 3));
   EXPECT_EQ(comma.positions[1], glm::dvec3(4, 5, 6));
   EXPECT_EQ(comma.positions[2], glm::dvec3(-7, 8, 9.5));
-  const PointSet semi = read_path(write_scratch_file("s.xyz", "1;2;3;0;0;5\n4;5;6;0;3;4\n"));
+  const PointSet semi = read_path(write_scratch_file("s.xyz", "1;2;3;0;0;1\n4;5;6;0;0.6;0.8\n"));
   ASSERT_EQ(semi.size(), 2u);
   EXPECT_EQ(semi.positions[1], glm::dvec3(4, 5, 6));
+  ASSERT_EQ(semi.normals.size(), 2u);
   EXPECT_EQ(semi.normals[0], glm::vec3(0, 0, 1));
-  EXPECT_EQ(semi.normals[1], glm::vec3(0, float(0.6), float(0.8)));
+  EXPECT_NEAR(semi.normals[1].z, 0.8f, 1e-6f);
   const PointSet remark = read_path(write_scratch_file("r.xyz", "1 2 3 # first, of two\n4 5 6\n"));
   ASSERT_EQ(remark.size(), 2u);
   EXPECT_EQ(remark.positions[0], glm::dvec3(1, 2, 3));
@@ -532,6 +538,51 @@ TEST(XyzReader, AHeaderLineNamesTheColumns) {
   EXPECT_EQ(ps::read_all(*six).size(), 1u);
 }
 
+TEST(XyzReader, WholeNumbers0To255AfterThePositionAreColoursInXyzFiles) {
+  // CloudCompare's header-less "x y z r g b [nx ny nz]": whole numbers 0-255, some above 1, on every line.
+  const std::string rgbn = "1 2 3 200 100 50 0 0 1\n4 5 6 0 255 1 0.6 0.8 0\n";
+  auto nine = ps::open_point_source(write_scratch_file("rgbn.xyz", rgbn));
+  EXPECT_TRUE(nine->info().has_colors);
+  EXPECT_TRUE(nine->info().has_normals);
+  const PointSet p = ps::read_all(*nine);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p.colors[0], glm::u8vec3(200, 100, 50));
+  EXPECT_EQ(p.normals[1], glm::vec3(float(0.6), float(0.8), 0));
+  const PointSet six = read_path(write_scratch_file("rgb.xyz", "1 2 3 200 100 50\n4 5 6 0 255 1\n"));
+  EXPECT_TRUE(six.normals.empty());
+  ASSERT_EQ(six.colors.size(), 2u);
+  EXPECT_EQ(six.colors[1], glm::u8vec3(0, 255, 1));
+  // Unit normals, or whole numbers none above 1, are normals; so is anything in .pwn (normals by name).
+  const PointSet unit = read_path(write_scratch_file("n.xyz", "1 2 3 0 0 1\n4 5 6 0 -1 0\n"));
+  ASSERT_EQ(unit.normals.size(), 2u);
+  EXPECT_TRUE(unit.colors.empty());
+  EXPECT_EQ(unit.normals[1], glm::vec3(0, -1, 0));
+  const PointSet fraction = read_path(write_scratch_file("f.xyz", "1 2 3 200 100 50\n4 5 6 0.6 0.8 0\n"));
+  EXPECT_EQ(fraction.normals.size(), 2u);
+  const PointSet pwn = read_path(write_scratch_file("c.pwn", "1 2 3 200 100 50\n"));
+  ASSERT_EQ(pwn.normals.size(), 1u);
+  EXPECT_TRUE(pwn.colors.empty());
+}
+
+TEST(XyzReader, HeadersInCommentsUnitsAndTextInSkippedColumns) {
+  // "# x y z r g b": a comment that names x, y and z is the header.
+  const PointSet hash = read_path(write_scratch_file("h.xyz", "# a scan\n# X Y Z R G B\n1 2 3 10 20 30\n"));
+  ASSERT_EQ(hash.colors.size(), 1u);
+  EXPECT_EQ(hash.colors[0], glm::u8vec3(10, 20, 30));
+  EXPECT_TRUE(hash.normals.empty());
+  // Units, blanks and '_' in names; CloudCompare's float colours; text in columns that are not read.
+  const std::string csv = "Name,\"X (m)\",Y [m],Z (m),Normal X,normal_y,NORMAL Z,Rf,Gf,Bf,Code\n"
+                          "PT1,1.5,2.5,3.5,0,0,3,1.0,0.5,0,GND\nwall,4,5,6,0,2,0,0,0,0.2,ROOF\n";
+  auto src = ps::open_point_source(write_scratch_file("units.csv", csv));
+  EXPECT_TRUE(src->info().has_normals);
+  const PointSet p = ps::read_all(*src);
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p.positions[0], glm::dvec3(1.5, 2.5, 3.5));
+  EXPECT_EQ(p.normals[0], glm::vec3(0, 0, 1));
+  EXPECT_EQ(p.colors[0], glm::u8vec3(255, 128, 0));
+  EXPECT_EQ(p.colors[1], glm::u8vec3(0, 0, 51));
+}
+
 TEST(XyzReader, LeicaPtsCountLineAndColumns) {
   // PTS: a point count, then x y z intensity r g b (7), or x y z r g b (6), or x y z intensity (4).
   const PointSet seven = read_path(write_scratch_file("a.pts", "2\n1 2 3 -1200 10 20 30\n4 5 6 0 40 50 60\n"));
@@ -546,8 +597,12 @@ TEST(XyzReader, LeicaPtsCountLineAndColumns) {
   ASSERT_EQ(four.size(), 1u);
   EXPECT_TRUE(four.colors.empty());
   EXPECT_TRUE(four.normals.empty());
+  // A file of several scans holds a count line before each.
+  const PointSet scans = read_path(write_scratch_file("e.pts", "2\n1 2 3 5\n4 5 6 5\n1\n7 8 9 5\n"));
+  ASSERT_EQ(scans.size(), 3u);
+  EXPECT_EQ(scans.positions[2], glm::dvec3(7, 8, 9));
   // The same six numbers in an .xyz file are a position and a normal, and a count line is skipped there too.
-  const PointSet xyz = read_path(write_scratch_file("d.xyz", "1\n1 2 3 0 0 9\n"));
+  const PointSet xyz = read_path(write_scratch_file("d.xyz", "1\n1 2 3 0 0 0.5\n"));
   ASSERT_EQ(xyz.normals.size(), 1u);
   EXPECT_EQ(xyz.normals[0], glm::vec3(0, 0, 1));
 }

@@ -226,7 +226,15 @@ int cmd_build(const Arguments& args) {
     if (several) ranks->abort(exit_status_for_signal(stop.signal()));
     return exit_status_for_signal(stop.signal());
   } catch (const std::exception& e) {
-    if (!several) throw;
+    if (!several) {
+      // A build that failed before its plan was written (a bad input found by the scan, say) leaves nothing
+      // a --resume could use: its work folder goes too. After that, the folder is the resumable state.
+      const std::string work = o.output + ".building";
+      namespace fs = std::filesystem;
+      std::error_code ec;
+      if (fs::is_directory(work, ec) && !fs::exists(work + "/plan.json", ec)) fs::remove_all(work, ec);
+      throw;
+    }
     // A rank that fails ends the job: the others may be waiting for it in a collective. Nothing opens as
     // a store (the leader renames STORE.building last), and --resume continues from the finished work.
     const bool bad_input = dynamic_cast<const InputError*>(&e) != nullptr;

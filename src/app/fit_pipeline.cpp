@@ -2,7 +2,11 @@
 
 #include "app/progress.h"
 
+#include "io/input_error.h"
+
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace ps::app {
@@ -21,6 +25,18 @@ LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling
   }
   out.read = source->stats();
   if (out.points.empty()) throw std::runtime_error(path + ": holds no usable samples (no points, or none with finite coordinates)");
+  // Splat files hold centres as floats (with a float residual) and the fit squares lengths: coordinates
+  // past 1e30 would become infinities in the file (the store's own bound, 1e18 of cube, is in build).
+  double largest = 0.0;
+  for (const glm::dvec3& p : out.points.positions)
+    largest = std::max({largest, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+  constexpr double kMaxCoordinate = 1e30;
+  if (largest > kMaxCoordinate) {
+    char what[160];
+    std::snprintf(what, sizeof what, "coordinates within 1e30 of the origin (one is %.3g; a splat file holds "
+                  "floats): scale or shift the input", largest);
+    throw InputError(path, 0, 0, what);
+  }
   out.duplicates = drop_duplicate_positions(out.points);
   // Formats with mandatory colour fields (LAS 2/3/7/8) hold zeros when nothing was recorded: all-black
   // colour is "no colour", which gets the neutral material instead.

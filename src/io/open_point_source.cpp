@@ -22,8 +22,9 @@ std::unique_ptr<PointSource> open_point_source(const std::string& path, const Me
     if (detail::ply_is_mesh(header)) return sample_mesh(read_mesh(path), mesh, path);
     return detail::open_ply_points(std::move(in), std::move(header));
   }
-  if (ext == ".xyz" || ext == ".pwn" || ext == ".xyzn" || ext == ".csv") return detail::open_xyz(path);
-  if (ext == ".pts") return detail::open_xyz(path, true);
+  if (ext == ".xyz" || ext == ".csv") return detail::open_xyz(path, detail::XyzFlavour::text);
+  if (ext == ".pwn" || ext == ".xyzn") return detail::open_xyz(path, detail::XyzFlavour::normals);
+  if (ext == ".pts") return detail::open_xyz(path, detail::XyzFlavour::pts);
   if (ext == ".las" || ext == ".laz") return detail::open_las(path);  // LAZ (and COPC): the header says
   if (ext == ".off" || ext == ".obj") {
     Mesh m = read_mesh(path);

@@ -63,6 +63,16 @@ class LineCursor {
     return true;
   }
 
+  /// Skips one field: up to `separator` (not consumed) or the end of the line; for separator 0, one
+  /// blank-separated token.
+  void skip_field(char separator) {
+    if (separator == 0) {
+      token();
+      return;
+    }
+    while (p_ != end_ && *p_ != separator) ++p_;
+  }
+
   /// Parses the next token as a double. On failure returns false and leaves the cursor on the token.
   /// A number ends at a blank, the end of the line, or `separator` (when not 0: CSV's ',' or ';').
   bool number(double& value, char separator = 0) {

@@ -10,72 +10,91 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <vector>
 
 namespace ps::detail {
 namespace {
 
 constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
-constexpr int kMaxColumns = 64;  // numbers counted on the first data line; later columns are never read
+constexpr int kMaxColumns = 4096;     // a header may name up to this many columns
+constexpr int kLayoutLines = 1000;    // data lines looked at to tell colours from normals (no header)
 
 // What each column role is: x y z, then the normal, then the colour.
 enum Role { kX, kY, kZ, kNx, kNy, kNz, kR, kG, kB, kRoles };
 
-int role_of(std::string name) {
-  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  name.erase(std::remove(name.begin(), name.end(), '"'), name.end());
+// A header field's role, or -1. Case, quotes, blanks, '_' and a trailing unit in parentheses or brackets
+// ("X (m)") do not matter. `unit_colour` is set for CloudCompare's float colours (Rf Gf Bf, in [0, 1]).
+int role_of(std::string_view field, bool& unit_colour) {
+  std::string name;
+  for (const char ch : field) {
+    if (ch == '(' || ch == '[') break;
+    if (ch == '"' || ch == '\'' || ch == '_' || is_blank(ch)) continue;
+    name += char(std::tolower(static_cast<unsigned char>(ch)));
+  }
   static const std::array<std::pair<const char*, int>, 26> names = {{
-      {"x", kX},         {"y", kY},         {"z", kZ},         {"nx", kNx},       {"ny", kNy},
-      {"nz", kNz},       {"normal_x", kNx}, {"normal_y", kNy}, {"normal_z", kNz}, {"normalx", kNx},
-      {"normaly", kNy},  {"normalz", kNz},  {"r", kR},         {"g", kG},         {"b", kB},
-      {"red", kR},       {"green", kG},     {"blue", kB},      {"nrm_x", kNx},    {"nrm_y", kNy},
-      {"nrm_z", kNz},    {"easting", kX},   {"northing", kY},  {"elevation", kZ}, {"height", kZ},
-      {"altitude", kZ},
+      {"x", kX},         {"y", kY},        {"z", kZ},           {"easting", kX},   {"northing", kY},
+      {"elevation", kZ}, {"height", kZ},   {"altitude", kZ},    {"nx", kNx},       {"ny", kNy},
+      {"nz", kNz},       {"normalx", kNx}, {"normaly", kNy},    {"normalz", kNz},  {"nrmx", kNx},
+      {"nrmy", kNy},     {"nrmz", kNz},    {"r", kR},           {"g", kG},         {"b", kB},
+      {"red", kR},       {"green", kG},    {"blue", kB},        {"rf", kR},        {"gf", kG},
+      {"bf", kB},
   }};
+  unit_colour = name == "rf" || name == "gf" || name == "bf";
   for (const auto& [n, r] : names)
     if (name == n) return r;
   return -1;
 }
 
+enum class Flavour { text, normals, pts };
+
 class XyzReader final : public PointSource {
  public:
-  explicit XyzReader(const std::string& path, bool pts) : in_(path), pts_(pts) {
+  XyzReader(const std::string& path, Flavour flavour) : in_(path), flavour_(flavour) {
     info_.path = path;
     info_.format = "xyz";
-    column_.fill(-1);
     bool header_seen = false, count_seen = false;
     std::string_view line;
     while (in_.next_line(line)) {
       LineCursor c = cursor(line);
-      if (c.at_end() || line[c.column()] == '#') continue;
-      if (line.find('\r') != std::string_view::npos)
-        fail(c, "expected lines ending in '\\n' or '\\r\\n' (found a lone '\\r', old Mac line endings)");
-      decimal_commas_ = line.find(';') != std::string_view::npos && line.find(',') != std::string_view::npos;
-      separator_ = separator_after_first_number(c);
+      if (c.at_end()) continue;
+      check_line_ending(line, c);
+      if (line[c.column()] == '#') {  // a comment, unless it is the header ("# x y z r g b")
+        if (!header_seen && header_names_xyz(line.substr(c.column() + 1))) {
+          read_header(line, c.column() + 1);
+          header_seen = true;
+        }
+        continue;
+      }
       const std::size_t start = c.column();
-      double v = 0.0;
-      if (!c.number(v, separator_)) {
-        if (header_seen) expected_number(c);
-        separator_ = line.find(';') != std::string_view::npos   ? ';'
-                     : line.find(',') != std::string_view::npos ? ','
-                                                                : 0;
+      if (header_seen) {  // the first record: columns as the header named them (text where none is read)
+        separator_ = header_separator_;
+        in_.seek(in_.line_offset(), in_.line());
+        break;
+      }
+      if (starts_a_name(line[start])) {  // a header line (its first field is a name, not a number)
         read_header(line, start);
         header_seen = true;
         continue;
       }
+      separator_ = separator_of(line, c);
+      double v = 0.0;
+      if (!c.number(v, separator_)) expected_number(c);
       // A lone whole number before any data is a point count (PTS, and some XYZ exports): skipped.
-      if (!header_seen && !count_seen && c.at_end() && v >= 0.0 && v == std::floor(v)) {
+      if (!count_seen && c.at_end() && v >= 0.0 && v == std::floor(v)) {
         count_seen = true;
         continue;
       }
       int numbers = 1;
-      while (numbers < kMaxColumns && (separator_ == 0 || c.take(separator_)) && c.number(v, separator_)) ++numbers;
-      if (!header_seen) choose_layout(c, numbers);
-      in_.seek(in_.line_offset(), in_.line());
+      while (numbers < 64 && (separator_ == 0 || c.take(separator_)) && c.number(v, separator_)) ++numbers;
+      const std::uint64_t offset = in_.line_offset(), line_number = in_.line();
+      choose_layout(c, numbers, offset, line_number);
+      in_.seek(offset, line_number);
       break;
     }
-    if (needed_ == 0) in_.seek(in_.file_size());  // no data at all: an empty source
-    info_.has_normals = column_[kNx] >= 0;
-    info_.has_colors = column_[kR] >= 0;
+    if (role_at_.empty()) in_.seek(in_.file_size());  // no data at all: an empty source
+    const auto has = [&](int role) { return std::find(role_at_.begin(), role_at_.end(), role) != role_at_.end(); };
+    info_.has_normals = has(kNx);
+    info_.has_colors = has(kR);
   }
 
   const SourceInfo& info() const override { return info_; }
@@ -83,25 +102,21 @@ class XyzReader final : public PointSource {
 
   std::size_t read(PointSet& batch, std::size_t max_points) override {
     batch.clear();
-    if (needed_ == 0) return 0;
+    if (role_at_.empty()) return 0;
     std::string_view line;
-    std::array<double, kMaxColumns> v{};
+    std::array<double, kRoles> v{};
     while (batch.size() < max_points && in_.next_line(line)) {
       LineCursor c = cursor(line);
       if (c.at_end() || line[c.column()] == '#') continue;
-      for (int k = 0; k < needed_; ++k) {
-        if ((k == 0 || separator_ == 0 || c.take(separator_)) && c.number(v[k], separator_)) continue;
-        if (c.at_end())
-          fail(c, "expected " + std::to_string(needed_) + " numbers, found " + std::to_string(k));
-        expected_number(c);
-      }
-      const auto at = [&](int role) { return v[std::size_t(column_[role])]; };
+      check_line_ending(line, c);
+      if (flavour_ == Flavour::pts && is_count_line(c)) continue;  // the next scan's point count
+      parse_record(c, v);
       const bool normals = info_.has_normals, colors = info_.has_colors;
-      glm::dvec3 n(0.0);
       glm::u8vec3 rgb(0);
-      if (normals) n = {at(kNx), at(kNy), at(kNz)};
-      if (colors) rgb = {channel(at(kR)), channel(at(kG)), channel(at(kB))};
-      emit_point(batch, stats_, normals, colors, {at(kX), at(kY), at(kZ)}, n, rgb);
+      if (colors)
+        rgb = unit_colours_ ? glm::u8vec3(unit_to_8bit(v[kR]), unit_to_8bit(v[kG]), unit_to_8bit(v[kB]))
+                            : glm::u8vec3(channel(v[kR]), channel(v[kG]), channel(v[kB]));
+      emit_point(batch, stats_, normals, colors, {v[kX], v[kY], v[kZ]}, {v[kNx], v[kNy], v[kNz]}, rgb);
     }
     return batch.size();
   }
@@ -114,13 +129,47 @@ class XyzReader final : public PointSource {
     return c;
   }
 
-  // ',' or ';' when the line's first number ends at one (blanks between allowed), else 0: blanks.
-  static char separator_after_first_number(LineCursor c) {
+  // Lines end in '\n' or "\r\n" (which the stream strips): a '\r' left in a line is an old Mac line end,
+  // and everything after it would be lost as extra columns.
+  void check_line_ending(std::string_view line, const LineCursor& c) const {
+    if (line.find('\r') != std::string_view::npos)
+      fail(c, "expected lines ending in '\\n' or '\\r\\n' (found a lone '\\r', old Mac line endings)");
+  }
+
+  static bool starts_a_name(char ch) {
+    return std::isalpha(static_cast<unsigned char>(ch)) || ch == '/' || ch == '"' || ch == '\'' || ch == '_';
+  }
+
+  static bool is_count_line(LineCursor c) {
     double v = 0.0;
-    for (const char separator : {';', ','}) {
-      LineCursor probe = c;
-      if (probe.number(v, separator) && probe.take(separator)) return separator;
+    return c.number(v) && c.at_end() && v >= 0.0 && v == std::floor(v);
+  }
+
+  // ';' when the first number ends at one, or the line holds ';' and its first field a ',' (decimal
+  // commas); blanks when blanks separate fields that hold commas between digits (decimal commas again);
+  // else ',' when the first number ends at one; else blanks. Decimal commas are then an error that says so.
+  char separator_of(std::string_view line, LineCursor c) {
+    double v = 0.0;
+    LineCursor probe = c;
+    if (probe.number(v, ';') && probe.take(';')) return ';';
+    const std::size_t semicolon = line.find(';');
+    if (semicolon != std::string_view::npos && line.substr(0, semicolon).find(',') != std::string_view::npos) {
+      decimal_commas_ = true;
+      return ';';
     }
+    const auto digit = [&](std::size_t i) { return i < line.size() && std::isdigit(static_cast<unsigned char>(line[i])); };
+    bool comma_in_number = false, blank_between_numbers = false;
+    for (std::size_t i = 1; i + 1 < line.size(); ++i) {
+      comma_in_number |= line[i] == ',' && digit(i - 1) && digit(i + 1);
+      blank_between_numbers |= is_blank(line[i]) && digit(i - 1) &&
+                               (digit(i + 1) || line[i + 1] == '-' || line[i + 1] == '+' || is_blank(line[i + 1]));
+    }
+    if (comma_in_number && blank_between_numbers) {
+      decimal_commas_ = true;
+      return 0;
+    }
+    probe = c;
+    if (probe.number(v, ',') && probe.take(',')) return ',';
     return 0;
   }
 
@@ -130,63 +179,150 @@ class XyzReader final : public PointSource {
     return v >= 255.0 ? 255 : static_cast<std::uint8_t>(std::lround(v));
   }
 
-  // Without a header the count of numbers on the first data line decides.
-  void choose_layout(LineCursor& c, int numbers) {
+  // One record into v (by role); columns without a role are skipped, whatever they hold.
+  void parse_record(LineCursor& c, std::array<double, kRoles>& v) const {
+    const int needed = int(role_at_.size());
+    for (int k = 0; k < needed; ++k) {
+      if (k > 0 && separator_ != 0 && !c.take(separator_)) {
+        if (c.at_end()) short_line(c, k);
+        fail(c, std::string("expected '") + separator_ + "' between columns, found " + describe_token(c.peek_token()));
+      }
+      const int role = role_at_[std::size_t(k)];
+      if (role < 0) {
+        if (separator_ == 0 && c.at_end()) short_line(c, k);
+        c.skip_field(separator_);
+        continue;
+      }
+      if (c.number(v[std::size_t(role)], separator_)) continue;
+      if (c.at_end()) short_line(c, k);
+      expected_number(c);
+    }
+  }
+
+  [[noreturn]] void short_line(const LineCursor& c, int found) const {
+    fail(c, "expected " + std::to_string(role_at_.size()) + (named_ ? " columns (as the header line names them)" : " numbers") +
+                ", found " + std::to_string(found));
+  }
+
+  // Without a header: the count of numbers on the first data line, and for plain text files whether
+  // columns 4 to 6 are colours (whole numbers 0-255 on every line looked at, some above 1: CloudCompare's
+  // "x y z r g b [nx ny nz]") rather than normals.
+  void choose_layout(LineCursor& c, int numbers, std::uint64_t offset, std::uint64_t line_number) {
     if (numbers < 3) {
       if (c.at_end()) fail(c, "expected at least 3 numbers (x y z), found " + std::to_string(numbers));
       expected_number(c);
     }
-    for (int r = kX; r <= kZ; ++r) column_[std::size_t(r)] = r;
-    needed_ = 3;
-    if (pts_) {  // Leica PTS: x y z [intensity] [r g b]
-      const int rgb = numbers == 6 ? 3 : numbers >= 7 ? 4 : -1;
-      if (rgb >= 0) {
-        for (int k = 0; k < 3; ++k) column_[std::size_t(kR + k)] = rgb + k;
-        needed_ = rgb + 3;
-      }
+    role_at_ = {kX, kY, kZ};
+    auto add = [&](std::initializer_list<int> roles) { role_at_.insert(role_at_.end(), roles); };
+    if (flavour_ == Flavour::pts) {  // Leica PTS: x y z [intensity] [r g b]
+      if (numbers == 6) add({kR, kG, kB});
+      if (numbers >= 7) add({-1, kR, kG, kB});
     } else if (numbers >= 6) {
-      for (int k = 0; k < 3; ++k) column_[std::size_t(kNx + k)] = 3 + k;
-      needed_ = 6;
+      in_.seek(offset, line_number);
+      if (flavour_ == Flavour::text && columns_look_like_colours()) {
+        add({kR, kG, kB});
+        if (numbers >= 9) add({kNx, kNy, kNz});
+      } else {
+        add({kNx, kNy, kNz});
+      }
     }
+  }
+
+  bool columns_look_like_colours() {
+    bool above_one = false;
+    std::string_view line;
+    for (int lines = 0; lines < kLayoutLines && in_.next_line(line);) {
+      LineCursor c = cursor(line);
+      if (c.at_end() || line[c.column()] == '#') continue;
+      ++lines;
+      double v[6];
+      for (int k = 0; k < 6; ++k)
+        if ((k > 0 && separator_ != 0 && !c.take(separator_)) || !c.number(v[k], separator_)) return false;
+      for (int k = 3; k < 6; ++k) {
+        if (!(v[k] >= 0.0 && v[k] <= 255.0 && v[k] == std::floor(v[k]))) return false;
+        above_one |= v[k] > 1.0;
+      }
+    }
+    return above_one;
+  }
+
+  // ';' when a header line holds one, else ',' when it holds one, else blanks.
+  static char header_separator(std::string_view rest) {
+    return rest.find(';') != std::string_view::npos   ? ';'
+           : rest.find(',') != std::string_view::npos ? ','
+                                                      : 0;
+  }
+
+  // The fields of a header line, split as its separator says.
+  static std::vector<std::string_view> header_fields(std::string_view rest) {
+    std::vector<std::string_view> out;
+    while (!rest.empty() && is_blank(rest.front())) rest.remove_prefix(1);
+    if (rest.starts_with("//")) rest.remove_prefix(2);
+    const char sep = header_separator(rest);
+    while (!rest.empty() && int(out.size()) < kMaxColumns) {
+      std::size_t end = 0;
+      if (sep != 0) {
+        end = std::min(rest.find(sep), rest.size());
+      } else {
+        while (!rest.empty() && is_blank(rest.front())) rest.remove_prefix(1);
+        if (rest.empty()) break;
+        while (end < rest.size() && !is_blank(rest[end])) ++end;
+      }
+      out.push_back(rest.substr(0, end));
+      rest.remove_prefix(std::min(end + 1, rest.size()));
+    }
+    return out;
+  }
+
+  static bool header_names_xyz(std::string_view rest) {
+    bool seen[3] = {false, false, false}, unit = false;
+    for (const std::string_view f : header_fields(rest)) {
+      const int r = role_of(f, unit);
+      if (r >= kX && r <= kZ) seen[r] = true;
+    }
+    return seen[0] && seen[1] && seen[2];
   }
 
   // A header line names the columns (CloudCompare writes "//X,Y,Z,R,G,B,Nx,Ny,Nz").
   void read_header(std::string_view line, std::size_t start) {
-    std::string_view rest = line.substr(start);
-    if (rest.starts_with("//")) rest.remove_prefix(2);
-    for (int index = 0; !rest.empty() && index < kMaxColumns; ++index) {
-      std::size_t end = 0;
-      if (separator_ != 0) {
-        end = std::min(rest.find(separator_), rest.size());
-      } else {
-        while (!rest.empty() && is_blank(rest.front())) rest.remove_prefix(1);
-        while (end < rest.size() && !is_blank(rest[end])) ++end;
-      }
-      std::string_view name = rest.substr(0, end);
-      rest.remove_prefix(std::min(end + 1, rest.size()));
-      while (!name.empty() && is_blank(name.front())) name.remove_prefix(1);
-      while (!name.empty() && is_blank(name.back())) name.remove_suffix(1);
-      const int r = role_of(std::string(name));
-      if (r >= 0 && column_[std::size_t(r)] < 0) column_[std::size_t(r)] = index;  // others: intensity, scalars
+    const std::vector<std::string_view> fields = header_fields(line.substr(start));
+    std::array<int, kRoles> column;
+    column.fill(-1);
+    bool unit_colour[3] = {false, false, false};
+    for (std::size_t index = 0; index < fields.size(); ++index) {
+      bool unit = false;
+      const int r = role_of(fields[index], unit);
+      if (r < 0 || column[std::size_t(r)] >= 0) continue;  // another field (intensity, scalars), or a repeat
+      column[std::size_t(r)] = int(index);
+      if (r >= kR) unit_colour[r - kR] = unit;
     }
     LineCursor at = cursor(line);
     at.skip_blanks();
-    if (column_[kX] < 0 || column_[kY] < 0 || column_[kZ] < 0)
+    if (column[kX] < 0 || column[kY] < 0 || column[kZ] < 0)
       fail(at, "expected a line of numbers, or a header line naming the x, y and z columns; found " +
-                   describe_token(at.peek_token()));
+                   describe_token(line.substr(start)));
     for (int first : {kNx, kR}) {
-      const int given = int(column_[std::size_t(first)] >= 0) + int(column_[std::size_t(first + 1)] >= 0) +
-                        int(column_[std::size_t(first + 2)] >= 0);
+      const int given = int(column[std::size_t(first)] >= 0) + int(column[std::size_t(first + 1)] >= 0) +
+                        int(column[std::size_t(first + 2)] >= 0);
       if (given != 0 && given != 3)
         fail(at, first == kNx ? "a header naming all three normal columns (nx, ny, nz) or none"
                               : "a header naming all three colour columns (r, g, b) or none");
     }
-    needed_ = 1 + *std::max_element(column_.begin(), column_.end());
+    if (column[kR] >= 0 && !(unit_colour[0] == unit_colour[1] && unit_colour[1] == unit_colour[2]))
+      fail(at, "colour columns of one kind: r g b (0-255) or rf gf bf (0-1)");
+    unit_colours_ = unit_colour[0];
+    role_at_.assign(std::size_t(1 + *std::max_element(column.begin(), column.end())), -1);
+    for (int r = 0; r < kRoles; ++r)
+      if (column[std::size_t(r)] >= 0) role_at_[std::size_t(column[std::size_t(r)])] = r;
+    named_ = true;
+    header_separator_ = header_separator(line.substr(start));
   }
 
   [[noreturn]] void expected_number(LineCursor& c) const {
-    const std::string_view token = c.peek_token();
-    if (decimal_commas_)
+    std::string_view token = c.peek_token();
+    if (separator_ != 0) token = token.substr(0, token.find(separator_));
+    if (token.empty() && !c.at_end()) fail(c, "expected a number, found an empty field");
+    if (decimal_commas_ && token.find(',') != std::string_view::npos)
       fail(c, "a number with a decimal point (decimal commas are not read: write 1.5, not 1,5), found " +
                   describe_token(token));
     fail(c, "expected a number, found " + describe_token(token));
@@ -197,19 +333,24 @@ class XyzReader final : public PointSource {
   }
 
   ByteStream in_;
-  bool pts_ = false;
-  char separator_ = 0;  // 0: blanks separate the numbers
-  bool decimal_commas_ = false;  // the first line held both ',' and ';' (a hint for the error message)
-  int needed_ = 0;      // columns each record must have (0: no data)
-  std::array<int, kRoles> column_{};
+  Flavour flavour_ = Flavour::text;
+  char separator_ = 0;           // 0: blanks separate the columns
+  char header_separator_ = 0;    // the header line's
+  bool decimal_commas_ = false;  // the first data line held ',' beside other separators (for the message)
+  bool unit_colours_ = false;    // colours in [0, 1] (Rf Gf Bf) rather than 0-255
+  bool named_ = false;           // the layout came from a header line
+  std::vector<int> role_at_;     // each column's role up to the last one read (-1: skipped); empty: no data
   SourceInfo info_;
   ReadStats stats_;
 };
 
 }  // namespace
 
-std::unique_ptr<PointSource> open_xyz(const std::string& path, bool pts) {
-  return std::make_unique<XyzReader>(path, pts);
+std::unique_ptr<PointSource> open_xyz(const std::string& path, XyzFlavour flavour) {
+  const Flavour f = flavour == XyzFlavour::pts       ? Flavour::pts
+                    : flavour == XyzFlavour::normals ? Flavour::normals
+                                                     : Flavour::text;
+  return std::make_unique<XyzReader>(path, f);
 }
 
 }  // namespace ps::detail

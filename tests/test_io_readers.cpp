@@ -532,6 +532,12 @@ TEST(XyzReader, AHeaderLineNamesTheColumns) {
   const PointSet enh = read_path(write_scratch_file("enh.csv", "Easting;Northing;Elevation;Class\n500000.5;4100000.25;12;2\n"));
   ASSERT_EQ(enh.size(), 1u);
   EXPECT_EQ(enh.positions[0], glm::dvec3(500000.5, 4100000.25, 12));
+  // A count line after the header; a first record of "nan" is a record (skipped), not a header.
+  const PointSet counted = read_path(write_scratch_file("counted.xyz", "x y z\n2\n1 2 3\n4 5 6\n"));
+  EXPECT_EQ(counted.size(), 2u);
+  const PointSet nan_first = read_path(write_scratch_file("nanfirst.xyz", "nan 2 3\n4 5 6\n"));
+  ASSERT_EQ(nan_first.size(), 1u);
+  EXPECT_EQ(nan_first.positions[0], glm::dvec3(4, 5, 6));
   // A header with six columns names no normals: the last three are not taken for them.
   auto six = ps::open_point_source(write_scratch_file("six.xyz", "x y z time u v\n1 2 3 4 5 6\n"));
   EXPECT_FALSE(six->info().has_normals);

@@ -67,11 +67,15 @@ class XyzReader final : public PointSource {
       }
       const std::size_t start = c.column();
       if (header_seen) {  // the first record: columns as the header named them (text where none is read)
+        if (!count_seen && is_count_line(c)) {  // a point count after the header
+          count_seen = true;
+          continue;
+        }
         separator_ = header_separator_;
         in_.seek(in_.line_offset(), in_.line());
         break;
       }
-      if (starts_a_name(line[start])) {  // a header line (its first field is a name, not a number)
+      if (starts_a_name(line[start]) && !starts_a_number(c)) {  // a header line: its first field is a name
         read_header(line, start);
         header_seen = true;
         continue;
@@ -138,6 +142,16 @@ class XyzReader final : public PointSource {
 
   static bool starts_a_name(char ch) {
     return std::isalpha(static_cast<unsigned char>(ch)) || ch == '/' || ch == '"' || ch == '\'' || ch == '_';
+  }
+
+  // "nan" and "inf" start with letters but are numbers (of records that are then skipped).
+  static bool starts_a_number(LineCursor c) {
+    double v = 0.0;
+    for (const char separator : {'\0', ',', ';'}) {
+      LineCursor probe = c;
+      if (probe.number(v, separator)) return true;
+    }
+    return false;
   }
 
   static bool is_count_line(LineCursor c) {

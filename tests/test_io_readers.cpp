@@ -587,6 +587,14 @@ TEST(XyzReader, HeadersInCommentsUnitsAndTextInSkippedColumns) {
   EXPECT_EQ(p.normals[0], glm::vec3(0, 0, 1));
   EXPECT_EQ(p.colors[0], glm::u8vec3(255, 128, 0));
   EXPECT_EQ(p.colors[1], glm::u8vec3(0, 0, 51));
+  // r g b in [0, 1], some not whole, read as 0-1; whole 0 and 1 alone stay 0-255.
+  const PointSet unit = read_path(write_scratch_file("unit.xyz", "x y z r g b\n1 2 3 1 0.5 0\n4 5 6 0 0 0.2\n"));
+  ASSERT_EQ(unit.colors.size(), 2u);
+  EXPECT_EQ(unit.colors[0], glm::u8vec3(255, 128, 0));
+  const PointSet bytes = read_path(write_scratch_file("bytes.xyz", "x y z r g b\n1 2 3 1 0 0\n4 5 6 0 1 0.5\n9 9 9 200 0 0\n"));
+  ASSERT_EQ(bytes.colors.size(), 3u);
+  EXPECT_EQ(bytes.colors[0], glm::u8vec3(1, 0, 0));
+  EXPECT_EQ(bytes.colors[2], glm::u8vec3(200, 0, 0));
 }
 
 TEST(XyzReader, LeicaPtsCountLineAndColumns) {

@@ -72,7 +72,11 @@ class XyzReader final : public PointSource {
           continue;
         }
         separator_ = header_separator_;
-        in_.seek(in_.line_offset(), in_.line());
+        const std::uint64_t offset = in_.line_offset(), line_number = in_.line();
+        in_.seek(offset, line_number);
+        if (!unit_colours_ && std::find(role_at_.begin(), role_at_.end(), kR) != role_at_.end())
+          unit_colours_ = colours_look_unit();
+        in_.seek(offset, line_number);
         break;
       }
       if (starts_a_name(line[start]) && !starts_a_number(c)) {  // a header line: its first field is a name
@@ -265,6 +269,25 @@ class XyzReader final : public PointSource {
     return rest.find(';') != std::string_view::npos   ? ';'
            : rest.find(',') != std::string_view::npos ? ','
                                                       : 0;
+  }
+
+  // Colours named r g b hold reals in [0, 1] (some not whole) on each of the first data lines, rather than
+  // 0-255: read them as the PLY reader reads float colours.
+  bool colours_look_unit() {
+    bool fraction = false;
+    std::string_view line;
+    std::array<double, kRoles> v{};
+    for (int lines = 0; lines < kLayoutLines && in_.next_line(line);) {
+      LineCursor c = cursor(line);
+      if (c.at_end() || line[c.column()] == '#' || (flavour_ == Flavour::pts && is_count_line(c))) continue;
+      ++lines;
+      parse_record(c, v);
+      for (int k = kR; k <= kB; ++k) {
+        if (!(v[std::size_t(k)] >= 0.0 && v[std::size_t(k)] <= 1.0)) return false;
+        fraction |= v[std::size_t(k)] != std::floor(v[std::size_t(k)]);
+      }
+    }
+    return fraction;
   }
 
   // The fields of a header line, split as its separator says.

@@ -7,7 +7,8 @@
 //   fields (split at ';' when it holds one, else ',', else blanks) name the columns, ignoring case,
 //   quotes, blanks, '_' and a unit in parentheses or brackets ("X (m)"): x y z (required; or easting,
 //   northing and elevation, height or altitude), nx ny nz (or normal x ..., nrm_x ...; all three or
-//   none), r g b or red green blue (0-255) or rf gf bf (0-1; all three or none). Other columns are
+//   none), r g b or red green blue (0-255; 0-1 when every value on the first 1000 data lines lies in
+//   [0, 1] and some are not whole) or rf gf bf (0-1; all three or none). Other columns are
 //   skipped whatever they hold (names, codes); a record must have every column up to the last one read.
 // - The separator of the data: the header's, else the first data line's: ',' or ';' when its first
 //   number ends at one (blanks around it are allowed), else blanks. Numbers take a decimal point; decimal

@@ -343,6 +343,27 @@ TEST(GeomNormals, FarFromOriginKeepsPrecision) {
   EXPECT_GE(a.oriented, 99.0);
 }
 
+// A small object far out: a sphere of radius 2e-5 at 1e7 (spacing 1e-13 of the coordinates, 300 ulps).
+// Its estimated normals must be those of the same samples moved to the origin (the move is exact):
+// before, a "coincident" test scaled by 1e-13 of the coordinates called every neighbourhood a point, and
+// the crease sharpening compared distances to centroids rounded at 1e7.
+TEST(GeomNormals, ASmallObjectFarOutGetsTheNormalsItGetsAtTheOrigin) {
+  const dvec3 far(1e7, 1e7, 1e7);
+  Samples s = sphere(6000, 5);
+  for (dvec3& p : s.points.positions) p = far + 2e-5 * p;  // rounded to the doubles near 1e7
+  ps::PointSet moved = s.points;
+  for (dvec3& p : moved.positions) p -= far;
+  ps::estimate_normals(s.points, {});
+  ps::estimate_normals(moved, {});
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < moved.size(); ++i)
+    differ += std::abs(glm::dot(glm::dvec3(s.points.normals[i]), glm::dvec3(moved.normals[i]))) < std::cos(1.0 * std::numbers::pi / 180.0);
+  EXPECT_EQ(differ, 0u) << "of " << moved.size() << " normals differ by more than a degree";
+  const Accuracy a = measure(s);  // and they are right
+  EXPECT_GE(a.within, 95.0);
+  EXPECT_GE(a.oriented, 99.0);
+}
+
 TEST(GeomNormals, SeparateComponentsEachOutward) {
   Samples s = sphere(5000, 5);
   Samples t = sphere(5000, 6, dvec3(10.0, 0.0, 0.0));

@@ -28,6 +28,7 @@
 #include <tbb/parallel_sort.h>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -71,7 +72,7 @@ glm::dvec3 perpendicular_towards(const glm::dvec3& dir, const glm::dvec3& ref) {
 /// Per estimated sample: the PCA fit of its neighbourhood.
 struct Fits {
   std::vector<std::uint32_t> neighbors;  // m per sample, nearest first, indices into positions
-  std::vector<glm::dvec3> centroid;
+  std::vector<glm::dvec3> centroid_offset;  // the neighbourhood's centroid less the sample (exact when far out)
   std::vector<glm::dvec3> normal;  // unit; for a collinear fit the line's direction until resolved
   std::vector<double> rms;         // RMS distance of the neighbours to the fitted plane
   std::vector<double> reach;       // squared distance of the farthest neighbour
@@ -82,7 +83,7 @@ void fit_planes(const std::vector<glm::dvec3>& positions, const KdTree& tree, co
                 std::size_t m, Fits& f) {
   const std::size_t count = samples.size();
   f.neighbors.resize(count * m);
-  f.centroid.resize(count);
+  f.centroid_offset.resize(count);
   f.normal.resize(count);
   f.rms.resize(count);
   f.reach.resize(count);
@@ -113,8 +114,12 @@ void fit_planes(const std::vector<glm::dvec3>& positions, const KdTree& tree, co
       }
       cov *= inv;
       const SymEigen3 e = sym_eigen3_closed_form(cov);
-      const double scale = 1e-13 * std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
-      f.centroid[a] = p + mean;
+      // Coincident: the neighbourhood spreads over no more than the rounding of its coordinates (16 ulps).
+      // (1e-13 of them once: a 20 um object 1e7 units out, its spacing 1e-13 of its coordinates, had every
+      // neighbourhood called coincident.)
+      const double scale = 16.0 * std::numeric_limits<double>::epsilon() *
+                           std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+      f.centroid_offset[a] = mean;
       f.rms[a] = std::sqrt(std::max(e.values[2], 0.0));
       if (!(e.values[0] > scale * scale)) {
         f.fit[a] = Fit::coincident;
@@ -164,11 +169,13 @@ std::vector<std::uint32_t> sharpen(const detail::NormalGraph& g, const Fits& f, 
       donor[a] = std::uint32_t(a);
       if (!enabled || f.fit[a] != Fit::plane) continue;
       const glm::dvec3 p = g.positions[g.samples[a]];
-      double best = kSharpenMargin * (f.rms[a] + std::abs(glm::dot(f.normal[a], p - f.centroid[a])));
+      // Distances to the planes through the centroids, from differences of nearby samples (exact far out).
+      double best = kSharpenMargin * (f.rms[a] + std::abs(glm::dot(f.normal[a], -f.centroid_offset[a])));
       for (std::size_t j = 0; j < m; ++j) {
         const std::uint32_t b = g.local[f.neighbors[a * m + j]];
         if (b == kNone || b == a || f.fit[b] != Fit::plane) continue;
-        const double score = f.rms[b] + std::abs(glm::dot(f.normal[b], p - f.centroid[b]));
+        const glm::dvec3 from_centroid = (p - g.positions[g.samples[b]]) - f.centroid_offset[b];
+        const double score = f.rms[b] + std::abs(glm::dot(f.normal[b], from_centroid));
         if (score < best) {
           best = score;
           donor[a] = b;

@@ -132,8 +132,9 @@ PlyHeader read_ply_header(ByteStream& in) {
     LineCursor c(line);
     const std::string_view key = c.token();
     if (key == "comment") {
+      constexpr std::size_t kKeptComments = 256;  // a header of a million comments is still no memory sink
       c.skip_blanks();
-      h.comments.emplace_back(line.substr(c.column()));
+      if (h.comments.size() < kKeptComments) h.comments.emplace_back(line.substr(c.column()));
       continue;
     }
     if (key.empty() || key == "obj_info") continue;

@@ -50,7 +50,7 @@ struct PlyHeader {
   std::vector<PlyElement> elements;
   std::uint64_t data_offset = 0;  ///< first byte after the end_header line
   std::uint64_t data_line = 0;    ///< number of the first line after end_header
-  std::vector<std::string> comments;  ///< the text after "comment " of each comment line, in order
+  std::vector<std::string> comments;  ///< the text after "comment " of the first 256 comment lines, in order
 
   /// Index of the element called `name`, or -1.
   int find(std::string_view name) const;

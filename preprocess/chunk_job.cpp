@@ -20,8 +20,7 @@ namespace {
 // extent of c + cos t axis_u + sin t axis_v; the relative 1e-15 and the step outwards cover the rounding
 // of this bound and of points computed on the rim in double.
 void extend_by_ellipse(Bounds& box, const Splat& s) {
-  const glm::dvec3 u(s.axis_u), v(s.axis_v);
-  const glm::dvec3 half = glm::sqrt(u * u + v * v) * (1.0 + 1e-15);
+  const glm::dvec3 half = s.half_extent() * (1.0 + 1e-15);
   for (int k = 0; k < 3; ++k) {
     box.min[k] = std::min(box.min[k], std::nextafter(s.center[k] - half[k], -std::numeric_limits<double>::infinity()));
     box.max[k] = std::max(box.max[k], std::nextafter(s.center[k] + half[k], std::numeric_limits<double>::infinity()));

@@ -43,8 +43,7 @@ std::string check_splats(const NodeRecord& n, const std::vector<Splat>& splats, 
                                                      std::to_string(octants[i]) + " after " + std::to_string(octants[i - 1]) + ")";
     ++counts[octants[i]];
     // The record's bounds hold every decoded ellipse: per axis c +- sqrt(u_i^2 + v_i^2) (store_format.h).
-    const glm::dvec3 u(s.axis_u), v(s.axis_v);
-    const glm::dvec3 half = glm::sqrt(u * u + v * v);
+    const glm::dvec3 half = s.half_extent();
     for (int k = 0; k < 3; ++k)
       if (s.center[k] - half[k] < n.bounds.min[k] - slack[k] || s.center[k] + half[k] > n.bounds.max[k] + slack[k])
         return which + "an ellipse inside the node's recorded bounds (axis " + std::to_string(k) + ": " +

@@ -85,8 +85,7 @@ int cmd_fit(const Arguments& args) {
   // --epsilon sees what auto would have picked.
   const SurfaceScale scale = measure_surface_scale(points);
   const Cover result = fit_samples(points, cover, epsilon, quiet, crease, &scale);
-  const Bounds sample_bounds = bounds_of(points.positions);
-  write_splat_ply(*output, result.splats, &sample_bounds);
+  write_splat_ply(*output, result.splats, &in.bounds);
 
   // Counts and measurements at full precision (they round-trip); the wall time to the millisecond.
   nlohmann::ordered_json line;

@@ -27,9 +27,9 @@ LoadedSamples load_samples(const std::string& path, const MeshSampling& sampling
   if (out.points.empty()) throw std::runtime_error(path + ": holds no usable samples (no points, or none with finite coordinates)");
   // Splat files hold centres as floats (with a float residual) and the fit squares lengths: coordinates
   // past 1e30 would become infinities in the file (the store's own bound, 1e18 of cube, is in build).
-  double largest = 0.0;
-  for (const glm::dvec3& p : out.points.positions)
-    largest = std::max({largest, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+  out.bounds = bounds_of(out.points.positions);
+  const glm::dvec3 far = glm::max(glm::abs(out.bounds.min), glm::abs(out.bounds.max));
+  const double largest = std::max({far.x, far.y, far.z});
   constexpr double kMaxCoordinate = 1e30;
   if (largest > kMaxCoordinate) {
     char what[160];

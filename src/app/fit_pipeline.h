@@ -17,6 +17,7 @@ struct LoadedSamples {
   NormalEstimationStats normals;
   bool colors_ignored = false;  ///< every colour was (0,0,0): treated as absent
   std::size_t duplicates = 0;   ///< samples dropped for repeating an earlier one's position
+  Bounds bounds;                ///< of the samples (what renders frame and splat files record)
 };
 
 /// Reads every sample of `path` (progress on a terminal unless quiet), then estimates the normals that

@@ -36,16 +36,14 @@ Scene load_scene(const std::string& input, const RenderOptions& options) {
     splats = read_splat_ply(input, &scene.bounds);
     if (scene.bounds.empty())
       for (const Splat& s : splats) {
-        const glm::dvec3 u(s.axis_u), v(s.axis_v);
-        const glm::dvec3 half = glm::sqrt(u * u + v * v);  // the ellipse's half-extent along each axis
-        scene.bounds.extend(s.center - half);
-        scene.bounds.extend(s.center + half);
+        scene.bounds.extend(s.center - s.half_extent());
+        scene.bounds.extend(s.center + s.half_extent());
       }
   } else {
     const LoadedSamples in = load_samples(input, options.sampling, 0, options.quiet);
     CoverParams params;
     splats = fit_samples(in.points, params, options.epsilon, options.quiet).splats;
-    scene.bounds = bounds_of(in.points.positions);
+    scene.bounds = in.bounds;
   }
   if (splats.empty()) throw std::runtime_error(input + ": no splats to draw");
   scene.splat_renderer = std::make_unique<render::SplatRenderer>();

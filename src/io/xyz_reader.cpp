@@ -74,8 +74,7 @@ class XyzReader final : public PointSource {
         separator_ = header_separator_;
         const std::uint64_t offset = in_.line_offset(), line_number = in_.line();
         in_.seek(offset, line_number);
-        if (!unit_colours_ && std::find(role_at_.begin(), role_at_.end(), kR) != role_at_.end())
-          unit_colours_ = colours_look_unit();
+        if (!unit_colours_ && reads(kR)) unit_colours_ = colours_look_unit();
         in_.seek(offset, line_number);
         break;
       }
@@ -100,9 +99,8 @@ class XyzReader final : public PointSource {
       break;
     }
     if (role_at_.empty()) in_.seek(in_.file_size());  // no data at all: an empty source
-    const auto has = [&](int role) { return std::find(role_at_.begin(), role_at_.end(), role) != role_at_.end(); };
-    info_.has_normals = has(kNx);
-    info_.has_colors = has(kR);
+    info_.has_normals = reads(kNx);
+    info_.has_colors = reads(kR);
   }
 
   const SourceInfo& info() const override { return info_; }
@@ -130,6 +128,22 @@ class XyzReader final : public PointSource {
   }
 
  private:
+  bool reads(int role) const { return std::find(role_at_.begin(), role_at_.end(), role) != role_at_.end(); }
+
+  // Calls `record(cursor)` on each of the next kLayoutLines data lines (comments, blank lines and PTS
+  // count lines skipped, as read() skips them) until it returns false; returns whether none did.
+  template <class F>
+  bool each_layout_line(F record) {
+    std::string_view line;
+    for (int lines = 0; lines < kLayoutLines && in_.next_line(line);) {
+      LineCursor c = cursor(line);
+      if (c.at_end() || line[c.column()] == '#' || (flavour_ == Flavour::pts && is_count_line(c))) continue;
+      ++lines;
+      if (!record(c)) return false;
+    }
+    return true;
+  }
+
   // A cursor over `line`, past the UTF-8 byte-order mark some editors put at the start of a file.
   LineCursor cursor(std::string_view line) const {
     LineCursor c(line);
@@ -248,11 +262,7 @@ class XyzReader final : public PointSource {
 
   bool columns_look_like_colours() {
     bool above_one = false;
-    std::string_view line;
-    for (int lines = 0; lines < kLayoutLines && in_.next_line(line);) {
-      LineCursor c = cursor(line);
-      if (c.at_end() || line[c.column()] == '#') continue;
-      ++lines;
+    const bool whole_bytes = each_layout_line([&](LineCursor& c) {
       double v[6];
       for (int k = 0; k < 6; ++k)
         if ((k > 0 && separator_ != 0 && !c.take(separator_)) || !c.number(v[k], separator_)) return false;
@@ -260,8 +270,9 @@ class XyzReader final : public PointSource {
         if (!(v[k] >= 0.0 && v[k] <= 255.0 && v[k] == std::floor(v[k]))) return false;
         above_one |= v[k] > 1.0;
       }
-    }
-    return above_one;
+      return true;
+    });
+    return whole_bytes && above_one;
   }
 
   // ';' when a header line holds one, else ',' when it holds one, else blanks.
@@ -275,19 +286,16 @@ class XyzReader final : public PointSource {
   // 0-255: read them as the PLY reader reads float colours.
   bool colours_look_unit() {
     bool fraction = false;
-    std::string_view line;
     std::array<double, kRoles> v{};
-    for (int lines = 0; lines < kLayoutLines && in_.next_line(line);) {
-      LineCursor c = cursor(line);
-      if (c.at_end() || line[c.column()] == '#' || (flavour_ == Flavour::pts && is_count_line(c))) continue;
-      ++lines;
+    const bool within_unit = each_layout_line([&](LineCursor& c) {
       parse_record(c, v);
       for (int k = kR; k <= kB; ++k) {
         if (!(v[std::size_t(k)] >= 0.0 && v[std::size_t(k)] <= 1.0)) return false;
         fraction |= v[std::size_t(k)] != std::floor(v[std::size_t(k)]);
       }
-    }
-    return fraction;
+      return true;
+    });
+    return within_unit && fraction;
   }
 
   // The fields of a header line, split as its separator says.

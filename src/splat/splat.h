@@ -38,6 +38,12 @@ struct Splat {
   double radius_v() const { return glm::length(glm::dvec3(axis_v)); }
   /// Unit normal of the supporting plane, U x V.
   glm::dvec3 plane_normal() const;
+  /// Half the ellipse's extent along each world axis: c +- sqrt(U_i^2 + V_i^2) bounds c + cos t U + sin t V
+  /// exactly (before rounding).
+  glm::dvec3 half_extent() const {
+    const glm::dvec3 u(axis_u), v(axis_v);
+    return glm::sqrt(u * u + v * v);
+  }
   /// Eq. 1 parameters (u, v) of q (orthogonal projection for points off the plane). Radii must be > 0.
   glm::dvec2 params(const glm::dvec3& q) const;
   /// Signed distance of q from the supporting plane, along plane_normal().
